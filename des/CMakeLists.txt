@@ -1,0 +1,3 @@
+cosearch_add_module(NAME des
+  SOURCES error.cpp kernel.cpp periodic.cpp random.cpp time.cpp
+  LIBS fmt::fmt)

@@ -1,0 +1,1 @@
+# mission: filled in by its issue

@@ -1,0 +1,1 @@
+# radio: filled in by its issue

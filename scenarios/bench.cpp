@@ -1,0 +1,52 @@
+#include "scenarios/bench.h"
+
+#include <cstdio>
+
+#include <fmt/format.h>
+
+namespace cosearch::scenarios {
+
+const std::vector<BenchEntry>& benchmarks() {
+  static const std::vector<BenchEntry> entries = {
+      {"des", "hold model: kernel vs std::priority_queue at 1e3/1e5/1e6 pending", &bench_des},
+  };
+  return entries;
+}
+
+void BenchReport::add(const std::string& case_name, const std::string& metric, double value,
+                      const std::string& unit) {
+  if (json_) {
+    fmt::print("{{\"bench\": \"{}\", \"case\": \"{}\", \"metric\": \"{}\", \"value\": {}, "
+               "\"unit\": \"{}\"}}\n",
+               bench_, case_name, metric, value, unit);
+    std::fflush(stdout);
+  }
+  rows_.push_back(Row{case_name, metric, unit, value});
+}
+
+void BenchReport::note(const std::string& text) {
+  if (json_) {
+    fmt::print(stderr, "{}\n", text);
+  } else {
+    notes_.push_back(text);
+  }
+}
+
+BenchReport::~BenchReport() {
+  if (json_ || rows_.empty()) return;
+  std::size_t wc = 4, wm = 6;
+  for (const Row& r : rows_) {
+    wc = std::max(wc, r.case_name.size());
+    wm = std::max(wm, r.metric.size());
+  }
+  fmt::print("bench {}\n", bench_);
+  fmt::print("  {:<{}}  {:<{}}  {:>14}  {}\n", "case", wc, "metric", wm, "value", "unit");
+  for (const Row& r : rows_) {
+    const std::string v = std::abs(r.value) >= 1000 ? fmt::format("{:.4g}", r.value)
+                                                    : fmt::format("{:.4g}", r.value);
+    fmt::print("  {:<{}}  {:<{}}  {:>14}  {}\n", r.case_name, wc, r.metric, wm, v, r.unit);
+  }
+  for (const std::string& n : notes_) fmt::print("  {}\n", n);
+}
+
+}  // namespace cosearch::scenarios

@@ -1,0 +1,98 @@
+// `cosearch bench des`: the classic hold model. Every executed event schedules one new event
+// at now + Exp(mean) drawn from the project's own random stream, so the population stays at
+// its initial size. The same work runs on des::Kernel and on a plain std::priority_queue of
+// (time, sequence) pairs, in the same process, so the two numbers are comparable.
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <queue>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "des/kernel.h"
+#include "des/random.h"
+#include "scenarios/bench.h"
+
+namespace cosearch::scenarios {
+namespace {
+
+constexpr double kMeanDelayNs = 1e6;  // 1 ms mean hold time
+
+struct HoldEvent {
+  std::uint64_t token;
+};
+
+struct HoldHandler {
+  des::Kernel* kernel;
+  des::EventType<HoldEvent> type;
+  des::Rng rng;
+  void operator()(const HoldEvent& e) {
+    const auto dt = static_cast<std::int64_t>(rng.exponential(kMeanDelayNs));
+    kernel->schedule_in(des::Time::from_ns(dt), type, HoldEvent{e.token + 1});
+  }
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double run_kernel(std::size_t population, std::uint64_t events) {
+  des::Kernel kernel(population + 16);
+  HoldHandler h{&kernel, {}, des::SeedTree{1}.stream("bench.hold")};
+  h.type = kernel.register_handler<HoldEvent>(h, "hold");
+  for (std::size_t i = 0; i < population; ++i) {
+    const auto dt = static_cast<std::int64_t>(h.rng.exponential(kMeanDelayNs));
+    kernel.schedule_at(des::Time::from_ns(dt), h.type, HoldEvent{i});
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::uint64_t i = 0; i < events; ++i) kernel.step();
+  const double s = seconds_since(t0);
+  return static_cast<double>(events) / s;
+}
+
+double run_std_pq(std::size_t population, std::uint64_t events) {
+  using Entry = std::pair<std::int64_t, std::uint64_t>;  // (time ns, sequence)
+  std::vector<Entry> storage;
+  storage.reserve(population + 16);
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> pq(std::greater<>{},
+                                                                     std::move(storage));
+  des::Rng rng = des::SeedTree{1}.stream("bench.hold");
+  std::uint64_t seq = 0;
+  for (std::size_t i = 0; i < population; ++i) {
+    pq.emplace(static_cast<std::int64_t>(rng.exponential(kMeanDelayNs)), seq++);
+  }
+  std::int64_t now = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::uint64_t i = 0; i < events; ++i) {
+    now = pq.top().first;
+    pq.pop();
+    pq.emplace(now + static_cast<std::int64_t>(rng.exponential(kMeanDelayNs)), seq++);
+  }
+  const double s = seconds_since(t0);
+  if (now < 0) fmt::print(stderr, "impossible\n");  // keeps `now` observable
+  return static_cast<double>(events) / s;
+}
+
+}  // namespace
+
+int bench_des(const BenchOptions& options) {
+  BenchReport report("des", options.json);
+  const std::vector<std::size_t> populations = {1000, 100000, 1000000};
+  for (std::size_t n : populations) {
+    const std::uint64_t events = options.quick ? 200000 : std::max<std::uint64_t>(5000000, 5 * n);
+    // Interleave and keep the best of three, so a busy neighbour core hurts neither side more.
+    double best_k = 0, best_q = 0;
+    for (int rep = 0; rep < (options.quick ? 1 : 3); ++rep) {
+      best_k = std::max(best_k, run_kernel(n, events));
+      best_q = std::max(best_q, run_std_pq(n, events));
+    }
+    report.add(fmt::format("kernel/{}", n), "events_per_s", best_k, "1/s");
+    report.add(fmt::format("std_pq/{}", n), "events_per_s", best_q, "1/s");
+    report.add(fmt::format("ratio/{}", n), "kernel_over_std_pq", best_k / best_q, "x");
+  }
+  report.note("1 thread; hold model with Exp(1 ms) delays; best of 3 interleaved runs");
+  return 0;
+}
+
+}  // namespace cosearch::scenarios

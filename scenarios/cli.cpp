@@ -1,0 +1,51 @@
+#include "scenarios/cli.h"
+
+#include <iostream>
+
+#include <boost/program_options.hpp>
+#include <fmt/format.h>
+
+#include "des/error.h"
+#include "scenarios/bench.h"
+
+namespace po = boost::program_options;
+
+namespace cosearch::scenarios {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> table = {
+      {"bench", "run a benchmark: cosearch bench NAME [--json]", &cmd_bench},
+  };
+  return table;
+}
+
+int cmd_bench(const std::vector<std::string>& args) {
+  std::string name;
+  BenchOptions opt;
+  po::options_description desc("cosearch bench NAME [options]");
+  desc.add_options()("help,h", "show this help")("json", po::bool_switch(&opt.json),
+                                                  "one JSON object per figure on stdout")(
+      "quick", po::bool_switch(&opt.quick), "smaller sizes (a smoke run)")(
+      "ns3", po::bool_switch(&opt.ns3), "des: also run ns-3's schedulers (if built with ns-3)")(
+      "threads", po::value(&opt.threads)->default_value(1), "threads for benchmarks that use them");
+  po::options_description hidden;
+  hidden.add_options()("name", po::value(&name))("extra", po::value(&opt.extra));
+  po::options_description all;
+  all.add(desc).add(hidden);
+  po::positional_options_description pos;
+  pos.add("name", 1).add("extra", -1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help") || name.empty()) {
+    std::cout << desc << "\nbenchmarks:\n";
+    for (const BenchEntry& b : benchmarks()) fmt::print("  {:<10} {}\n", b.name, b.summary);
+    return name.empty() && !vm.count("help") ? 2 : 0;
+  }
+  for (const BenchEntry& b : benchmarks()) {
+    if (name == b.name) return b.run(opt);
+  }
+  throw InputError("", "bench", name, "unknown benchmark (see cosearch bench --help)");
+}
+
+}  // namespace cosearch::scenarios

@@ -1,0 +1,111 @@
+#include "des/random.h"
+
+#include <cmath>
+#include <set>
+
+#include <gtest/gtest.h>
+
+namespace cosearch::des {
+namespace {
+
+TEST(SplitMix64, MatchesReferenceOutput) {
+  // Reference: Vigna's splitmix64.c seeded with 0 returns 0xE220A8397B1DCDAF first.
+  EXPECT_EQ(splitmix64(0), 0xE220A8397B1DCDAFULL);
+}
+
+TEST(Fnv1a64, MatchesReferenceOutput) {
+  EXPECT_EQ(fnv1a64(""), 0xCBF29CE484222325ULL);
+  EXPECT_EQ(fnv1a64("a"), 0xAF63DC4C8601EC8CULL);
+}
+
+TEST(SeedTree, SameSeedAndNameGiveSameNumbers) {
+  SeedTree a{42}, b{42};
+  Rng x = a.stream("radio.fading"), y = b.stream("radio.fading");
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(x.next_u64(), y.next_u64());
+  Rng p = a.stream("mission.sensor", 1), q = b.stream("mission.sensor", 1);
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(p.uniform(), q.uniform());
+}
+
+TEST(SeedTree, OtherNamesOrSeedsGiveOtherNumbers) {
+  SeedTree a{42};
+  std::set<std::uint64_t> firsts;
+  for (const char* name : {"radio.fading", "radio.jammer/0", "radio.jammer/1", "mission.sensor/uav=0"}) {
+    firsts.insert(a.stream(name).next_u64());
+  }
+  firsts.insert(SeedTree{43}.stream("radio.fading").next_u64());
+  firsts.insert(a.stream("radio.jammer", 0).next_u64());  // "radio.jammer/0" again
+  EXPECT_EQ(firsts.size(), 5u);
+  EXPECT_EQ(a.stream("radio.jammer", 0).next_u64(), a.stream("radio.jammer/0").next_u64());
+  EXPECT_NE(a.child("episode", 0).derive("x"), a.child("episode", 1).derive("x"));
+}
+
+TEST(Rng, UniformIsInUnitIntervalWithMeanHalf) {
+  Rng r{7};
+  double sum = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double u = r.uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    sum += u;
+  }
+  // Standard error of the mean: sqrt(1/12 / 1e5) = 0.00091; allow 5 sigma.
+  EXPECT_NEAR(sum / 100000, 0.5, 0.0046);
+}
+
+TEST(Rng, UniformIntIsUnbiasedOverSmallRange) {
+  Rng r{9};
+  int counts[3] = {0, 0, 0};
+  for (int i = 0; i < 30000; ++i) ++counts[r.uniform_int(3)];
+  // Each count ~ Binomial(30000, 1/3): sd = 81.6; allow 5 sd.
+  for (int c : counts) EXPECT_NEAR(c, 10000, 410);
+}
+
+TEST(Rng, ExponentialHasRequestedMean) {
+  Rng r{11};
+  double sum = 0, sq = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double x = r.exponential(2.0);
+    ASSERT_GE(x, 0.0);
+    sum += x;
+    sq += x * x;
+  }
+  const double mean = sum / n;
+  EXPECT_NEAR(mean, 2.0, 5 * 2.0 / std::sqrt(n));              // sd of mean = 2/sqrt(n)
+  EXPECT_NEAR(sq / n - mean * mean, 4.0, 0.1);                   // variance mean^2
+}
+
+TEST(Rng, NormalHasZeroMeanUnitVariance) {
+  Rng r{13};
+  double sum = 0, sq = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double x = r.normal();
+    sum += x;
+    sq += x * x;
+  }
+  EXPECT_NEAR(sum / n, 0.0, 5 / std::sqrt(n));
+  EXPECT_NEAR(sq / n, 1.0, 0.02);
+}
+
+TEST(Rng, BernoulliFrequencyMatchesP) {
+  Rng r{17};
+  int hits = 0;
+  for (int i = 0; i < 100000; ++i) hits += r.bernoulli(0.9) ? 1 : 0;
+  EXPECT_NEAR(hits, 90000, 5 * 94.9);  // sd = sqrt(n p (1-p)) = 94.9
+  EXPECT_FALSE(r.bernoulli(0.0));
+  EXPECT_TRUE(r.bernoulli(1.0));
+}
+
+TEST(Rng, StateRoundTripContinuesTheStream) {
+  Rng a{21};
+  (void)a.normal();  // leaves a cached normal
+  const Rng::State st = a.state();
+  Rng b{0};
+  b.set_state(st);
+  for (int i = 0; i < 10; ++i) ASSERT_EQ(a.normal(), b.normal());
+  for (int i = 0; i < 10; ++i) ASSERT_EQ(a.next_u64(), b.next_u64());
+}
+
+}  // namespace
+}  // namespace cosearch::des
