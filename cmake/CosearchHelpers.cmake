@@ -44,7 +44,7 @@ endfunction()
 function(cosearch_add_test module unit)
   cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
   set(target ${module}_${unit}_test)
-  add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${module}/${unit}_test.cpp)
+  add_executable(${target} ${PROJECT_SOURCE_DIR}/tests/${module}/${unit}_test.cpp)
   target_link_libraries(${target} PRIVATE cosearch::${module} ${T_LIBS} GTest::gtest_main
     cosearch_warnings)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

@@ -1,6 +1,16 @@
+# scenarios: the composition root. It alone knows every concrete type.
+# Each module's benchmark lives here as bench_<module>.cpp, registered in bench.cpp.
+set(COSEARCH_SCENARIO_SOURCES
+  bench.cpp
+  bench_des.cpp
+  cli.cpp
+  progress.cpp
+)
+set(COSEARCH_SCENARIO_DEPS des)
+
 cosearch_add_module(NAME scenarios
-  SOURCES bench.cpp bench_des.cpp cli.cpp progress.cpp
-  DEPS des
+  SOURCES ${COSEARCH_SCENARIO_SOURCES}
+  DEPS ${COSEARCH_SCENARIO_DEPS}
   LIBS Boost::program_options Threads::Threads)
 
 add_executable(cosearch main.cpp)

@@ -1,10 +1,12 @@
 # One test binary per unit file: tests/<module>/<unit>_test.cpp (see cmake/CosearchHelpers.cmake).
-cosearch_add_test(des time)
-cosearch_add_test(des kernel)
-cosearch_add_test(des periodic)
-cosearch_add_test(des random)
+# Each module's tests are listed in tests/<module>/CMakeLists.txt.
+foreach(module des radio mission learning analysis scenarios)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
 
-# Layering: a header may include only its own layer and the layers below it.
+# Layering: a source file may include only its own layer and the layers below it.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
   -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 set_tests_properties(layering PROPERTIES LABELS unit)
