@@ -1,1 +1,6 @@
-# mission: filled in by its issue
+# mission: grid, headings and mask, sensor, log-odds TPM, GCS fusion; the search-cycle handlers
+# on the des kernel, classical search policies and completion lower bounds (SPEC §3).
+cosearch_add_module(NAME mission
+  SOURCES config.cpp grid.cpp sensor.cpp tpm.cpp
+  DEPS des
+  LIBS fmt::fmt)
