@@ -1,1 +1,15 @@
-# learning: filled in by its issue
+# learning: networks on Eigen, PPO/MAPPO/IPPO and QMIX/IQL over the multi-agent task
+# interface. Depends on Eigen only (no des): it has its own RNG and assert.
+find_package(OpenMP REQUIRED)
+cosearch_add_module(NAME learning
+  SOURCES
+    nn/layers.cpp
+    nn/net.cpp
+    nn/categorical.cpp
+    nn/optim.cpp
+  LIBS Eigen3::Eigen OpenMP::OpenMP_CXX)
+# GCC 12 reports false "may be used uninitialized" inside Eigen's AVX-512 intrinsics
+# (avx512fintrin.h) under -O3 -march=native; it is not our code, so it is silenced for
+# learning and for the code that includes its headers.
+target_compile_options(cosearch_learning PUBLIC
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

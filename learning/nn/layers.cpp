@@ -1,0 +1,230 @@
+#include "learning/nn/layers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "learning/assert.h"
+
+namespace cosearch::learning {
+
+// ---- Linear ------------------------------------------------------------------------------
+
+template <class T>
+Linear<T>::Linear(int in_features, int out_features) : in_{in_features}, out_{out_features} {
+  COSEARCH_LEARNING_ASSERT(in_features > 0 && out_features > 0, "Linear: sizes must be > 0");
+  weight.resize(out_, in_);
+  bias.resize(1, out_);
+}
+
+template <class T>
+void Linear<T>::forward(CRef<T> x, Matrix<T>& y) const {
+  COSEARCH_LEARNING_ASSERT(x.cols() == in_, "Linear::forward: input width");
+  y.resize(x.rows(), out_);
+  y.noalias() = x * weight.value.transpose();
+  y.rowwise() += bias.value.row(0);
+}
+
+template <class T>
+void Linear<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
+  // y = x W^T + b  =>  dL/dW = dy^T x, dL/db = 1^T dy, dL/dx = dy W.
+  weight.grad.noalias() = dy.transpose() * x;
+  bias.grad = dy.colwise().sum();
+  if (dx != nullptr) {
+    dx->resize(x.rows(), in_);
+    dx->noalias() = dy * weight.value;
+  }
+}
+
+// ---- Conv2d ------------------------------------------------------------------------------
+
+template <class T>
+Conv2d<T>::Conv2d(int in_channels, int out_channels, int height, int width)
+    : cin_{in_channels}, cout_{out_channels}, h_{height}, w_{width} {
+  COSEARCH_LEARNING_ASSERT(cin_ > 0 && cout_ > 0 && h_ > 0 && w_ > 0, "Conv2d: sizes > 0");
+  weight.resize(cout_, 9 * cin_);
+  bias.resize(1, cout_);
+}
+
+template <class T>
+Eigen::Index Conv2d<T>::chunk_samples() const {
+  // Keep the im2col block near 1 MB so that it stays in L2 while the GEMM reads it.
+  const Eigen::Index per_sample = Eigen::Index{h_} * w_ * 9 * cin_ * Eigen::Index{sizeof(T)};
+  return std::max<Eigen::Index>(1, (Eigen::Index{1} << 20) / per_sample);
+}
+
+template <class T>
+void Conv2d<T>::im2col(CRef<T> x, Eigen::Index b0, Eigen::Index n, Matrix<T>& cols) const {
+  const Eigen::Index hw = Eigen::Index{h_} * w_;
+  cols.resize(n * hw, 9 * cin_);
+  const std::size_t cbytes = sizeof(T) * static_cast<std::size_t>(cin_);
+  for (Eigen::Index b = 0; b < n; ++b) {
+    const T* src = x.row(b0 + b).data();
+    for (int yy = 0; yy < h_; ++yy) {
+      for (int xx = 0; xx < w_; ++xx) {
+        T* dst = cols.row(b * hw + yy * w_ + xx).data();
+        for (int ky = 0; ky < 3; ++ky) {
+          const int sy = yy + ky - 1;
+          for (int kx = 0; kx < 3; ++kx) {
+            const int sx = xx + kx - 1;
+            T* d = dst + (ky * 3 + kx) * cin_;
+            if (sy < 0 || sy >= h_ || sx < 0 || sx >= w_) {
+              std::memset(d, 0, cbytes);
+            } else {
+              std::memcpy(d, src + (Eigen::Index{sy} * w_ + sx) * cin_, cbytes);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+void Conv2d<T>::forward(CRef<T> x, Matrix<T>& y) const {
+  COSEARCH_LEARNING_ASSERT(x.cols() == Eigen::Index{h_} * w_ * cin_, "Conv2d: input width");
+  const Eigen::Index batch = x.rows();
+  const Eigen::Index hw = Eigen::Index{h_} * w_;
+  y.resize(batch, hw * cout_);
+  const Eigen::Index chunk = chunk_samples();
+  for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk) {
+    const Eigen::Index n = std::min(chunk, batch - b0);
+    im2col(x, b0, n, cols_);
+    // The rows b0..b0+n of y, seen as (n*H*W, Cout): the same memory, since y is row-major.
+    Eigen::Map<Matrix<T>> out(y.row(b0).data(), n * hw, cout_);
+    out.noalias() = cols_ * weight.value.transpose();
+    out.rowwise() += bias.value.row(0);
+  }
+}
+
+template <class T>
+void Conv2d<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
+  // Per chunk, with Y = cols W^T + b: dW += dY^T cols, db += 1^T dY, dcols = dY W, and
+  // col2im scatters dcols back onto the input cells (the adjoint of im2col).
+  const Eigen::Index batch = x.rows();
+  const Eigen::Index hw = Eigen::Index{h_} * w_;
+  COSEARCH_LEARNING_ASSERT(dy.outerStride() == hw * cout_, "Conv2d: dy must be contiguous");
+  weight.grad.setZero();
+  bias.grad.setZero();
+  if (dx != nullptr) dx->setZero(batch, hw * cin_);
+  const Eigen::Index chunk = chunk_samples();
+  for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk) {
+    const Eigen::Index n = std::min(chunk, batch - b0);
+    im2col(x, b0, n, cols_);
+    Eigen::Map<const Matrix<T>> g(dy.row(b0).data(), n * hw, cout_);
+    weight.grad.noalias() += g.transpose() * cols_;
+    bias.grad += g.colwise().sum();
+    if (dx == nullptr) continue;
+    dcols_.resize(n * hw, 9 * cin_);
+    dcols_.noalias() = g * weight.value;
+    for (Eigen::Index b = 0; b < n; ++b) {
+      T* dst = dx->row(b0 + b).data();
+      for (int yy = 0; yy < h_; ++yy) {
+        for (int xx = 0; xx < w_; ++xx) {
+          const T* src = dcols_.row(b * hw + yy * w_ + xx).data();
+          for (int ky = 0; ky < 3; ++ky) {
+            const int sy = yy + ky - 1;
+            if (sy < 0 || sy >= h_) continue;
+            for (int kx = 0; kx < 3; ++kx) {
+              const int sx = xx + kx - 1;
+              if (sx < 0 || sx >= w_) continue;
+              T* d = dst + (Eigen::Index{sy} * w_ + sx) * cin_;
+              const T* s = src + (ky * 3 + kx) * cin_;
+              for (int c = 0; c < cin_; ++c) d[c] += s[c];
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+// ---- activations -------------------------------------------------------------------------
+
+template <class T>
+void relu_forward(Matrix<T>& y) {
+  y = y.cwiseMax(T{0});
+}
+
+template <class T>
+void relu_backward(CRef<T> y, Matrix<T>& d) {
+  d = (y.array() > T{0}).select(d, T{0});
+}
+
+template <class T>
+void tanh_forward(Matrix<T>& y) {
+  y = y.array().tanh();
+}
+
+template <class T>
+void tanh_backward(CRef<T> y, Matrix<T>& d) {
+  d.array() *= (T{1} - y.array().square());
+}
+
+// ---- LayerNorm ---------------------------------------------------------------------------
+
+template <class T>
+LayerNorm<T>::LayerNorm(int features, double eps) : n_{features}, eps_{eps} {
+  gamma.resize(1, n_);
+  gamma.value.setOnes();
+  beta.resize(1, n_);
+}
+
+template <class T>
+void LayerNorm<T>::forward(CRef<T> x, Matrix<T>& y, State& st) const {
+  const Eigen::Index batch = x.rows();
+  auto& xhat_ = st.xhat;
+  auto& rstd_ = st.rstd;
+  xhat_.resize(batch, n_);
+  rstd_.resize(batch);
+  y.resize(batch, n_);
+  for (Eigen::Index b = 0; b < batch; ++b) {
+    const T mean = x.row(b).mean();
+    const T var = (x.row(b).array() - mean).square().mean();
+    const T r = T{1} / std::sqrt(var + static_cast<T>(eps_));
+    rstd_(b) = r;
+    xhat_.row(b) = (x.row(b).array() - mean) * r;
+    y.row(b) = xhat_.row(b).cwiseProduct(gamma.value.row(0)) + beta.value.row(0);
+  }
+}
+
+template <class T>
+void LayerNorm<T>::backward(CRef<T> dy, const State& st, Matrix<T>& dx) {
+  const auto& xhat_ = st.xhat;
+  const auto& rstd_ = st.rstd;
+  // xhat = (x - mu) r; with g = dy * gamma:
+  // dx = r (g - mean(g) - xhat mean(g xhat))   (the standard LayerNorm adjoint).
+  gamma.grad = dy.cwiseProduct(xhat_).colwise().sum();
+  beta.grad = dy.colwise().sum();
+  const Eigen::Index batch = dy.rows();
+  dx.resize(batch, n_);
+  for (Eigen::Index b = 0; b < batch; ++b) {
+    const auto g = (dy.row(b).array() * gamma.value.row(0).array()).eval();
+    const T mg = g.mean();
+    const T mgx = (g * xhat_.row(b).array()).mean();
+    dx.row(b) = rstd_(b) * (g - mg - xhat_.row(b).array() * mgx);
+  }
+}
+
+template <class T>
+void concat_columns(CRef<T> a, CRef<T> b, Matrix<T>& out) {
+  COSEARCH_LEARNING_ASSERT(a.rows() == b.rows(), "concat_columns: row counts differ");
+  out.resize(a.rows(), a.cols() + b.cols());
+  out.leftCols(a.cols()) = a;
+  out.rightCols(b.cols()) = b;
+}
+
+#define COSEARCH_INSTANTIATE(T)                          \
+  template class Linear<T>;                              \
+  template class Conv2d<T>;                              \
+  template class LayerNorm<T>;                           \
+  template void relu_forward<T>(Matrix<T>&);             \
+  template void relu_backward<T>(CRef<T>, Matrix<T>&);   \
+  template void tanh_forward<T>(Matrix<T>&);             \
+  template void tanh_backward<T>(CRef<T>, Matrix<T>&);   \
+  template void concat_columns<T>(CRef<T>, CRef<T>, Matrix<T>&);
+COSEARCH_INSTANTIATE(float)
+COSEARCH_INSTANTIATE(double)
+#undef COSEARCH_INSTANTIATE
+
+}  // namespace cosearch::learning

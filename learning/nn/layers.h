@@ -1,0 +1,122 @@
+#pragma once
+
+#include "learning/nn/tensor.h"
+
+namespace cosearch::learning {
+
+/// Fully connected layer y = x W^T + b over a batch (one GEMM). W is (out, in), b is (1, out).
+template <class T>
+class Linear {
+ public:
+  Linear() = default;
+  Linear(int in_features, int out_features);
+
+  int in_features() const { return in_; }
+  int out_features() const { return out_; }
+
+  /// y (B, out) = x (B, in) W^T + b.
+  void forward(CRef<T> x, Matrix<T>& y) const;
+  /// Sets weight.grad = dy^T x and bias.grad = column sums of dy; writes dx = dy W when dx
+  /// is not null. x is the forward input.
+  void backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx);
+  void append_params(ParamList<T>& out) {
+    out.push_back(&weight);
+    out.push_back(&bias);
+  }
+
+  Param<T> weight;
+  Param<T> bias;
+
+ private:
+  int in_ = 0;
+  int out_ = 0;
+};
+
+/// 3x3 convolution, stride 1, zero padding 1, on maps stored per sample as one row in HWC
+/// order (row-major cells, channels innermost): x is (B, H*W*Cin), y is (B, H*W*Cout).
+/// Implemented as im2col plus one GEMM per chunk of samples; the weight is
+/// (Cout, 9*Cin) with column index (ky*3 + kx)*Cin + c, as PyTorch's (Cout, Cin, 3, 3)
+/// flattened after moving the channel innermost.
+template <class T>
+class Conv2d {
+ public:
+  Conv2d() = default;
+  Conv2d(int in_channels, int out_channels, int height, int width);
+
+  int in_channels() const { return cin_; }
+  int out_channels() const { return cout_; }
+  int height() const { return h_; }
+  int width() const { return w_; }
+
+  void forward(CRef<T> x, Matrix<T>& y) const;
+  /// Sets the weight and bias gradients; writes dx when not null (it is skipped for a first
+  /// layer, whose input needs no gradient).
+  void backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx);
+  void append_params(ParamList<T>& out) {
+    out.push_back(&weight);
+    out.push_back(&bias);
+  }
+
+  Param<T> weight;
+  Param<T> bias;
+
+ private:
+  /// Fills cols (n*H*W, 9*Cin) for samples [b0, b0+n) of x.
+  void im2col(CRef<T> x, Eigen::Index b0, Eigen::Index n, Matrix<T>& cols) const;
+  Eigen::Index chunk_samples() const;
+
+  int cin_ = 0;
+  int cout_ = 0;
+  int h_ = 0;
+  int w_ = 0;
+  mutable Matrix<T> cols_;   // workspace, reused between calls
+  Matrix<T> dcols_;
+};
+
+/// ReLU in place: y = max(y, 0).
+template <class T>
+void relu_forward(Matrix<T>& y);
+/// dx = dy where the ReLU output y > 0, else 0. dy and dx may be the same matrix.
+template <class T>
+void relu_backward(CRef<T> y, Matrix<T>& d);
+/// tanh in place.
+template <class T>
+void tanh_forward(Matrix<T>& y);
+/// d *= (1 - y^2), y the tanh output.
+template <class T>
+void tanh_backward(CRef<T> y, Matrix<T>& d);
+
+/// Layer normalisation over the features of each row: y = gamma * (x - mean) / sqrt(var + eps)
+/// + beta, var the biased variance (Ba, Kiros, Hinton 2016; PyTorch nn.LayerNorm).
+template <class T>
+class LayerNorm {
+ public:
+  LayerNorm() = default;
+  explicit LayerNorm(int features, double eps = 1e-5);
+
+  /// What backward needs from forward: the normalised input and 1/std per row.
+  struct State {
+    Matrix<T> xhat;
+    Eigen::Matrix<T, Eigen::Dynamic, 1> rstd;
+  };
+  void forward(CRef<T> x, Matrix<T>& y, State& state) const;
+  /// dx from dy; sets gamma.grad and beta.grad. `state` comes from the forward pass.
+  void backward(CRef<T> dy, const State& state, Matrix<T>& dx);
+  void append_params(ParamList<T>& out) {
+    out.push_back(&gamma);
+    out.push_back(&beta);
+  }
+
+  Param<T> gamma;
+  Param<T> beta;
+
+ private:
+  int n_ = 0;
+  double eps_ = 1e-5;
+};
+
+/// Concatenates the columns of a and b: out = [a | b] (Concat; the inverse is a column block).
+template <class T>
+void concat_columns(CRef<T> a, CRef<T> b, Matrix<T>& out);
+
+}  // namespace cosearch::learning

@@ -1,0 +1,247 @@
+#include "learning/nn/net.h"
+
+#include <cmath>
+#include <utility>
+
+#include <Eigen/QR>
+
+#include "learning/assert.h"
+
+namespace cosearch::learning {
+
+template <class T>
+void orthogonal_init(Matrix<T>& w, double gain, Rng& rng) {
+  const Eigen::Index rows = w.rows();
+  const Eigen::Index cols = w.cols();
+  const bool transposed = rows < cols;
+  Eigen::MatrixXd a(transposed ? cols : rows, transposed ? rows : cols);
+  // Draw in the weight's row-major order, then lay the tall matrix out for the QR.
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      (transposed ? a(c, r) : a(r, c)) = rng.normal();
+    }
+  }
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(a);
+  Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(a.rows(), a.cols());
+  for (Eigen::Index k = 0; k < a.cols(); ++k) {
+    if (qr.matrixQR()(k, k) < 0) q.col(k) *= -1.0;
+  }
+  q *= gain;
+  if (transposed) {
+    w = q.transpose().cast<T>();
+  } else {
+    w = q.cast<T>();
+  }
+}
+
+template <class T>
+Net<T>::Net(const NetSpec& spec) : spec_{spec} {
+  COSEARCH_LEARNING_ASSERT(spec.input_dim > 0 && spec.output_dim > 0, "Net: empty spec");
+  int in = spec.input_dim;
+  if (!spec.conv_channels.empty()) {
+    COSEARCH_LEARNING_ASSERT(!spec.map.empty(), "Net: conv layers need a map");
+    COSEARCH_LEARNING_ASSERT(spec.map.size() <= spec.input_dim, "Net: map larger than input");
+    int c = spec.map.channels;
+    for (int co : spec.conv_channels) {
+      convs_.emplace_back(c, co, spec.map.height, spec.map.width);
+      c = co;
+    }
+    flat_dim_ = spec.input_dim - spec.map.size();
+    conv_out_dim_ = spec.map.height * spec.map.width * c;
+    in = conv_out_dim_ + flat_dim_;
+  }
+  for (int h : spec.hidden) {
+    fcs_.emplace_back(in, h);
+    if (spec.layer_norm) norms_.emplace_back(h);
+    in = h;
+  }
+  fcs_.emplace_back(in, spec.output_dim);
+}
+
+template <class T>
+void Net<T>::init(Rng& rng) {
+  const double hidden_gain = spec_.activation == Activation::kReLU ? std::sqrt(2.0) : 5.0 / 3.0;
+  for (auto& c : convs_) {
+    orthogonal_init(c.weight.value, hidden_gain, rng);
+    c.bias.value.setZero();
+  }
+  for (std::size_t l = 0; l < fcs_.size(); ++l) {
+    const bool output = l + 1 == fcs_.size();
+    orthogonal_init(fcs_[l].weight.value, output ? spec_.output_gain : hidden_gain, rng);
+    fcs_[l].bias.value.setZero();
+  }
+}
+
+namespace {
+
+template <class T>
+void activate(Activation a, Matrix<T>& y) {
+  if (a == Activation::kReLU) {
+    relu_forward(y);
+  } else {
+    tanh_forward(y);
+  }
+}
+
+template <class T>
+void activate_backward(Activation a, const Matrix<T>& y, Matrix<T>& d) {
+  if (a == Activation::kReLU) {
+    relu_backward<T>(y, d);
+  } else {
+    tanh_backward<T>(y, d);
+  }
+}
+
+}  // namespace
+
+template <class T>
+void Net<T>::forward(CRef<T> x, Cache& c) const {
+  COSEARCH_LEARNING_ASSERT(x.cols() == spec_.input_dim, "Net::forward: input width");
+  const std::size_t nh = spec_.hidden.size();
+  c.conv.resize(convs_.size());
+  c.act.resize(nh);
+  c.norm.resize(norms_.size());
+  c.norm_state.resize(norms_.size());
+  auto layer_out = [&](std::size_t l) -> Matrix<T>& {
+    return spec_.layer_norm ? c.norm[l] : c.act[l];
+  };
+  for (std::size_t l = 0; l < fcs_.size(); ++l) {
+    Matrix<T>& y = l < nh ? c.act[l] : c.out;
+    if (l == 0 && !convs_.empty()) {
+      for (std::size_t k = 0; k < convs_.size(); ++k) {
+        if (k == 0) {
+          convs_[k].forward(x.leftCols(spec_.map.size()), c.conv[k]);
+        } else {
+          convs_[k].forward(c.conv[k - 1], c.conv[k]);
+        }
+        relu_forward(c.conv[k]);
+      }
+      // Flatten is free (HWC rows); the join [conv | flat] is two GEMMs into one output.
+      const auto& w = fcs_[0].weight.value;
+      y.resize(x.rows(), w.rows());
+      y.noalias() = c.conv.back() * w.leftCols(conv_out_dim_).transpose();
+      if (flat_dim_ > 0) y.noalias() += x.rightCols(flat_dim_) * w.rightCols(flat_dim_).transpose();
+      y.rowwise() += fcs_[0].bias.value.row(0);
+    } else if (l == 0) {
+      fcs_[0].forward(x, y);
+    } else {
+      fcs_[l].forward(layer_out(l - 1), y);
+    }
+    if (l < nh) {
+      activate(spec_.activation, y);
+      if (spec_.layer_norm) norms_[l].forward(y, c.norm[l], c.norm_state[l]);
+    }
+  }
+}
+
+template <class T>
+void Net<T>::backward(CRef<T> x, Cache& c, CRef<T> dout, Matrix<T>* dx) {
+  Matrix<T>& g = c.grad_a;  // gradient w.r.t. the current layer's output
+  Matrix<T>& t = c.grad_b;
+  g = dout;
+  for (std::size_t l = fcs_.size(); l-- > 0;) {
+    if (l > 0) {
+      const Matrix<T>& in = spec_.layer_norm ? c.norm[l - 1] : c.act[l - 1];
+      fcs_[l].backward(in, g, &t);
+      // Back through LayerNorm (if any) and the activation of hidden layer l-1.
+      if (spec_.layer_norm) {
+        norms_[l - 1].backward(t, c.norm_state[l - 1], g);
+      } else {
+        g.swap(t);
+      }
+      activate_backward(spec_.activation, c.act[l - 1], g);
+    } else if (convs_.empty()) {
+      fcs_[0].backward(x, g, dx);
+    } else {
+      auto& fc = fcs_[0];
+      const auto w = fc.weight.value.leftCols(conv_out_dim_);
+      fc.weight.grad.leftCols(conv_out_dim_).noalias() = g.transpose() * c.conv.back();
+      if (flat_dim_ > 0) {
+        fc.weight.grad.rightCols(flat_dim_).noalias() = g.transpose() * x.rightCols(flat_dim_);
+      }
+      fc.bias.grad = g.colwise().sum();
+      if (dx != nullptr) {
+        dx->resize(x.rows(), spec_.input_dim);
+        if (flat_dim_ > 0) {
+          dx->rightCols(flat_dim_).noalias() = g * fc.weight.value.rightCols(flat_dim_);
+        }
+      }
+      c.conv_grad.resize(convs_.size());
+      Matrix<T>& d = c.conv_grad.back();
+      d.resize(x.rows(), conv_out_dim_);
+      d.noalias() = g * w;
+      for (std::size_t k = convs_.size(); k-- > 0;) {
+        relu_backward<T>(c.conv[k], c.conv_grad[k]);
+        if (k > 0) {
+          convs_[k].backward(c.conv[k - 1], c.conv_grad[k], &c.conv_grad[k - 1]);
+        } else if (dx != nullptr) {
+          convs_[0].backward(x.leftCols(spec_.map.size()), c.conv_grad[0], &t);
+          dx->leftCols(spec_.map.size()) = t;
+        } else {
+          convs_[0].backward(x.leftCols(spec_.map.size()), c.conv_grad[0], nullptr);
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+ParamList<T> Net<T>::params() {
+  ParamList<T> out;
+  for (auto& c : convs_) c.append_params(out);
+  for (auto& f : fcs_) f.append_params(out);
+  for (auto& n : norms_) n.append_params(out);
+  return out;
+}
+
+template <class T>
+std::vector<const Param<T>*> Net<T>::params() const {
+  auto list = const_cast<Net*>(this)->params();
+  return {list.begin(), list.end()};
+}
+
+template <class T>
+std::int64_t Net<T>::num_parameters() const {
+  std::int64_t n = 0;
+  for (const Param<T>* p : params()) n += p->value.size();
+  return n;
+}
+
+template <class T>
+std::int64_t Net<T>::forward_macs() const {
+  std::int64_t n = 0;
+  for (const auto& c : convs_) {
+    n += std::int64_t{c.height()} * c.width() * c.out_channels() * 9 * c.in_channels();
+  }
+  for (const auto& f : fcs_) n += std::int64_t{f.in_features()} * f.out_features();
+  return n;
+}
+
+template <class T>
+std::int64_t Net<T>::backward_macs() const {
+  std::int64_t n = forward_macs();  // the weight gradients
+  for (std::size_t k = 1; k < convs_.size(); ++k) {
+    const auto& c = convs_[k];
+    n += std::int64_t{c.height()} * c.width() * c.out_channels() * 9 * c.in_channels();
+  }
+  for (std::size_t l = 1; l < fcs_.size(); ++l) {
+    n += std::int64_t{fcs_[l].in_features()} * fcs_[l].out_features();
+  }
+  if (!convs_.empty()) n += std::int64_t{conv_out_dim_} * fcs_[0].out_features();
+  return n;
+}
+
+template <class T>
+void Net<T>::copy_weights_from(const Net& other) {
+  COSEARCH_LEARNING_ASSERT(other.spec_ == spec_, "copy_weights_from: other spec");
+  auto dst = params();
+  auto src = other.params();
+  for (std::size_t i = 0; i < dst.size(); ++i) dst[i]->value = src[i]->value;
+}
+
+template void orthogonal_init<float>(Matrix<float>&, double, Rng&);
+template void orthogonal_init<double>(Matrix<double>&, double, Rng&);
+template class Net<float>;
+template class Net<double>;
+
+}  // namespace cosearch::learning

@@ -1,0 +1,63 @@
+#include "learning/nn/optim.h"
+
+#include <cmath>
+
+#include "learning/assert.h"
+
+namespace cosearch::learning {
+
+template <class T>
+Adam<T>::Adam(const ParamList<T>& params, AdamConfig config) : config_{config} {
+  for (const Param<T>* p : params) {
+    m_.push_back(Matrix<T>::Zero(p->value.rows(), p->value.cols()));
+    v_.push_back(Matrix<T>::Zero(p->value.rows(), p->value.cols()));
+  }
+}
+
+template <class T>
+void Adam<T>::step(const ParamList<T>& params) {
+  COSEARCH_LEARNING_ASSERT(params.size() == m_.size(), "Adam::step: parameter list changed");
+  ++t_;
+  const T b1 = static_cast<T>(config_.beta1);
+  const T b2 = static_cast<T>(config_.beta2);
+  const T c1 = static_cast<T>(1.0 - std::pow(config_.beta1, static_cast<double>(t_)));
+  const T c2 = static_cast<T>(1.0 - std::pow(config_.beta2, static_cast<double>(t_)));
+  const T step = static_cast<T>(config_.lr) / c1;
+  const T sqrt_c2 = std::sqrt(c2);
+  const T eps = static_cast<T>(config_.eps);
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    auto g = params[i]->grad.array();
+    auto m = m_[i].array();
+    auto v = v_[i].array();
+    m = b1 * m + (T{1} - b1) * g;
+    v = b2 * v + (T{1} - b2) * g.square();
+    // PyTorch: denom = sqrt(v) / sqrt(c2) + eps; p -= (lr / c1) * m / denom.
+    params[i]->value.array() -= step * m / (v.sqrt() / sqrt_c2 + eps);
+  }
+}
+
+template <class T>
+double grad_norm(const ParamList<T>& params) {
+  double s = 0;
+  for (const Param<T>* p : params) s += static_cast<double>(p->grad.squaredNorm());
+  return std::sqrt(s);
+}
+
+template <class T>
+double clip_grad_norm(const ParamList<T>& params, double max_norm) {
+  const double norm = grad_norm(params);
+  if (norm > max_norm) {
+    const T scale = static_cast<T>(max_norm / (norm + 1e-6));
+    for (Param<T>* p : params) p->grad *= scale;
+  }
+  return norm;
+}
+
+template class Adam<float>;
+template class Adam<double>;
+template double grad_norm<float>(const ParamList<float>&);
+template double grad_norm<double>(const ParamList<double>&);
+template double clip_grad_norm<float>(const ParamList<float>&, double);
+template double clip_grad_norm<double>(const ParamList<double>&, double);
+
+}  // namespace cosearch::learning

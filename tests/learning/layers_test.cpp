@@ -1,0 +1,187 @@
+#include "learning/nn/layers.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/learning/grad_check.h"
+
+namespace cosearch::learning {
+namespace {
+
+using testing::max_grad_error;
+using testing::random_matrix;
+
+constexpr double kTol = 1e-6;
+
+// L = sum(R .* y): dL/dy = R, so backward(dy = R) must match finite differences of L.
+double weighted_sum(const MatrixD& y, const MatrixD& r) { return y.cwiseProduct(r).sum(); }
+
+TEST(Linear, ConstantWeightForwardIsHandComputed) {
+  // W = all 0.5 (2 outputs, 3 inputs), b = (1, -1), x = (1, 2, 3):
+  // y = 0.5 * 6 + b = (4, 2).
+  Linear<double> fc(3, 2);
+  fc.weight.value.setConstant(0.5);
+  fc.bias.value << 1, -1;
+  MatrixD x(1, 3);
+  x << 1, 2, 3;
+  MatrixD y;
+  fc.forward(x, y);
+  EXPECT_DOUBLE_EQ(y(0, 0), 4.0);
+  EXPECT_DOUBLE_EQ(y(0, 1), 2.0);
+}
+
+TEST(Linear, GradientsMatchFiniteDifferences) {
+  Rng rng{1};
+  Linear<double> fc(5, 4);
+  fc.weight.value = random_matrix(4, 5, rng);
+  fc.bias.value = random_matrix(1, 4, rng);
+  MatrixD x = random_matrix(3, 5, rng);
+  const MatrixD r = random_matrix(3, 4, rng);
+  MatrixD y, dx;
+  fc.forward(x, y);
+  fc.backward(x, r, &dx);
+  auto loss = [&] {
+    MatrixD out;
+    fc.forward(x, out);
+    return weighted_sum(out, r);
+  };
+  EXPECT_LT(max_grad_error(fc.weight.value, fc.weight.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(fc.bias.value, fc.bias.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(x, dx, loss), kTol);
+}
+
+TEST(Conv2d, ConstantWeightForwardCountsNeighbours) {
+  // All weights 1, bias 0, one channel, a 3x3 map of ones: each output is the number of
+  // in-map cells of its 3x3 neighbourhood: corners 4, edges 6, centre 9.
+  Conv2d<double> conv(1, 1, 3, 3);
+  conv.weight.value.setOnes();
+  MatrixD x = MatrixD::Ones(1, 9);
+  MatrixD y;
+  conv.forward(x, y);
+  EXPECT_DOUBLE_EQ(y(0, 0), 4.0);
+  EXPECT_DOUBLE_EQ(y(0, 1), 6.0);
+  EXPECT_DOUBLE_EQ(y(0, 4), 9.0);
+  EXPECT_DOUBLE_EQ(y(0, 8), 4.0);
+}
+
+TEST(Conv2d, ChannelsAreInnermostAndWeightsIndexKernelThenChannel) {
+  // 2 input channels on a 1x2 map, x = [(1, 10), (2, 20)] (cell-major, channel innermost).
+  // One output channel whose only nonzero weight is the centre tap (ky=1, kx=1) of channel 1:
+  // column (1*3+1)*2 + 1 = 9. Output = channel 1 of the same cell: (10, 20).
+  Conv2d<double> conv(2, 1, 1, 2);
+  conv.weight.value.setZero();
+  conv.weight.value(0, 9) = 1.0;
+  MatrixD x(1, 4);
+  x << 1, 10, 2, 20;
+  MatrixD y;
+  conv.forward(x, y);
+  EXPECT_DOUBLE_EQ(y(0, 0), 10.0);
+  EXPECT_DOUBLE_EQ(y(0, 1), 20.0);
+}
+
+TEST(Conv2d, GradientsMatchFiniteDifferences) {
+  Rng rng{2};
+  Conv2d<double> conv(3, 4, 5, 4);  // non-square map, several channels both sides
+  conv.weight.value = random_matrix(4, 27, rng);
+  conv.bias.value = random_matrix(1, 4, rng);
+  MatrixD x = random_matrix(2, 5 * 4 * 3, rng);
+  const MatrixD r = random_matrix(2, 5 * 4 * 4, rng);
+  MatrixD y, dx;
+  conv.forward(x, y);
+  conv.backward(x, r, &dx);
+  auto loss = [&] {
+    MatrixD out;
+    conv.forward(x, out);
+    return weighted_sum(out, r);
+  };
+  EXPECT_LT(max_grad_error(conv.weight.value, conv.weight.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(conv.bias.value, conv.bias.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(x, dx, loss), kTol);
+}
+
+TEST(Conv2d, ManySamplesSpanSeveralChunksLikeOne) {
+  // 5 samples of a 25x25x16 map take 3 im2col chunks of 1 MB (2 samples each): the batched
+  // result must equal the per-sample one up to float rounding (GEMM blocking differs).
+  Rng rng{3};
+  Conv2d<float> conv(16, 8, 25, 25);
+  conv.weight.value = random_matrix(8, 144, rng).cast<float>();
+  MatrixF x = random_matrix(5, 25 * 25 * 16, rng).cast<float>();
+  MatrixF y;
+  conv.forward(x, y);
+  for (Eigen::Index b = 0; b < x.rows(); ++b) {
+    MatrixF yb;
+    conv.forward(x.row(b), yb);
+    EXPECT_LT((yb - y.row(b)).cwiseAbs().maxCoeff(), 1e-4f * y.cwiseAbs().maxCoeff())
+        << "sample " << b;
+  }
+}
+
+TEST(Activations, ReluAndTanhGradientsMatchFiniteDifferences) {
+  Rng rng{4};
+  MatrixD x = random_matrix(3, 6, rng);
+  const MatrixD r = random_matrix(3, 6, rng);
+  for (int kind = 0; kind < 2; ++kind) {
+    auto fwd = [&](MatrixD v) {
+      if (kind == 0) {
+        relu_forward(v);
+      } else {
+        tanh_forward(v);
+      }
+      return v;
+    };
+    MatrixD y = fwd(x);
+    MatrixD d = r;
+    if (kind == 0) {
+      relu_backward<double>(y, d);
+    } else {
+      tanh_backward<double>(y, d);
+    }
+    EXPECT_LT(max_grad_error(x, d, [&] { return weighted_sum(fwd(x), r); }), kTol) << kind;
+  }
+}
+
+TEST(LayerNorm, NormalisesEachRowToZeroMeanUnitVariance) {
+  // x = (1, 2, 3): mean 2, biased var 2/3, y = (x - 2) / sqrt(2/3 + 1e-5).
+  LayerNorm<double> ln(3);
+  MatrixD x(1, 3);
+  x << 1, 2, 3;
+  MatrixD y;
+  LayerNorm<double>::State st;
+  ln.forward(x, y, st);
+  EXPECT_NEAR(y(0, 0), -1.0 / std::sqrt(2.0 / 3.0 + 1e-5), 1e-12);
+  EXPECT_NEAR(y(0, 1), 0.0, 1e-12);
+}
+
+TEST(LayerNorm, GradientsMatchFiniteDifferences) {
+  Rng rng{5};
+  LayerNorm<double> ln(6);
+  ln.gamma.value = random_matrix(1, 6, rng);
+  ln.beta.value = random_matrix(1, 6, rng);
+  MatrixD x = random_matrix(4, 6, rng);
+  const MatrixD r = random_matrix(4, 6, rng);
+  MatrixD y, dx;
+  LayerNorm<double>::State st;
+  ln.forward(x, y, st);
+  ln.backward(r, st, dx);
+  auto loss = [&] {
+    MatrixD out;
+    LayerNorm<double>::State s;
+    ln.forward(x, out, s);
+    return weighted_sum(out, r);
+  };
+  EXPECT_LT(max_grad_error(ln.gamma.value, ln.gamma.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(ln.beta.value, ln.beta.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(x, dx, loss), kTol);
+}
+
+TEST(ConcatColumns, JoinsSideBySide) {
+  MatrixD a(2, 1), b(2, 2), out;
+  a << 1, 2;
+  b << 3, 4, 5, 6;
+  concat_columns<double>(a, b, out);
+  EXPECT_EQ(out.cols(), 3);
+  EXPECT_DOUBLE_EQ(out(1, 0), 2.0);
+  EXPECT_DOUBLE_EQ(out(1, 2), 6.0);
+}
+
+}  // namespace
+}  // namespace cosearch::learning

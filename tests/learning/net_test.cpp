@@ -1,0 +1,117 @@
+#include "learning/nn/net.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/learning/grad_check.h"
+
+namespace cosearch::learning {
+namespace {
+
+using testing::max_grad_error;
+using testing::random_matrix;
+
+// Checks every parameter and the input of `net` against finite differences of
+// L = sum(R .* net(x)).
+void check_net(Net<double>& net, Eigen::Index batch, std::uint64_t seed) {
+  Rng rng{seed};
+  net.init(rng);
+  // Random biases and LayerNorm gains too, so that no gradient is trivially zero.
+  for (Param<double>* p : net.params()) {
+    if (p->value.rows() == 1) p->value = random_matrix(1, p->value.cols(), rng, 0.5);
+  }
+  MatrixD x = random_matrix(batch, net.spec().input_dim, rng);
+  const MatrixD r = random_matrix(batch, net.spec().output_dim, rng);
+  Net<double>::Cache cache;
+  net.forward(x, cache);
+  MatrixD dx;
+  net.backward(x, cache, r, &dx);
+  auto loss = [&] {
+    Net<double>::Cache c;
+    net.forward(x, c);
+    return c.out.cwiseProduct(r).sum();
+  };
+  int i = 0;
+  for (Param<double>* p : net.params()) {
+    const MatrixD analytic = p->grad;
+    EXPECT_LT(max_grad_error(p->value, analytic, loss), 1e-6) << "parameter " << i;
+    ++i;
+  }
+  EXPECT_LT(max_grad_error(x, dx, loss), 1e-6) << "input";
+}
+
+TEST(Net, MlpGradientsMatchFiniteDifferences) {
+  Net<double> net(NetSpec{.input_dim = 5, .hidden = {7, 6}, .output_dim = 3});
+  check_net(net, 4, 10);
+}
+
+TEST(Net, TanhLayerNormMlpGradientsMatchFiniteDifferences) {
+  Net<double> net(NetSpec{.input_dim = 5,
+                          .hidden = {7, 6},
+                          .output_dim = 2,
+                          .activation = Activation::kTanh,
+                          .layer_norm = true});
+  check_net(net, 3, 11);
+}
+
+TEST(Net, ConvTrunkJoinedWithFlatInputsGradientsMatchFiniteDifferences) {
+  // A 4x3 map of 2 channels, two conv layers (3 then 2 channels), plus 3 flat inputs.
+  Net<double> net(NetSpec{.input_dim = 4 * 3 * 2 + 3,
+                          .map = {.height = 4, .width = 3, .channels = 2},
+                          .conv_channels = {3, 2},
+                          .hidden = {5},
+                          .output_dim = 4});
+  check_net(net, 2, 12);
+}
+
+TEST(Net, ConstantWeightForwardIsHandComputed) {
+  // 2 inputs -> 2 hidden (ReLU) -> 1 output, all weights 1, biases 0:
+  // x = (1, -3): hidden = relu(-2, -2) = 0 -> output 0; x = (2, 1): hidden = (3, 3) -> 6.
+  Net<double> net(NetSpec{.input_dim = 2, .hidden = {2}, .output_dim = 1});
+  const auto params = net.params();  // (weight, bias) per layer
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    if (i % 2 == 1) {
+      params[i]->value.setZero();
+    } else {
+      params[i]->value.setOnes();
+    }
+  }
+  MatrixD x(2, 2);
+  x << 1, -3, 2, 1;
+  Net<double>::Cache c;
+  net.forward(x, c);
+  EXPECT_DOUBLE_EQ(c.out(0, 0), 0.0);
+  EXPECT_DOUBLE_EQ(c.out(1, 0), 6.0);
+}
+
+TEST(Net, PaperShapesCountTheirParametersAndFlops) {
+  // Spectrum actor 16-64-64-16: 16*64+64 + 64*64+64 + 64*16+16 = 1088 + 4160 + 1040 = 6288.
+  Net<float> actor(NetSpec{.input_dim = 16, .hidden = {64, 64}, .output_dim = 16});
+  EXPECT_EQ(actor.num_parameters(), 6288);
+  EXPECT_EQ(actor.forward_macs(), 16 * 64 + 64 * 64 + 64 * 16);
+  // Search actor: conv 1->16 and 16->32 on 25x25, join 2 position + 9 heading inputs:
+  // first FC in = 25*25*32 + 11 = 20011; MACs 625*16*9 + 625*32*144 + 20011*256 + 256*128
+  // + 128*9.
+  Net<float> search(NetSpec{.input_dim = 625 + 11,
+                            .map = {.height = 25, .width = 25, .channels = 1},
+                            .conv_channels = {16, 32},
+                            .hidden = {256, 128},
+                            .output_dim = 9});
+  EXPECT_EQ(search.forward_macs(),
+            625LL * 16 * 9 + 625LL * 32 * 144 + 20011LL * 256 + 256 * 128 + 128 * 9);
+}
+
+TEST(OrthogonalInit, RowsAreOrthonormalTimesGain) {
+  // A wide (3 x 8) weight: W W^T = gain^2 I.
+  Rng rng{7};
+  MatrixD w(3, 8);
+  orthogonal_init(w, 2.0, rng);
+  const MatrixD wwt = w * w.transpose();
+  EXPECT_LT((wwt - 4.0 * MatrixD::Identity(3, 3)).cwiseAbs().maxCoeff(), 1e-12);
+  // A tall (8 x 3) weight: W^T W = gain^2 I.
+  MatrixD t(8, 3);
+  orthogonal_init(t, 0.01, rng);
+  EXPECT_LT((t.transpose() * t - 1e-4 * MatrixD::Identity(3, 3)).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+}  // namespace
+}  // namespace cosearch::learning
