@@ -1,0 +1,335 @@
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "des/error.h"
+#include "mission/policy.h"
+
+namespace cosearch::mission {
+namespace {
+
+constexpr double kGainEpsilon = 1e-12;
+
+// Headings in the order ties are broken: straight on, then 45 degrees left (counter-
+// clockwise), 45 right, 90 left, 90 right, 135 left, 135 right, reverse.
+std::array<int, kHeadingCount> preference_order(int last_heading) {
+  static constexpr std::array<int, kHeadingCount> kTurns = {0, 1, -1, 2, -2, 3, -3, 4};
+  std::array<int, kHeadingCount> out{};
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    out[k] = ((last_heading + kTurns[k]) % kHeadingCount + kHeadingCount) % kHeadingCount;
+  }
+  return out;
+}
+
+bool counts(double q, const TpmModel& m) { return !m.freeze_resolved || !is_resolved(q, m); }
+
+// Per-decision bookkeeping shared by the policies: the cells the next footprints of UAVs that
+// already decided will take, and the cells they steer for.
+class Claims {
+ public:
+  void begin(const Grid& g) {
+    if (mark_.size() != static_cast<std::size_t>(g.cells())) {
+      mark_.assign(static_cast<std::size_t>(g.cells()), 0);
+      epoch_ = 0;
+    }
+    ++epoch_;
+    targets_.clear();
+  }
+  bool taken(int cell) const { return mark_[static_cast<std::size_t>(cell)] == epoch_; }
+  void take_footprint(const SearchView& v, Cell at) {
+    for (Cell o : v.footprint.offsets) {
+      const Cell c{at.x + o.x, at.y + o.y};
+      if (v.grid.contains(c)) mark_[static_cast<std::size_t>(v.grid.index(c))] = epoch_;
+    }
+  }
+  void add_target(Cell c) { targets_.push_back(c); }
+  bool near_target(Cell c, int radius) const {
+    for (Cell t : targets_) {
+      if (chebyshev(c, t) <= radius) return true;
+    }
+    return false;
+  }
+
+ private:
+  std::vector<std::uint64_t> mark_;
+  std::uint64_t epoch_ = 0;
+  std::vector<Cell> targets_;
+};
+
+// Uncertainty the footprint at `at` would observe in `map`, over cells nobody claimed and that
+// can still change.
+double footprint_gain(const SearchView& v, const Tpm& map, Cell at, const Claims& claims) {
+  double gain = 0.0;
+  for (Cell o : v.footprint.offsets) {
+    const Cell c{at.x + o.x, at.y + o.y};
+    if (!v.grid.contains(c)) continue;
+    const int idx = v.grid.index(c);
+    const double q = map.q[static_cast<std::size_t>(idx)];
+    if (!claims.taken(idx) && counts(q, v.model)) gain += uncertainty(q, v.model);
+  }
+  return gain;
+}
+
+// The allowed action that points most nearly at `target` (cosine of the step against the
+// bearing); ties go to the nearer next cell, then to the preference order. Hover when nothing
+// else is allowed.
+Action steer(const SearchView& v, std::size_t i, Cell target) {
+  const UavState& u = v.uavs[i];
+  const ActionMask mask = v.masks[i];
+  const double bx = target.x - u.cell.x;
+  const double by = target.y - u.cell.y;
+  const double bn = std::sqrt(bx * bx + by * by);
+  Action best = kHover;
+  double best_cos = -2.0;
+  int best_d2 = 0;
+  for (int d : preference_order(u.last_heading)) {
+    if (!mask.allows(static_cast<Action>(d))) continue;
+    const Cell s = kHeadingSteps[static_cast<std::size_t>(d)];
+    const double cosine = bn > 0.0 ? (s.x * bx + s.y * by) / (std::sqrt(s.x * s.x + s.y * s.y) * bn)
+                                   : 1.0;
+    const Cell n = step(u.cell, d);
+    const int d2 = (n.x - target.x) * (n.x - target.x) + (n.y - target.y) * (n.y - target.y);
+    if (cosine > best_cos + 1e-12 || (std::fabs(cosine - best_cos) <= 1e-12 && d2 < best_d2)) {
+      best = static_cast<Action>(d);
+      best_cos = cosine;
+      best_d2 = d2;
+    }
+  }
+  return best;
+}
+
+// The nearest cell (Chebyshev, then Euclidean, then index) that is unresolved in `map` and
+// away from other UAVs' claims and targets; ignoring those when nothing else is left. False
+// when the map has no unresolved cell.
+bool nearest_unresolved(const SearchView& v, const Tpm& map, Cell from, const Claims& claims,
+                        Cell& out) {
+  const int avoid = 2 * v.footprint.reach;
+  for (int pass = 0; pass < 2; ++pass) {
+    bool found = false;
+    int best_cheb = 0, best_d2 = 0;
+    for (int idx = 0; idx < v.grid.cells(); ++idx) {
+      if (is_resolved(map.q[static_cast<std::size_t>(idx)], v.model)) continue;
+      const Cell c = v.grid.cell(idx);
+      if (pass == 0 && (claims.taken(idx) || claims.near_target(c, avoid))) continue;
+      const int cheb = chebyshev(c, from);
+      const int d2 = (c.x - from.x) * (c.x - from.x) + (c.y - from.y) * (c.y - from.y);
+      if (!found || cheb < best_cheb || (cheb == best_cheb && d2 < best_d2)) {
+        found = true;
+        best_cheb = cheb;
+        best_d2 = d2;
+        out = c;
+      }
+    }
+    if (found) return true;
+  }
+  return false;
+}
+
+// First allowed action in preference order (hover if that is all).
+Action first_allowed(const SearchView& v, std::size_t i) {
+  for (int d : preference_order(v.uavs[i].last_heading)) {
+    if (v.masks[i].allows(static_cast<Action>(d))) return static_cast<Action>(d);
+  }
+  return kHover;
+}
+
+// One greedy decision for UAV i: the allowed heading whose next footprint holds the most
+// unclaimed uncertainty; with no gain anywhere, steer for the nearest unresolved cell nobody
+// else is heading for. Claims the chosen next footprint.
+Action greedy_decision(const SearchView& v, std::size_t i, Claims& claims) {
+  const UavState& u = v.uavs[i];
+  const Tpm& map = v.ltpm[i];
+  Action best = kHover;
+  double best_gain = 0.0;
+  for (int d : preference_order(u.last_heading)) {
+    if (!v.masks[i].allows(static_cast<Action>(d))) continue;
+    const double g = footprint_gain(v, map, step(u.cell, d), claims);
+    if (g > best_gain + kGainEpsilon) {
+      best = static_cast<Action>(d);
+      best_gain = g;
+    }
+  }
+  if (best_gain <= kGainEpsilon) {
+    Cell target;
+    if (nearest_unresolved(v, map, u.cell, claims, target)) {
+      best = steer(v, i, target);
+      claims.add_target(target);
+    } else {
+      best = first_allowed(v, i);
+    }
+  }
+  const Cell next = best == kHover ? u.cell : step(u.cell, best);
+  claims.take_footprint(v, next);
+  return best;
+}
+
+class GreedyPolicy final : public SearchPolicy {
+ public:
+  void choose(const SearchView& v, std::span<Action> out) override {
+    claims_.begin(v.grid);
+    for (std::size_t i = 0; i < v.uavs.size(); ++i) out[i] = greedy_decision(v, i, claims_);
+  }
+
+ private:
+  Claims claims_;
+};
+
+// Follows a list of waypoints per UAV, then cleans up greedily so it always finishes.
+class WaypointPolicy : public SearchPolicy {
+ public:
+  void begin_episode(const SearchView& v) override {
+    const std::size_t n = v.uavs.size();
+    routes_.assign(n, {});
+    next_.assign(n, 0);
+    stuck_.assign(n, 0);
+    // The bounding region of the unresolved cells.
+    int x0 = v.grid.nx, x1 = -1, y0 = v.grid.ny, y1 = -1;
+    for (int idx = 0; idx < v.grid.cells(); ++idx) {
+      if (is_resolved(v.gtpm.q[static_cast<std::size_t>(idx)], v.model)) continue;
+      const Cell c = v.grid.cell(idx);
+      x0 = std::min(x0, c.x);
+      x1 = std::max(x1, c.x);
+      y0 = std::min(y0, c.y);
+      y1 = std::max(y1, c.y);
+    }
+    if (x1 < 0) return;
+    // One vertical strip per UAV, assigned west to east by start x (ties: index).
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return v.uavs[a].cell.x < v.uavs[b].cell.x;
+    });
+    const int width = x1 - x0 + 1;
+    for (std::size_t k = 0; k < n; ++k) {
+      const int sx0 = x0 + static_cast<int>(k) * width / static_cast<int>(n);
+      const int sx1 = x0 + static_cast<int>(k + 1) * width / static_cast<int>(n) - 1;
+      if (sx1 < sx0) continue;
+      plan(routes_[order[k]], v.uavs[order[k]].cell, sx0, sx1, y0, y1, v.footprint.reach);
+    }
+  }
+
+  void choose(const SearchView& v, std::span<Action> out) override {
+    claims_.begin(v.grid);
+    for (std::size_t i = 0; i < v.uavs.size(); ++i) {
+      const UavState& u = v.uavs[i];
+      auto& route = routes_[i];
+      // A waypoint counts as reached within one cell; one not reached in 4 x its distance
+      // plus 8 cycles is skipped, so no turn-limited orbit can stall the sweep.
+      while (next_[i] < route.size() && chebyshev(u.cell, route[next_[i]]) <= 1) {
+        ++next_[i];
+        stuck_[i] = 0;
+      }
+      if (next_[i] < route.size() &&
+          ++stuck_[i] > 4 * chebyshev(u.cell, route[next_[i]]) + 8) {
+        ++next_[i];
+        stuck_[i] = 0;
+      }
+      if (next_[i] < route.size()) {
+        out[i] = steer(v, i, route[next_[i]]);
+        claims_.take_footprint(v, out[i] == kHover ? u.cell : step(u.cell, out[i]));
+      } else {
+        out[i] = greedy_decision(v, i, claims_);  // clean-up phase
+      }
+    }
+  }
+
+ protected:
+  /// Waypoints covering strip [sx0, sx1] x [y0, y1] for a UAV starting at `start`.
+  virtual void plan(std::vector<Cell>& route, Cell start, int sx0, int sx1, int y0, int y1,
+                    int reach) = 0;
+
+ private:
+  std::vector<std::vector<Cell>> routes_;
+  std::vector<std::size_t> next_;
+  std::vector<int> stuck_;
+  Claims claims_;
+};
+
+// Lane centres across [a0, a1] for a footprint of half-width `reach`: a0 + reach, then every
+// 2 reach + 1, with a last lane at a1 - reach if the previous one leaves cells uncovered.
+std::vector<int> lanes(int a0, int a1, int reach) {
+  std::vector<int> out;
+  const int w = 2 * reach + 1;
+  int x = std::min(a0 + reach, a1);
+  out.push_back(x);
+  while (x + reach < a1) {
+    x = std::min(x + w, a1 - reach);
+    if (x <= out.back()) x = out.back() + 1;
+    out.push_back(x);
+  }
+  return out;
+}
+
+// Boustrophedon: north-south lanes through the strip, the first from the end nearer the UAV.
+class LawnmowerPolicy final : public WaypointPolicy {
+ protected:
+  void plan(std::vector<Cell>& route, Cell start, int sx0, int sx1, int y0, int y1,
+            int reach) override {
+    const int lo = std::min(y0 + reach, y1);
+    const int hi = std::max(y1 - reach, lo);
+    bool up = std::abs(start.y - lo) <= std::abs(start.y - hi);
+    for (int x : lanes(sx0, sx1, reach)) {
+      route.push_back(Cell{x, up ? lo : hi});
+      route.push_back(Cell{x, up ? hi : lo});
+      up = !up;
+    }
+  }
+};
+
+// Inward rectangular spiral through the strip: up the west side, along the north, down the
+// east, back along the south, each ring 2 reach + 1 cells inside the last.
+class SpiralPolicy final : public WaypointPolicy {
+ protected:
+  void plan(std::vector<Cell>& route, Cell /*start*/, int sx0, int sx1, int y0, int y1,
+            int reach) override {
+    const int w = 2 * reach + 1;
+    int l = std::min(sx0 + reach, sx1), r = std::max(sx1 - reach, l);
+    int b = std::min(y0 + reach, y1), t = std::max(y1 - reach, b);
+    route.push_back(Cell{l, b});
+    for (;;) {
+      route.push_back(Cell{l, t});
+      l += w;
+      if (l > r) break;
+      route.push_back(Cell{r, t});
+      t -= w;
+      if (b > t) break;
+      route.push_back(Cell{r, b});
+      r -= w;
+      if (l > r) break;
+      route.push_back(Cell{l, b});
+      b += w;
+      if (b > t) break;
+    }
+  }
+};
+
+constexpr std::array<std::string_view, 3> kNames = {"lawnmower", "spiral", "greedy"};
+
+}  // namespace
+
+void ExternalSearchPolicy::set_actions(std::span<const Action> actions) {
+  actions_.assign(actions.begin(), actions.end());
+  fresh_ = true;
+}
+
+void ExternalSearchPolicy::choose(const SearchView& view, std::span<Action> out) {
+  if (!fresh_ || actions_.size() != view.uavs.size()) {
+    throw std::logic_error("ExternalSearchPolicy: set_actions() with one action per UAV first");
+  }
+  std::copy(actions_.begin(), actions_.end(), out.begin());
+  fresh_ = false;
+}
+
+std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name) {
+  if (name == "greedy") return std::make_unique<GreedyPolicy>();
+  if (name == "lawnmower") return std::make_unique<LawnmowerPolicy>();
+  if (name == "spiral") return std::make_unique<SpiralPolicy>();
+  throw InputError("", "search.policy", std::string(name),
+                   "unknown search policy: expected lawnmower, spiral or greedy");
+}
+
+std::span<const std::string_view> search_policy_names() { return kNames; }
+
+}  // namespace cosearch::mission

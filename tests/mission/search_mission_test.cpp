@@ -1,0 +1,227 @@
+#include "mission/search_mission.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace cosearch::mission {
+namespace {
+using namespace des::literals;
+
+// A policy that ignores the maps: straight on when allowed, else the first allowed in the
+// preference order (left before right). Readings then depend only on the seed.
+class MapBlindPolicy final : public SearchPolicy {
+ public:
+  void choose(const SearchView& v, std::span<Action> out) override {
+    static constexpr int kTurns[8] = {0, 1, -1, 2, -2, 3, -3, 4};
+    for (std::size_t i = 0; i < v.uavs.size(); ++i) {
+      out[i] = kHover;
+      for (int t : kTurns) {
+        const auto d = static_cast<Action>((v.uavs[i].last_heading + t + 8) % 8);
+        if (v.masks[i].allows(d)) {
+          out[i] = d;
+          break;
+        }
+      }
+    }
+  }
+};
+
+struct Stamp {
+  std::string name;
+  des::Time time;
+};
+
+TEST(SearchMission, StagesRunAtTheirOffsetsInsideTheCycle) {
+  des::Kernel kernel;
+  PerfectUploadLink link;
+  MapBlindPolicy policy;
+  SearchMission m(kernel, MissionConfig{}, link, policy);
+  std::vector<Stamp> seen;
+  std::pair<des::Kernel*, std::vector<Stamp>*> sink{&kernel, &seen};
+  kernel.add_observer(
+      [](void* ctx, const des::EventInfo& e) {
+        auto* s = static_cast<std::pair<des::Kernel*, std::vector<Stamp>*>*>(ctx);
+        s->second->push_back({s->first->type_name(e.type), e.time});
+      },
+      &sink);
+  m.start_episode(des::SeedTree{1});
+  m.run_cycle();
+  m.run_cycle();
+  // Defaults: T1 at 0, T2 at 0.5 s, T3 at 2 s, T4 at 2.5 s, decide at 3 s; next T1 at 10 s.
+  const std::vector<std::pair<std::string, des::Time>> expected = {
+      {"mission.sense", 0_s},        {"mission.upload", 500_ms}, {"mission.fuse", 2_s},
+      {"mission.broadcast", 2500_ms}, {"mission.decide", 3_s},   {"mission.sense", 10_s},
+      {"mission.upload", 10500_ms},  {"mission.fuse", 12_s},     {"mission.broadcast", 12500_ms}};
+  ASSERT_EQ(seen.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(seen[k].name, expected[k].first) << k;
+    EXPECT_EQ(seen[k].time, expected[k].second) << k;
+  }
+  EXPECT_EQ(m.next_cycle(), 2u);
+  EXPECT_EQ(kernel.now(), 13_s);  // stopped at the decision instant of cycle 1
+}
+
+TEST(SearchMission, ExternalActionsMoveTheUavsOneCell) {
+  des::Kernel kernel;
+  PerfectUploadLink link;
+  ExternalSearchPolicy ext;
+  SearchMission m(kernel, MissionConfig{}, link, ext);
+  m.start_episode(des::SeedTree{3});
+  EXPECT_EQ(m.masks()[0].bits, 0b111);  // at (0,0), episode start: E, NE, N
+  ASSERT_TRUE(m.run_cycle());           // cycle 0 sensed at the start cells
+  EXPECT_EQ(m.last_result().cycle, 0u);
+  EXPECT_EQ(m.uavs()[1].cell, (Cell{12, 0}));
+  const std::array<Action, 3> north_east = {1, 2, 3};
+  ext.set_actions(north_east);
+  ASSERT_TRUE(m.run_cycle());
+  EXPECT_EQ(m.uavs()[0].cell, (Cell{1, 1}));
+  EXPECT_EQ(m.uavs()[1].cell, (Cell{12, 1}));
+  EXPECT_EQ(m.uavs()[2].cell, (Cell{23, 1}));
+  EXPECT_EQ(m.last_result().cycle, 1u);
+  EXPECT_EQ(m.last_result().uavs[2].last_heading, 3);
+  // UAV 0 now heads NE: S (6) is more than 45 degrees away, so it is refused.
+  const std::array<Action, 3> bad = {6, 2, 2};
+  ext.set_actions(bad);
+  EXPECT_THROW(m.run_cycle(), std::logic_error);
+}
+
+TEST(SearchMission, RewardIsTheDropInTotalUncertainty) {
+  des::Kernel kernel;
+  PerfectUploadLink link;
+  auto greedy = make_search_policy("greedy");
+  SearchMission m(kernel, MissionConfig{}, link, *greedy);
+  m.start_episode(des::SeedTree{5});
+  const double u0 = total_uncertainty(m.gtpm(), m.model());
+  double sum = 0.0;
+  double last_coverage = m.last_result().coverage;
+  while (m.run_cycle() || m.done()) {
+    sum += m.last_result().uncertainty_drop;
+    EXPECT_GE(m.last_result().coverage, last_coverage);  // frozen cells: coverage never falls
+    last_coverage = m.last_result().coverage;
+    if (m.done()) break;
+  }
+  EXPECT_NEAR(sum, u0 - total_uncertainty(m.gtpm(), m.model()), 1e-9);
+  EXPECT_NEAR(m.last_result().total_uncertainty, total_uncertainty(m.gtpm(), m.model()), 1e-9);
+  EXPECT_EQ(m.last_result().resolved_cells, resolved_cells(m.gtpm(), m.model()));
+  const TargetTally t = tally_targets(m.gtpm(), m.layout(), m.model());
+  EXPECT_EQ(m.summary().targets_found, t.found);
+  EXPECT_EQ(m.summary().false_alarms, t.false_alarms);
+  EXPECT_EQ(m.summary().targets_found + m.summary().targets_wrongly_cleared, 15);
+}
+
+// Runs `cycles` cycles with a map-blind policy, unfrozen maps and a wide clamp, so that every
+// reading is the same whatever the uploads did, and returns the GTPM.
+std::vector<double> blind_run(UploadLink& link, bool retain, int cycles) {
+  des::Kernel kernel;
+  MapBlindPolicy policy;
+  MissionConfig cfg;
+  cfg.tpm.freeze_resolved = false;
+  cfg.tpm.q_clamp = 1000.0;
+  cfg.tpm.retain_unsent_updates = retain;
+  SearchMission m(kernel, cfg, link, policy);
+  m.start_episode(des::SeedTree{11});
+  for (int k = 0; k < cycles; ++k) m.run_cycle();
+  return m.gtpm().q;
+}
+
+TEST(SearchMission, RetainUnsentUpdatesLosesNothing) {
+  // UAV 1 fails in cycles 0, 2 and succeeds in 1, 3: after cycle 3 every increment has been
+  // delivered, so the GTPM equals the perfect link's (to summation order).
+  PerfectUploadLink perfect;
+  ScriptedUploadLink flaky({{1, 0, 1}, {1, 1, 1}});
+  const auto ref = blind_run(perfect, false, 4);
+  const auto kept = blind_run(flaky, true, 4);
+  ScriptedUploadLink flaky2({{1, 0, 1}, {1, 1, 1}});
+  const auto lost = blind_run(flaky2, false, 4);
+  double diff_kept = 0.0, diff_lost = 0.0;
+  for (std::size_t c = 0; c < ref.size(); ++c) {
+    diff_kept = std::max(diff_kept, std::fabs(ref[c] - kept[c]));
+    diff_lost = std::max(diff_lost, std::fabs(ref[c] - lost[c]));
+  }
+  EXPECT_LT(diff_kept, 1e-9);
+  EXPECT_GT(diff_lost, 2.0);  // at least one reading (ln 9) of UAV 1 went missing
+}
+
+TEST(SearchMission, FailedUploadLeavesItsCellsOutOfTheGtpm) {
+  // UAV 2 always fails: its start footprint around (24,0) holds only filler and target
+  // blobs it alone sees; whatever it reads there never reaches the GTPM.
+  des::Kernel kernel;
+  ScriptedUploadLink link({{1, 1, 0}});
+  MapBlindPolicy policy;
+  SearchMission m(kernel, MissionConfig{}, link, policy);
+  m.start_episode(des::SeedTree{2});
+  m.run_cycle();
+  EXPECT_EQ(m.last_result().mu[2], 0);
+  for (int y = 0; y <= 1; ++y) {
+    for (int x = 23; x <= 24; ++x) {
+      const auto c = static_cast<std::size_t>(m.grid().index({x, y}));
+      EXPECT_EQ(m.gtpm().q[c], m.initial_map().q[c]);
+      EXPECT_EQ(m.ltpms()[2].q[c], m.gtpm().q[c]);  // the broadcast replaced UAV 2's LTPM
+    }
+  }
+}
+
+TEST(SearchMission, CycleLimitTruncates) {
+  des::Kernel kernel;
+  PerfectUploadLink link;
+  MapBlindPolicy policy;
+  MissionConfig cfg;
+  cfg.max_cycles = 3;
+  SearchMission m(kernel, cfg, link, policy);
+  m.start_episode(des::SeedTree{1});
+  const EpisodeSummary s = m.run_episode();
+  EXPECT_TRUE(s.truncated);
+  EXPECT_EQ(s.cycles, 3u);
+  EXPECT_FALSE(s.cycles_to_completion.has_value());
+  EXPECT_NEAR(s.initial_coverage, 0.784, 0.0016 + 1e-12);  // 135 (or 136) of 625 unresolved
+}
+
+TEST(SearchMission, SameSeedSameEpisodeOtherSeedAnother) {
+  auto run = [](std::uint64_t seed) {
+    des::Kernel kernel;
+    PerfectUploadLink link;
+    auto greedy = make_search_policy("greedy");
+    SearchMission m(kernel, MissionConfig{}, link, *greedy);
+    m.start_episode(des::SeedTree{seed});
+    const EpisodeSummary s = m.run_episode();
+    return std::make_pair(s.cycles, m.gtpm().q);
+  };
+  EXPECT_EQ(run(4), run(4));
+  EXPECT_NE(run(4).second, run(5).second);
+}
+
+// Greedy and lawnmower (and spiral) finish the paper scenario with perfect collaboration.
+class PolicyCompletes : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PolicyCompletes, PaperScenarioReachesFullCoverageWithinTheLimit) {
+  des::Kernel kernel;
+  PerfectUploadLink link;
+  auto policy = make_search_policy(GetParam());
+  SearchMission m(kernel, MissionConfig{}, link, *policy);
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    m.start_episode(des::SeedTree{seed}.child("episode", seed));
+    const EpisodeSummary s = m.run_episode();
+    ASSERT_TRUE(s.cycles_to_completion.has_value()) << GetParam() << " seed " << seed;
+    EXPECT_EQ(s.final_coverage, 1.0);
+    EXPECT_LT(*s.cycles_to_completion, 500u);
+    // Cannot beat the 15-cycle confirmation floor of SPEC §6 unless a target is wrongly
+    // cleared by a miss (which takes one look instead of three).
+    if (s.targets_wrongly_cleared == 0) {
+      EXPECT_GE(*s.cycles_to_completion, 15u);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Classical, PolicyCompletes,
+                         ::testing::Values("greedy", "lawnmower", "spiral"));
+
+TEST(SearchPolicyFactory, UnknownNameIsAnInputError) {
+  EXPECT_THROW(make_search_policy("random-walk"), InputError);
+  EXPECT_EQ(search_policy_names().size(), 3u);
+}
+
+}  // namespace
+}  // namespace cosearch::mission
