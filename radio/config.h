@@ -64,6 +64,8 @@ struct JammerConfig {
   std::vector<Point> positions_m;
   double min_gcs_distance_m = 500.0;
   int reactive_window_slots = 10;  ///< k of the reactive pattern
+  /// Exp(1) small-scale fading on the jammer -> GCS link (SPEC §4); false fixes f = 1.
+  bool fading = true;
 };
 
 /// Radio parameters (SPEC §1 and §4). The UAVs' positions and altitude are not configuration:

@@ -1,3 +1,7 @@
 cosearch_add_test(radio units)
 cosearch_add_test(radio channel_model)
 cosearch_add_test(radio config)
+cosearch_add_test(radio jammer)
+cosearch_add_test(radio assignment)
+cosearch_add_test(radio slot_engine)
+cosearch_add_test(radio channel_policy)
