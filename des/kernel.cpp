@@ -6,15 +6,31 @@
 
 namespace cosearch::des {
 
-// Key layout, most significant first: time (64 bits, never negative: now() starts at 0 and
-// nothing is scheduled before now) | priority (4) | sequence (36) | record slot (24).
-// Ordering the keys as unsigned integers is exactly the (time, priority, sequence) order;
-// the slot bits never decide since sequence numbers are unique.
+// The queue is a radix heap (Ahuja, Mehlhorn, Orlin, Tarjan 1990) on the event time, which is
+// monotone because nothing is scheduled before now(). Bucket b > 0 holds the events whose time
+// t has its highest bit differing from the base `last_` at position b - 1; all of them are
+// later than `last_`, and lower buckets hold earlier times. When the instant heap runs dry,
+// the lowest non-empty bucket holds the earliest time T (tracked per bucket): it becomes the
+// base, its events at T move to the instant heap and the rest fall into lower buckets. Each
+// event moves only downwards, through a few hot sequential vectors; the instant heap orders
+// the events of one time by (priority, sequence).
+// Events scheduled at or before the base (at the current instant, or after a run of cancelled
+// events moved the base past now()) join the instant heap directly, which orders by the full
+// (time, priority, sequence) key, so the order is exact in every case.
+
+namespace {
+struct Later {
+  bool operator()(const auto& a, const auto& b) const {
+    return a.time_ns != b.time_ns ? a.time_ns > b.time_ns : a.order > b.order;
+  }
+};
+}  // namespace
 
 Kernel::Kernel(std::size_t reserve) {
-  heap_.reserve(reserve);
-  records_.reserve(reserve);
+  instant_.reserve(64);
+  generation_.reserve(reserve);
   free_.reserve(reserve);
+  live_.reserve(reserve / 64 + 1);
 }
 
 std::uint16_t Kernel::add_handler(RawFn fn, void* ctx, void (*aux)(), std::size_t size,
@@ -31,122 +47,108 @@ void Kernel::throw_past(Time t) const {
       fmt::format("des::Kernel: cannot schedule an event at {} before now() = {}", t, now_));
 }
 
-EventId Kernel::push(Time t, std::uint16_t type, Priority prio, const void* payload,
-                     std::size_t size) {
+void Kernel::bucket_push(const Entry& e) {
+  const std::size_t b = bucket_of(e.time_ns);
+  const std::uint64_t bit = 1ULL << (b - 1);
+  if ((occupied_ & bit) == 0 || e.time_ns < bucket_min_[b]) bucket_min_[b] = e.time_ns;
+  occupied_ |= bit;
+  buckets_[b].push_back(e);
+}
+
+void Kernel::now_push(const Entry& e) {
+  instant_.push_back(e);
+  std::push_heap(instant_.begin(), instant_.end(), Later{});
+}
+
+EventId Kernel::push(Entry& e) {
   std::uint32_t slot;
   if (!free_.empty()) {
     slot = free_.back();
     free_.pop_back();
   } else {
-    if (records_.size() > kSlotMask) {
-      throw std::length_error("des::Kernel: more than 2^24 events pending");
-    }
-    slot = static_cast<std::uint32_t>(records_.size());
-    records_.emplace_back();
+    if (generation_.size() >= 0xFFFFFFFFu) throw std::length_error("des::Kernel: queue full");
+    slot = static_cast<std::uint32_t>(generation_.size());
+    generation_.push_back(0);
+    if ((slot >> 6) >= live_.size()) live_.push_back(0);
   }
-  Record& r = records_[slot];
-  r.type = type;
-  r.cancelled = 0;
-  r.priority = prio;
-  std::memcpy(r.payload, payload, size);
+  const std::uint32_t gen = ++generation_[slot];
+  set_live(slot, true);
 
-  if (next_seq_ >= kSeqLimit) renumber();
+  const auto prio = static_cast<std::uint64_t>(e.reserved);
   COSEARCH_ASSERT(prio <= kLowestPriority, "priority out of range");
-  const std::uint64_t low = (static_cast<std::uint64_t>(prio & 0xF) << (kSeqBits + kSlotBits)) |
-                            (next_seq_ << kSlotBits) | slot;
-  ++next_seq_;
-  const Key k = (static_cast<Key>(static_cast<std::uint64_t>(t.ns())) << 64) | low;
-  heap_.push_back(k);
-  sift_up(heap_.size() - 1, k);
+  e.order = (prio << kSeqBits) | next_seq_++;
+  e.slot = slot;
+  e.reserved = 0;
+  if (e.time_ns <= last_) {
+    now_push(e);
+  } else {
+    bucket_push(e);
+  }
   ++pending_;
-  return EventId{slot, r.generation};
-}
-
-void Kernel::sift_up(std::size_t i, Key k) {
-  Key* h = heap_.data();
-  while (i > 0) {
-    const std::size_t parent = (i - 1) >> 2;
-    if (h[parent] <= k) break;
-    h[i] = h[parent];
-    i = parent;
-  }
-  h[i] = k;
-}
-
-Kernel::Key Kernel::pop_top() {
-  Key* h = heap_.data();
-  const Key top = h[0];
-  const Key last = h[heap_.size() - 1];
-  heap_.pop_back();
-  const std::size_t n = heap_.size();
-  if (n == 0) return top;
-  // Hole sift-down of `last` from the root; 4 children share one 64-byte cache line.
-  std::size_t i = 0;
-  for (;;) {
-    const std::size_t c = 4 * i + 1;
-    if (c >= n) break;
-    std::size_t m = c;
-    Key mk = h[c];
-    if (c + 3 < n) {
-      const std::size_t a = h[c + 1] < h[c] ? c + 1 : c;
-      const std::size_t b = h[c + 3] < h[c + 2] ? c + 3 : c + 2;
-      m = h[b] < h[a] ? b : a;
-      mk = h[m];
-    } else {
-      for (std::size_t j = c + 1; j < n; ++j) {
-        if (h[j] < mk) {
-          mk = h[j];
-          m = j;
-        }
-      }
-    }
-    if (last <= mk) break;
-    h[i] = mk;
-    i = m;
-  }
-  h[i] = last;
-  return top;
+  ++queued_;
+  return EventId{slot, gen};
 }
 
 bool Kernel::cancel(EventId id) {
-  if (id.slot >= records_.size()) return false;
-  Record& r = records_[id.slot];
-  if (r.generation != id.generation || r.cancelled) return false;
-  r.cancelled = 1;
+  if (id.slot >= generation_.size()) return false;
+  if (generation_[id.slot] != id.generation || !is_live(id.slot)) return false;
+  set_live(id.slot, false);
   --pending_;
   return true;
 }
 
 bool Kernel::is_pending(EventId id) const {
-  if (id.slot >= records_.size()) return false;
-  const Record& r = records_[id.slot];
-  return r.generation == id.generation && !r.cancelled;
+  return id.slot < generation_.size() && generation_[id.slot] == id.generation &&
+         is_live(id.slot);
+}
+
+std::int64_t Kernel::bucket_min_time() const { return bucket_min_[lowest_bucket()]; }
+
+void Kernel::refill(std::int64_t t) {
+  const std::size_t b = lowest_bucket();
+  occupied_ &= ~(1ULL << (b - 1));
+  last_ = t;
+  std::vector<Entry>& src = buckets_[b];
+  for (const Entry& e : src) {
+    if (e.time_ns == t) {
+      now_push(e);
+    } else {
+      bucket_push(e);  // strictly lower bucket than b
+    }
+  }
+  src.clear();
 }
 
 bool Kernel::run_one(Time limit) {
-  while (!heap_.empty()) {
-    const Key top = heap_[0];
-    const auto t = static_cast<std::int64_t>(static_cast<std::uint64_t>(top >> 64));
-    if (t >= limit.ns()) return false;
-    pop_top();
-    const auto low = static_cast<std::uint64_t>(top);
-    const auto slot = static_cast<std::uint32_t>(low & kSlotMask);
-    Record& r = records_[slot];
-    // Retire the record before dispatch: the handler may schedule into this very slot.
-    ++r.generation;
+  for (;;) {
+    if (instant_.empty()) {
+      if (occupied_ == 0) return false;
+      const std::int64_t t = bucket_min_time();
+      if (t >= limit.ns()) return false;
+      refill(t);
+    }
+    if (instant_.front().time_ns >= limit.ns()) return false;
+    std::pop_heap(instant_.begin(), instant_.end(), Later{});
+    // Copy out: the handler may schedule, which can reallocate the instant heap.
+    const Entry e = instant_.back();
+    const std::uint32_t slot = e.slot;
+    const std::int64_t t = e.time_ns;
+    const std::uint16_t type = e.type;
+    const std::uint64_t order = e.order;
+    const Handler& h = handlers_[type];
+    const unsigned char* payload = e.payload;
+    instant_.pop_back();
+    --queued_;
     free_.push_back(slot);
-    if (r.cancelled) continue;
+    if (!is_live(slot)) continue;  // cancelled
+    set_live(slot, false);
     --pending_;
     now_ = Time::from_ns(t);
-    const Handler& h = handlers_[r.type];
-    alignas(8) unsigned char payload[kMaxPayloadBytes];
-    std::memcpy(payload, r.payload, h.payload_size);
-    const std::uint16_t type = r.type;
-    const Priority prio = r.priority;
     h.fn(h.ctx, h.aux, payload);
     ++processed_;
     if (!observers_.empty()) {
-      const EventInfo info{now_, (low >> kSlotBits) & (kSeqLimit - 1), type, prio, payload,
+      const EventInfo info{now_, order & ((1ULL << kSeqBits) - 1), type,
+                           static_cast<Priority>(order >> kSeqBits), payload,
                            handlers_[type].payload_size};
       for (const Observer& o : observers_) {
         if (o.fn != nullptr) o.fn(o.ctx, info);
@@ -154,7 +156,6 @@ bool Kernel::run_one(Time limit) {
     }
     return true;
   }
-  return false;
 }
 
 bool Kernel::step() {
@@ -189,34 +190,6 @@ std::size_t Kernel::add_observer(ObserverFn fn, void* ctx) {
 void Kernel::remove_observer(std::size_t handle) {
   if (handle < observers_.size()) observers_[handle] = Observer{nullptr, nullptr};
   while (!observers_.empty() && observers_.back().fn == nullptr) observers_.pop_back();
-}
-
-void Kernel::renumber() {
-  // Drop cancelled keys, sort the rest (a sorted array is a valid heap) and reassign
-  // sequence numbers 0..n-1 in the same order, so the run order is unchanged.
-  std::vector<Key> live;
-  live.reserve(heap_.size());
-  for (Key k : heap_) {
-    const auto slot = static_cast<std::uint32_t>(static_cast<std::uint64_t>(k) & kSlotMask);
-    if (records_[slot].cancelled) {
-      ++records_[slot].generation;
-      free_.push_back(slot);
-    } else {
-      live.push_back(k);
-    }
-  }
-  std::sort(live.begin(), live.end());
-  std::uint64_t seq = 0;
-  for (Key& k : live) {
-    const auto low = static_cast<std::uint64_t>(k);
-    const std::uint64_t prio = low >> (kSeqBits + kSlotBits);
-    const std::uint64_t slot = low & kSlotMask;
-    const std::uint64_t nl = (prio << (kSeqBits + kSlotBits)) | (seq++ << kSlotBits) | slot;
-    k = (k >> 64 << 64) | nl;
-  }
-  heap_ = std::move(live);
-  heap_.reserve(records_.capacity());
-  next_seq_ = seq;
 }
 
 }  // namespace cosearch::des

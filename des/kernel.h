@@ -21,7 +21,7 @@ inline constexpr Priority kDefaultPriority = 8;
 inline constexpr Priority kLowestPriority = 15;
 
 /// Largest payload an event may carry inline (bytes); checked at compile time.
-inline constexpr std::size_t kMaxPayloadBytes = 48;
+inline constexpr std::size_t kMaxPayloadBytes = 40;
 
 /// A typed handle for one registered event type. Scheduling a payload of another type
 /// through it does not compile.
@@ -59,11 +59,12 @@ struct EventInfo {
 /// sequence number at scheduling), so equal times run first-in first-out unless a priority
 /// says otherwise. Nothing depends on registration order or heap internals.
 ///
-/// Storage: the queue is a 4-ary min-heap of 16-byte keys (time, priority, sequence, record
-/// slot) packed into one unsigned 128-bit integer, so one comparison orders two events. Each
-/// key names a fixed-size record holding the handler id and the payload inline. Records come
-/// from a free list; after warm-up nothing allocates per event. Cancel flags the record in
-/// O(1); the key is skipped when it reaches the top (lazy deletion, as ns-3).
+/// Storage: a binary radix heap on the event time (monotone: nothing is scheduled before
+/// now()), whose 64-byte entries carry the payload inline, so neither a push nor a pop
+/// touches memory outside the queue's own sequential buckets; the events of the current instant move
+/// to a small binary heap ordered by (time, priority, sequence). Cancel clears a bit in a live-set
+/// (O(1)); the entry is skipped when it comes up (lazy deletion, as ns-3). After warm-up
+/// nothing allocates per event.
 class Kernel {
  public:
   /// `reserve` pre-sizes the heap and the record pool (events pending at once).
@@ -94,7 +95,12 @@ class Kernel {
                       Priority priority = kDefaultPriority) {
     COSEARCH_ASSERT(type.valid() && type.id < handlers_.size(), "unregistered event type");
     if (t < now_) throw_past(t);
-    return push(t, type.id, priority, &payload, sizeof(T));
+    Entry e;
+    e.time_ns = t.ns();
+    e.type = type.id;
+    e.reserved = priority;
+    std::memcpy(e.payload, &payload, sizeof(T));  // constant size: inlined
+    return push(e);
   }
   /// Schedules at now() + dt (dt >= 0).
   template <class T>
@@ -132,18 +138,14 @@ class Kernel {
   std::size_t add_observer(ObserverFn fn, void* ctx);
   void remove_observer(std::size_t handle);
 
-  /// Testing hook: the next sequence number. Sequence numbers have 36 bits; on overflow the
-  /// kernel renumbers the pending events in order (O(n log n), once per 6.9e10 events).
-  void set_next_sequence_for_testing(std::uint64_t seq) { next_seq_ = seq; }
-
  private:
   using RawFn = void (*)(void* ctx, void (*aux)(), const void* payload);
-  __extension__ using Key = unsigned __int128;
 
-  static constexpr int kSlotBits = 24;
-  static constexpr int kSeqBits = 36;
-  static constexpr std::uint64_t kSlotMask = (1ULL << kSlotBits) - 1;
-  static constexpr std::uint64_t kSeqLimit = 1ULL << kSeqBits;
+  static constexpr int kSeqBits = 60;
+  // Binary radix heap: bucket b (1..64) holds the times t > last_ whose highest bit that
+  // differs from last_ is bit b - 1. (Wider digits move each event fewer times but spread
+  // the events over many more buffers; measured slower at every population here.)
+  static constexpr std::size_t kBuckets = 65;
 
   struct Handler {
     RawFn fn;
@@ -152,13 +154,16 @@ class Kernel {
     std::uint32_t payload_size;
     std::string name;
   };
-  struct Record {
-    std::uint32_t generation = 1;
-    std::uint16_t type = 0;
-    std::uint8_t cancelled = 0;
-    std::uint8_t priority = 0;
+  /// One queued event: 64 bytes, payload inline.
+  struct Entry {
+    std::int64_t time_ns;
+    std::uint64_t order;  // priority (4 bits) | sequence (60 bits)
+    std::uint32_t slot;   // index into live_/generation_, for cancel
+    std::uint16_t type;
+    std::uint16_t reserved;
     alignas(8) unsigned char payload[kMaxPayloadBytes];
   };
+  static_assert(sizeof(Entry) == 64, "queue entries are one cache line");
   struct Observer {
     ObserverFn fn;
     void* ctx;
@@ -181,15 +186,37 @@ class Kernel {
 
   std::uint16_t add_handler(RawFn fn, void* ctx, void (*aux)(), std::size_t size,
                             std::string_view name);
-  EventId push(Time t, std::uint16_t type, Priority prio, const void* payload, std::size_t size);
+  /// Queues `e` (time, type, payload set; `reserved` carries the priority).
+  EventId push(Entry& e);
   [[noreturn]] void throw_past(Time t) const;
-  void renumber();
-  void sift_up(std::size_t i, Key k);
-  Key pop_top();
+  std::size_t bucket_of(std::int64_t t) const {
+    const auto x = static_cast<std::uint64_t>(t ^ last_);  // non-zero: t > last_
+    return static_cast<std::size_t>(64 - __builtin_clzll(x));
+  }
+  /// The lowest non-empty bucket (requires occupied_ != 0).
+  std::size_t lowest_bucket() const {
+    return static_cast<std::size_t>(__builtin_ctzll(occupied_)) + 1;
+  }
+  void bucket_push(const Entry& e);
+  void now_push(const Entry& e);
+  /// Earliest time in the lowest non-empty bucket (which holds the bucketed minimum).
+  std::int64_t bucket_min_time() const;
+  /// Makes the bucketed minimum time `t` the new base and moves its events to the instant heap.
+  void refill(std::int64_t t);
   bool run_one(Time limit);
+  bool is_live(std::uint32_t slot) const { return (live_[slot >> 6] >> (slot & 63)) & 1; }
+  void set_live(std::uint32_t slot, bool on) {
+    const std::uint64_t bit = 1ULL << (slot & 63);
+    if (on) live_[slot >> 6] |= bit; else live_[slot >> 6] &= ~bit;
+  }
 
-  std::vector<Key> heap_;
-  std::vector<Record> records_;
+  std::vector<Entry> buckets_[kBuckets];
+  std::int64_t bucket_min_[kBuckets];  // earliest time in each non-empty bucket
+  std::uint64_t occupied_ = 0;         // bit b - 1 set when bucket b is non-empty
+  std::int64_t last_ = 0;           // the radix heap's base time; every bucketed time > last_
+  std::vector<Entry> instant_;      // binary min-heap on (time, order): times <= last_
+  std::vector<std::uint64_t> live_;
+  std::vector<std::uint32_t> generation_;
   std::vector<std::uint32_t> free_;
   std::vector<Handler> handlers_;
   std::vector<Observer> observers_;
@@ -197,6 +224,7 @@ class Kernel {
   std::uint64_t next_seq_ = 0;
   std::uint64_t processed_ = 0;
   std::size_t pending_ = 0;
+  std::size_t queued_ = 0;          // entries in buckets + instant heap, cancelled included
   bool stopped_ = false;
 };
 

@@ -28,6 +28,51 @@ std::uint64_t Rng::uniform_int(std::uint64_t n) {
   return static_cast<std::uint64_t>(m >> 64);
 }
 
+namespace {
+/// Ziggurat tables for Exp(1) with 256 layers (Marsaglia and Tsang 2000, "The Ziggurat Method
+/// for Generating Random Variables", J. Stat. Softw. 5(8), procedure zigset): k = acceptance
+/// thresholds on a 32-bit draw, w = layer widths / 2^32, f = exp(-x) at the layer edges.
+struct ExpZiggurat {
+  std::uint32_t k[256];
+  double w[256];
+  double f[256];
+  static constexpr double kR = 7.697117470131487;     // start of the tail
+  static constexpr double kV = 3.949659822581572e-3;  // area of each layer
+  ExpZiggurat() {
+    constexpr double m = 4294967296.0;
+    double de = kR, te = kR;
+    const double q = kV / std::exp(-de);
+    k[0] = static_cast<std::uint32_t>((de / q) * m);
+    k[1] = 0;
+    w[0] = q / m;
+    w[255] = de / m;
+    f[0] = 1.0;
+    f[255] = std::exp(-de);
+    for (int i = 254; i >= 1; --i) {
+      de = -std::log(kV / de + std::exp(-de));
+      k[i + 1] = static_cast<std::uint32_t>((de / te) * m);
+      te = de;
+      f[i] = std::exp(-de);
+      w[i] = de / m;
+    }
+  }
+};
+const ExpZiggurat kExpZig;
+}  // namespace
+
+double Rng::standard_exponential() {
+  for (;;) {
+    const std::uint64_t u = next_u64();
+    const auto i = static_cast<std::size_t>(u & 0xFF);       // layer: the low 8 bits
+    const auto j = static_cast<std::uint32_t>(u >> 32);       // position: the high 32 bits
+    const double x = j * kExpZig.w[i];
+    if (j < kExpZig.k[i]) return x;                           // inside the layer's rectangle
+    if (i == 0) return ExpZiggurat::kR - std::log1p(-uniform());  // the tail beyond kR
+    // The wedge: accept under the density exp(-x).
+    if (kExpZig.f[i] + uniform() * (kExpZig.f[i - 1] - kExpZig.f[i]) < std::exp(-x)) return x;
+  }
+}
+
 double Rng::normal() {
   if (has_cached_) {
     has_cached_ = false;

@@ -59,8 +59,11 @@ class Rng {
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   /// Uniform integer in [0, n), unbiased (Lemire's multiply-shift with rejection). n > 0.
   std::uint64_t uniform_int(std::uint64_t n);
-  /// Exponential with the given mean, by inversion: -mean * ln(1 - U).
-  double exponential(double mean = 1.0) { return -mean * std::log1p(-uniform()); }
+  /// Exponential with the given mean, by the ziggurat method (Marsaglia and Tsang 2000,
+  /// 256 layers): one 64-bit draw and a table look-up in 98.9% of calls, the exact tail by
+  /// inversion otherwise.
+  double exponential(double mean = 1.0) { return mean * standard_exponential(); }
+  double standard_exponential();
   /// Standard normal by the Box-Muller transform (one value per call; the pair's second
   /// value is cached so that two calls consume two uniforms).
   double normal();

@@ -78,7 +78,11 @@ double run_std_pq(std::size_t population, std::uint64_t events) {
 
 int bench_des(const BenchOptions& options) {
   BenchReport report("des", options.json);
-  const std::vector<std::size_t> populations = {1000, 100000, 1000000};
+  std::vector<std::size_t> populations = {1000, 100000, 1000000};
+  if (!options.extra.empty()) {  // `cosearch bench des 1000 100000`: chosen populations only
+    populations.clear();
+    for (const std::string& a : options.extra) populations.push_back(std::stoul(a));
+  }
   for (std::size_t n : populations) {
     const std::uint64_t events = options.quick ? 200000 : std::max<std::uint64_t>(5000000, 5 * n);
     // Interleave and keep the best of three, so a busy neighbour core hurts neither side more.

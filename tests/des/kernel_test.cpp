@@ -266,17 +266,41 @@ TEST(Kernel, RandomScheduleMatchesReferenceStableSort) {
   EXPECT_EQ(load.order, expected);
 }
 
-TEST(Kernel, SequenceOverflowRenumbersWithoutChangingOrder) {
+TEST(Kernel, EventsAfterACancelledBatchStillRunInOrder) {
+  // A cancelled event at 10 s comes up first and is skipped; now() stays at 1 s, so events
+  // may still be scheduled between 1 s and 10 s and must run before the one at 20 s.
   Kernel k;
   Recorder rec{&k, {}, {}};
   auto type = k.register_handler<Tag>(rec);
-  k.set_next_sequence_for_testing((1ULL << 36) - 3);
-  for (int i = 0; i < 8; ++i) k.schedule_at(1_s, type, Tag{i});  // wraps after three
-  EventId c = k.schedule_at(1_s, type, Tag{8});
-  k.cancel(c);
-  k.schedule_at(1_s, type, Tag{9});
+  k.schedule_at(1_s, type, Tag{1});
   k.run();
-  EXPECT_EQ(rec.ids, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 9}));
+  EventId c = k.schedule_at(10_s, type, Tag{10});
+  k.schedule_at(20_s, type, Tag{20});
+  k.cancel(c);
+  k.run_until(15_s);
+  EXPECT_EQ(k.now(), 15_s);
+  k.schedule_at(15_s, type, Tag{15});
+  k.schedule_at(16_s, type, Tag{16});
+  k.run();
+  EXPECT_EQ(rec.ids, (std::vector<int>{1, 15, 16, 20}));
+}
+
+TEST(Kernel, HigherPriorityScheduledAtTheSameInstantRunsNext) {
+  struct Spawner {
+    Kernel* kernel;
+    EventType<Tag> type;
+    std::vector<int> ids;
+    void operator()(const Tag& t) {
+      ids.push_back(t.id);
+      if (t.id == 0) kernel->schedule_in(0_ns, type, Tag{99}, kHighestPriority);
+    }
+  };
+  Kernel k;
+  Spawner s{&k, {}, {}};
+  s.type = k.register_handler<Tag>(s);
+  for (int i = 0; i < 3; ++i) k.schedule_at(1_s, s.type, Tag{i});
+  k.run();
+  EXPECT_EQ(s.ids, (std::vector<int>{0, 99, 1, 2}));
 }
 
 }  // namespace

@@ -75,6 +75,29 @@ TEST(Rng, ExponentialHasRequestedMean) {
   EXPECT_NEAR(sq / n - mean * mean, 4.0, 0.1);                   // variance mean^2
 }
 
+TEST(Rng, ExponentialTailProbabilitiesMatchTheDensity) {
+  // P(X > x) = exp(-x): 0.3679 at 1, 0.04979 at 3, 6.74e-3 at 5, 4.54e-5 at 10 (the tail
+  // beyond the ziggurat's r = 7.70 is drawn separately). n = 1e6; sd of each fraction is
+  // sqrt(p(1-p)/n); allow 5 sd.
+  Rng r{19};
+  const int n = 1000000;
+  int above1 = 0, above3 = 0, above5 = 0, above10 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = r.standard_exponential();
+    above1 += x > 1;
+    above3 += x > 3;
+    above5 += x > 5;
+    above10 += x > 10;
+  }
+  auto check = [&](int count, double p) {
+    EXPECT_NEAR(count / double(n), p, 5 * std::sqrt(p * (1 - p) / n)) << "p = " << p;
+  };
+  check(above1, std::exp(-1.0));
+  check(above3, std::exp(-3.0));
+  check(above5, std::exp(-5.0));
+  check(above10, std::exp(-10.0));
+}
+
 TEST(Rng, NormalHasZeroMeanUnitVariance) {
   Rng r{13};
   double sum = 0, sq = 0;
