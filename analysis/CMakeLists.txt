@@ -1,1 +1,7 @@
-# analysis: filled in by its issue
+# analysis: the SQLite results store (schema, run writer, trace sink, views, query API).
+# Depends on des (and later learning, for the trace-store interface) only: it never sees
+# radio or mission; the assembly in scenarios fills its plain row structs.
+cosearch_add_module(NAME analysis
+  SOURCES event_recorder.cpp query.cpp run_writer.cpp schema.cpp sqlite.cpp store.cpp
+  DEPS des
+  LIBS SQLite::SQLite3 fmt::fmt)

@@ -1,0 +1,328 @@
+#include "analysis/schema.h"
+
+namespace cosearch::analysis {
+namespace {
+
+// Every child table is WITHOUT ROWID with the natural key as primary key, so the rows of a
+// run (written in key order) append to the end of one B-tree and a run's rows are contiguous.
+// STRICT makes SQLite check the column types. Columns are documented in analysis/SCHEMA.md.
+constexpr std::string_view kTables = R"sql(
+CREATE TABLE meta(
+  key   TEXT PRIMARY KEY,
+  value TEXT NOT NULL
+) STRICT;
+
+CREATE TABLE runs(
+  run_id          INTEGER PRIMARY KEY,
+  kind            TEXT NOT NULL DEFAULT 'run',
+  status          TEXT NOT NULL CHECK (status IN ('done', 'failed', 'interrupted')),
+  started_at      TEXT,
+  finished_at     TEXT,
+  wall_s          REAL,
+  scenario_path   TEXT,
+  scenario_text   TEXT,
+  overrides       TEXT,
+  seed            INTEGER,
+  git_revision    TEXT,
+  spectrum_policy TEXT,
+  search_policy   TEXT,
+  episodes        INTEGER,
+  trace_level     TEXT NOT NULL CHECK (trace_level IN ('summary', 'cycles', 'full')),
+  batch           TEXT,
+  label           TEXT,
+  error           TEXT,
+  host            TEXT,
+  threads         INTEGER,
+  uavs            INTEGER,
+  channels        INTEGER,
+  jammers         INTEGER,
+  grid_x          INTEGER,
+  grid_y          INTEGER,
+  slots_per_cycle INTEGER,
+  cycle_limit     INTEGER
+) STRICT;
+CREATE INDEX runs_by_batch ON runs(batch, label);
+
+CREATE TABLE run_params(
+  run_id INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  key    TEXT NOT NULL,
+  value  TEXT NOT NULL,
+  PRIMARY KEY (run_id, key)
+) STRICT, WITHOUT ROWID;
+CREATE INDEX run_params_by_key ON run_params(key, value);
+
+CREATE TABLE episodes(
+  run_id               INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode              INTEGER NOT NULL,
+  seed                 INTEGER,
+  cycles               INTEGER NOT NULL,
+  completed            INTEGER NOT NULL CHECK (completed IN (0, 1)),
+  cycles_to_completion INTEGER GENERATED ALWAYS AS (CASE WHEN completed THEN cycles END) VIRTUAL,
+  initial_coverage     REAL,
+  final_coverage       REAL,
+  targets              INTEGER,
+  targets_found        INTEGER,
+  wrongly_cleared      INTEGER,
+  slots                INTEGER NOT NULL,
+  mean_sum_rate_bps    REAL,
+  genie_sum_rate_bps   REAL,
+  upload_success_rate  REAL,
+  switches             INTEGER,
+  jammed_uav_slots     INTEGER,
+  collided_uav_slots   INTEGER,
+  total_reward         REAL,
+  wall_s               REAL,
+  PRIMARY KEY (run_id, episode)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE cycles(
+  run_id      INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode     INTEGER NOT NULL,
+  cycle       INTEGER NOT NULL,
+  time_s      REAL,
+  coverage    REAL,
+  uncertainty REAL,
+  uploads_ok  INTEGER,
+  reward      REAL,
+  PRIMARY KEY (run_id, episode, cycle)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE uav_cycles(
+  run_id     INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode    INTEGER NOT NULL,
+  cycle      INTEGER NOT NULL,
+  uav        INTEGER NOT NULL,
+  x          INTEGER NOT NULL,
+  y          INTEGER NOT NULL,
+  heading    INTEGER CHECK (heading BETWEEN 0 AND 8),
+  mu         INTEGER NOT NULL CHECK (mu IN (0, 1)),
+  data_bits  REAL,
+  r_max_bits REAL,
+  PRIMARY KEY (run_id, episode, cycle, uav)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE targets(
+  run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode INTEGER NOT NULL,
+  target  INTEGER NOT NULL,
+  x       INTEGER NOT NULL,
+  y       INTEGER NOT NULL,
+  found   INTEGER CHECK (found IN (0, 1)),
+  PRIMARY KEY (run_id, episode, target)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE tpm(
+  run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode INTEGER NOT NULL,
+  stage   TEXT NOT NULL CHECK (stage IN ('initial', 'final')),
+  x       INTEGER NOT NULL,
+  y       INTEGER NOT NULL,
+  p       REAL NOT NULL,
+  PRIMARY KEY (run_id, episode, stage, x, y)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE slots(
+  run_id   INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode  INTEGER NOT NULL,
+  cycle    INTEGER NOT NULL,
+  slot     INTEGER NOT NULL,
+  uav      INTEGER NOT NULL,
+  channel  INTEGER NOT NULL,
+  time_s   REAL,
+  sinr_db  REAL,
+  rate_bps REAL,
+  jammed   INTEGER NOT NULL,
+  collided INTEGER NOT NULL,
+  switched INTEGER NOT NULL,
+  PRIMARY KEY (run_id, episode, cycle, slot, uav)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE jammer_slots(
+  run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode INTEGER NOT NULL,
+  cycle   INTEGER NOT NULL,
+  slot    INTEGER NOT NULL,
+  jammer  INTEGER NOT NULL,
+  channel INTEGER NOT NULL,
+  overlap REAL NOT NULL,
+  PRIMARY KEY (run_id, episode, cycle, slot, jammer, channel)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE events(
+  run_id   INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode  INTEGER NOT NULL,
+  seq      INTEGER NOT NULL,
+  time_ns  INTEGER NOT NULL,
+  type     INTEGER NOT NULL,
+  priority INTEGER NOT NULL,
+  PRIMARY KEY (run_id, episode, seq)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE event_types(
+  run_id INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  type   INTEGER NOT NULL,
+  name   TEXT NOT NULL,
+  PRIMARY KEY (run_id, type)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE train_episodes(
+  run_id         INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  task           TEXT NOT NULL,
+  algo           TEXT NOT NULL,
+  episode        INTEGER NOT NULL,
+  reward         REAL,
+  steps          INTEGER,
+  wall_s         REAL,
+  genie_fraction REAL,
+  cycles         INTEGER,
+  coverage       REAL,
+  policy_loss    REAL,
+  value_loss     REAL,
+  entropy        REAL,
+  PRIMARY KEY (run_id, task, algo, episode)
+) STRICT, WITHOUT ROWID;
+)sql";
+
+// Run-level means are weighted so that they equal the mean over all slots (rates) or all
+// UAV-cycles (upload success) of the run, not the mean of per-episode means: episodes that
+// complete early have fewer slots.
+constexpr std::string_view kViews = R"sql(
+CREATE VIEW throughput AS
+SELECT e.run_id, e.episode,
+       e.mean_sum_rate_bps / 1e6 AS mean_sum_rate_mbps,
+       e.genie_sum_rate_bps / 1e6 AS genie_sum_rate_mbps,
+       e.mean_sum_rate_bps / NULLIF(e.genie_sum_rate_bps, 0) AS genie_fraction,
+       e.upload_success_rate,
+       CAST(e.switches AS REAL) / NULLIF(e.slots, 0) AS switches_per_slot,
+       CAST(e.jammed_uav_slots AS REAL) / NULLIF(e.slots * r.uavs, 0) AS jammed_fraction,
+       CAST(e.collided_uav_slots AS REAL) / NULLIF(e.slots * r.uavs, 0) AS collided_fraction,
+       e.slots
+FROM episodes e JOIN runs r USING (run_id);
+
+CREATE VIEW coverage_curve AS
+SELECT run_id, episode, cycle, coverage FROM (
+  SELECT e.run_id, e.episode, 0 AS cycle, e.initial_coverage AS coverage
+  FROM episodes e
+  WHERE EXISTS (SELECT 1 FROM cycles c WHERE c.run_id = e.run_id AND c.episode = e.episode)
+  UNION ALL
+  SELECT run_id, episode, cycle, coverage FROM cycles)
+ORDER BY run_id, episode, cycle;
+
+CREATE VIEW search_steps AS
+SELECT run_id, episode, cycles_to_completion, cycles, completed, final_coverage,
+       targets, targets_found, wrongly_cleared
+FROM episodes;
+
+CREATE VIEW run_list AS
+SELECT run_id, kind, status, started_at, finished_at, wall_s, scenario_path, overrides, seed,
+       git_revision, spectrum_policy, search_policy, episodes, trace_level, batch, label,
+       uavs, channels, jammers, grid_x, grid_y, slots_per_cycle, cycle_limit, error
+FROM runs;
+
+CREATE VIEW run_summary AS
+SELECT r.run_id, r.kind, r.status, r.label, r.spectrum_policy, r.search_policy, r.seed,
+       r.jammers, r.trace_level,
+       count(e.episode) AS episodes,
+       sum(e.mean_sum_rate_bps * e.slots) / NULLIF(sum(e.slots), 0) / 1e6 AS mean_sum_rate_mbps,
+       sum(e.mean_sum_rate_bps * e.slots) / NULLIF(sum(e.genie_sum_rate_bps * e.slots), 0)
+         AS genie_fraction,
+       sum(e.upload_success_rate * e.cycles) / NULLIF(sum(e.cycles), 0) AS upload_success_rate,
+       CAST(sum(e.switches) AS REAL) / NULLIF(sum(e.slots), 0) AS switches_per_slot,
+       avg(e.completed) AS completion_rate,
+       avg(e.cycles_to_completion) AS mean_cycles_to_completion,
+       avg(e.cycles) AS mean_cycles,
+       avg(e.final_coverage) AS mean_final_coverage,
+       avg(e.targets_found) AS mean_targets_found,
+       avg(e.wrongly_cleared) AS mean_wrongly_cleared,
+       r.started_at, r.wall_s, r.git_revision, r.error
+FROM runs r LEFT JOIN episodes e USING (run_id)
+GROUP BY r.run_id;
+
+CREATE VIEW sweep_summary AS
+SELECT r.batch, r.label, r.spectrum_policy, r.search_policy, r.jammers,
+       count(DISTINCT r.run_id) AS runs,
+       count(e.episode) AS episodes,
+       sum(e.mean_sum_rate_bps * e.slots) / NULLIF(sum(e.slots), 0) / 1e6 AS mean_sum_rate_mbps,
+       min(e.mean_sum_rate_bps) / 1e6 AS min_sum_rate_mbps,
+       max(e.mean_sum_rate_bps) / 1e6 AS max_sum_rate_mbps,
+       sum(e.mean_sum_rate_bps * e.slots) / NULLIF(sum(e.genie_sum_rate_bps * e.slots), 0)
+         AS genie_fraction,
+       sum(e.upload_success_rate * e.cycles) / NULLIF(sum(e.cycles), 0) AS upload_success_rate,
+       avg(e.completed) AS completion_rate,
+       avg(e.cycles_to_completion) AS mean_cycles_to_completion,
+       avg(e.cycles) AS mean_cycles,
+       avg(e.final_coverage) AS mean_final_coverage,
+       min(r.run_id) AS first_run_id,
+       max(r.run_id) AS last_run_id
+FROM runs r JOIN episodes e USING (run_id)
+WHERE r.status = 'done'
+GROUP BY r.batch, r.label, r.spectrum_policy, r.search_policy, r.jammers;
+
+CREATE VIEW run_parameters AS
+SELECT p.run_id, r.batch, r.label, p.key, p.value
+FROM run_params p JOIN runs r USING (run_id);
+
+CREATE VIEW training_curve AS
+SELECT t.run_id, r.seed, r.label, t.task, t.algo, t.episode, t.reward, t.steps,
+       t.genie_fraction, t.cycles, t.coverage, t.policy_loss, t.value_loss, t.entropy, t.wall_s
+FROM train_episodes t JOIN runs r USING (run_id);
+
+CREATE VIEW trajectories AS
+SELECT run_id, episode, uav, cycle, x, y, heading, mu, data_bits, r_max_bits
+FROM uav_cycles;
+
+CREATE VIEW target_layout AS
+SELECT run_id, episode, target, x, y, found
+FROM targets;
+
+CREATE VIEW tpm_map AS
+SELECT run_id, episode, stage, x, y, p
+FROM tpm;
+
+CREATE VIEW slot_choices AS
+SELECT s.run_id, s.episode, s.cycle, s.slot,
+       (s.cycle - 1) * r.slots_per_cycle + s.slot AS slot_index,
+       s.time_s, s.uav, s.channel, s.sinr_db, s.rate_bps / 1e6 AS rate_mbps,
+       s.jammed, s.collided, s.switched
+FROM slots s JOIN runs r USING (run_id);
+
+CREATE VIEW jammed_channels AS
+SELECT j.run_id, j.episode, j.cycle, j.slot,
+       (j.cycle - 1) * r.slots_per_cycle + j.slot AS slot_index,
+       j.channel, count(*) AS jammers, max(j.overlap) AS overlap
+FROM jammer_slots j JOIN runs r USING (run_id)
+GROUP BY j.run_id, j.episode, j.cycle, j.slot, j.channel;
+
+CREATE VIEW event_trace AS
+SELECT e.run_id, e.episode, e.seq, e.time_ns, e.time_ns * 1e-9 AS time_s, e.type,
+       t.name, e.priority
+FROM events e LEFT JOIN event_types t ON t.run_id = e.run_id AND t.type = e.type;
+)sql";
+
+}  // namespace
+
+std::string_view schema_tables_sql() { return kTables; }
+std::string_view schema_views_sql() { return kViews; }
+
+const std::vector<ViewInfo>& documented_views() {
+  static const std::vector<ViewInfo> views = {
+      {"throughput",
+       "per run and episode: mean sum rate (Mbit/s), genie fraction, uploads, switches"},
+      {"coverage_curve", "per run, episode and cycle: coverage (cycle 0 = initial)"},
+      {"search_steps", "per run and episode: cycles to completion (NULL if not completed)"},
+      {"run_list", "every run: status, times, scenario, seed, revision, policies, error"},
+      {"run_summary", "per run: episodes, slot-weighted throughput, completion, coverage"},
+      {"sweep_summary", "per sweep batch and cell: runs, throughput, cycles, coverage"},
+      {"run_parameters", "per run: the sweep grid's key = value assignments"},
+      {"training_curve", "per training run, task, algorithm and episode: reward and extras"},
+      {"trajectories", "per run, episode, UAV and cycle: cell, heading, mu (trace >= cycles)"},
+      {"target_layout", "per run and episode: target cells and how they ended"},
+      {"tpm_map", "per run, episode and stage (initial/final): the GTPM cell by cell"},
+      {"slot_choices", "per UAV and slot: channel, SINR, rate, jammed/collided (trace full)"},
+      {"jammed_channels", "per slot and channel: jammers on it (trace full)"},
+      {"event_trace", "every kernel event with its type name (trace full)"},
+  };
+  return views;
+}
+
+}  // namespace cosearch::analysis

@@ -1,0 +1,29 @@
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace cosearch::analysis {
+
+/// Version of the tables written by this build (meta.schema_version and PRAGMA user_version).
+/// A database with a higher version is refused; views may change within a version (they are
+/// recreated on open), tables may not.
+inline constexpr int kSchemaVersion = 1;
+/// PRAGMA application_id of every cosearch results database: 'CoSR'.
+inline constexpr std::int32_t kApplicationId = 0x436F5352;
+
+/// The CREATE TABLE / CREATE INDEX statements of version kSchemaVersion.
+std::string_view schema_tables_sql();
+/// The CREATE VIEW statements: the stable query interface documented in analysis/SCHEMA.md.
+std::string_view schema_views_sql();
+
+/// One documented view.
+struct ViewInfo {
+  std::string_view name;
+  std::string_view summary;
+};
+/// Every documented view, in the order `cosearch query DB --list` prints them.
+const std::vector<ViewInfo>& documented_views();
+
+}  // namespace cosearch::analysis

@@ -1,0 +1,197 @@
+#include "analysis/store.h"
+
+#include <fstream>
+#include <set>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include "analysis/schema.h"
+#include "des/error.h"
+#include "tests/analysis/temp_dir.h"
+
+namespace cosearch::analysis {
+namespace {
+
+using testing::TempDir;
+
+std::int64_t int_at(Store& s, const std::string& sql) {
+  const ResultTable t = s.query(sql);
+  return std::get<std::int64_t>(t.rows.at(0).at(0));
+}
+std::string text_at(Store& s, const std::string& sql) {
+  const ResultTable t = s.query(sql);
+  return std::get<std::string>(t.rows.at(0).at(0));
+}
+
+// Runs raw SQL on a file with the plain SQLite API (someone else's program).
+void raw_exec(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* err = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
+  EXPECT_EQ(rc, SQLITE_OK) << (err ? err : "");
+  sqlite3_free(err);
+  sqlite3_close(db);
+}
+
+// Returns the InputError message of opening `path`, or "" when it opened.
+std::string open_error(const std::string& path, StoreOptions options = {}) {
+  try {
+    Store s(path, options);
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Store, FirstOpenCreatesVersionedSchema) {
+  TempDir dir;
+  Store s(dir.file("a.db"));
+  EXPECT_EQ(text_at(s, "SELECT value FROM meta WHERE key = 'schema_version'"), "1");
+  EXPECT_EQ(int_at(s, "PRAGMA user_version"), kSchemaVersion);
+  EXPECT_EQ(int_at(s, "PRAGMA application_id"), 0x436F5352);
+  EXPECT_EQ(text_at(s, "PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(int_at(s, "PRAGMA foreign_keys"), 1);
+  EXPECT_EQ(int_at(s, "PRAGMA synchronous"), 1);  // NORMAL
+  EXPECT_EQ(int_at(s, "PRAGMA busy_timeout"), 60000);
+  for (const char* table :
+       {"runs", "run_params", "episodes", "cycles", "uav_cycles", "targets", "tpm", "slots",
+        "jammer_slots", "events", "event_types", "train_episodes"}) {
+    EXPECT_EQ(int_at(s, fmt::format("SELECT count(*) FROM sqlite_master WHERE type = 'table' "
+                                    "AND name = '{}'",
+                                    table)),
+              1)
+        << table;
+  }
+}
+
+TEST(Store, ReopenKeepsRowsAndSchema) {
+  TempDir dir;
+  const std::string path = dir.file("a.db");
+  {
+    Store s(path);
+    s.exec("INSERT INTO runs(status, trace_level) VALUES ('done', 'cycles')");
+  }
+  Store again(path);
+  EXPECT_EQ(int_at(again, "SELECT count(*) FROM runs"), 1);
+  EXPECT_EQ(int_at(again, "SELECT count(*) FROM meta WHERE key = 'schema_version'"), 1);
+  Store ro(path, {.read_only = true});
+  EXPECT_EQ(int_at(ro, "SELECT count(*) FROM runs"), 1);
+}
+
+TEST(Store, EveryDocumentedViewExistsAndNoOther) {
+  TempDir dir;
+  Store s(dir.file("a.db"));
+  std::set<std::string> documented;
+  for (const ViewInfo& v : documented_views()) documented.insert(std::string(v.name));
+  const std::vector<std::string> in_db = s.view_names();
+  EXPECT_EQ(std::set<std::string>(in_db.begin(), in_db.end()), documented);
+  EXPECT_TRUE(documented.count("throughput") && documented.count("coverage_curve") &&
+              documented.count("search_steps"));
+  // Every view runs on an empty database.
+  for (const std::string& v : in_db) EXPECT_NO_THROW(s.query("SELECT * FROM " + v)) << v;
+}
+
+TEST(Store, ChangedViewsAreRecreatedOnOpen) {
+  TempDir dir;
+  const std::string path = dir.file("a.db");
+  { Store s(path); }
+  // An older build of the same schema version left a different view definition behind.
+  raw_exec(path,
+           "DROP VIEW search_steps; CREATE VIEW search_steps AS SELECT 1 AS stale; "
+           "UPDATE meta SET value = 'old' WHERE key = 'views_digest';");
+  Store s(path);
+  const ResultTable t = s.query("SELECT * FROM search_steps");
+  ASSERT_FALSE(t.columns.empty());
+  EXPECT_EQ(t.columns[0], "run_id");
+}
+
+TEST(Store, TextFileIsRefusedNamingTheFile) {
+  TempDir dir;
+  const std::string path = dir.file("notes.txt");
+  std::ofstream(path) << "these are my notes, not a database\n";
+  const std::string msg = open_error(path);
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a SQLite database"), std::string::npos) << msg;
+  // Not touched: still the text.
+  std::ifstream in(path);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first, "these are my notes, not a database");
+}
+
+TEST(Store, ForeignSqliteDatabaseIsRefused) {
+  TempDir dir;
+  const std::string path = dir.file("other.db");
+  raw_exec(path, "CREATE TABLE invoices(id INTEGER PRIMARY KEY, amount REAL);");
+  const std::string msg = open_error(path);
+  EXPECT_NE(msg.find("not a cosearch results database"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("invoices"), std::string::npos) << msg;
+  EXPECT_NE(open_error(path, {.read_only = true}), "");
+}
+
+TEST(Store, OurApplicationIdWithoutMetaIsRefused) {
+  TempDir dir;
+  const std::string path = dir.file("odd.db");
+  raw_exec(path, "PRAGMA application_id = 1131369298; CREATE TABLE t(x);");
+  EXPECT_NE(open_error(path).find("no schema_version"), std::string::npos);
+}
+
+TEST(Store, NewerSchemaVersionIsRefused) {
+  TempDir dir;
+  const std::string path = dir.file("future.db");
+  { Store s(path); }
+  raw_exec(path,
+           "UPDATE meta SET value = '2' WHERE key = 'schema_version'; "
+           "PRAGMA user_version = 2;");
+  const std::string msg = open_error(path);
+  EXPECT_NE(msg.find("schema_version = \"2\""), std::string::npos) << msg;
+  EXPECT_NE(msg.find("newer than this build"), std::string::npos) << msg;
+  EXPECT_NE(open_error(path, {.read_only = true}), "");
+}
+
+TEST(Store, ReadOnlyOpenOfMissingFileFailsAndCreatesNothing) {
+  TempDir dir;
+  const std::string path = dir.file("missing.db");
+  EXPECT_NE(open_error(path, {.read_only = true}).find("cannot open"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST(Store, ReadOnlyOpenOfEmptyFileIsRefused) {
+  TempDir dir;
+  const std::string path = dir.file("empty.db");
+  std::ofstream{path};
+  EXPECT_NE(open_error(path, {.read_only = true}).find("empty database"), std::string::npos);
+}
+
+TEST(Store, ReadOnlyStoreRejectsWrites) {
+  TempDir dir;
+  const std::string path = dir.file("a.db");
+  { Store s(path); }
+  Store ro(path, {.read_only = true});
+  EXPECT_THROW(ro.exec("INSERT INTO runs(status, trace_level) VALUES ('done', 'cycles')"),
+               StoreError);
+}
+
+TEST(Store, QueryRejectsTwoStatements) {
+  TempDir dir;
+  Store s(dir.file("a.db"));
+  EXPECT_THROW(s.query("SELECT 1; SELECT 2"), StoreError);
+  EXPECT_EQ(s.query("-- a comment\nSELECT 41 + 1 AS x; -- trailing\n").rows.at(0).at(0),
+            Value(std::int64_t{42}));
+}
+
+TEST(Store, UtcTimestampIsIso8601) {
+  const std::string t = utc_now_iso();
+  ASSERT_EQ(t.size(), 24u) << t;  // 2026-12-12T07:15:15.123Z
+  EXPECT_EQ(t[4], '-');
+  EXPECT_EQ(t[10], 'T');
+  EXPECT_EQ(t[19], '.');
+  EXPECT_EQ(t.back(), 'Z');
+}
+
+}  // namespace
+}  // namespace cosearch::analysis
