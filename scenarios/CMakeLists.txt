@@ -3,10 +3,11 @@
 set(COSEARCH_SCENARIO_SOURCES
   bench.cpp
   bench_des.cpp
+  bench_radio.cpp
   cli.cpp
   progress.cpp
 )
-set(COSEARCH_SCENARIO_DEPS des)
+set(COSEARCH_SCENARIO_DEPS des radio)
 
 cosearch_add_module(NAME scenarios
   SOURCES ${COSEARCH_SCENARIO_SOURCES}
