@@ -32,6 +32,7 @@ class Claims {
   void begin(const Grid& g) {
     if (mark_.size() != static_cast<std::size_t>(g.cells())) {
       mark_.assign(static_cast<std::size_t>(g.cells()), 0);
+      targets_.reserve(static_cast<std::size_t>(g.cells()));
       epoch_ = 0;
     }
     ++epoch_;
@@ -58,16 +59,17 @@ class Claims {
   std::vector<Cell> targets_;
 };
 
-// Uncertainty the footprint at `at` would observe in `map`, over cells nobody claimed and that
-// can still change.
-double footprint_gain(const SearchView& v, const Tpm& map, Cell at, const Claims& claims) {
+// Uncertainty the footprint at `at` would observe, over cells nobody claimed and that can
+// still change. Reads the GTPM and its cached u: at decision time every LTPM equals the GTPM.
+double footprint_gain(const SearchView& v, Cell at, const Claims& claims) {
   double gain = 0.0;
   for (Cell o : v.footprint.offsets) {
     const Cell c{at.x + o.x, at.y + o.y};
     if (!v.grid.contains(c)) continue;
-    const int idx = v.grid.index(c);
-    const double q = map.q[static_cast<std::size_t>(idx)];
-    if (!claims.taken(idx) && counts(q, v.model)) gain += uncertainty(q, v.model);
+    const auto idx = static_cast<std::size_t>(v.grid.index(c));
+    if (!claims.taken(static_cast<int>(idx)) && counts(v.gtpm.q[idx], v.model)) {
+      gain += v.uncertainty[idx];
+    }
   }
   return gain;
 }
@@ -100,17 +102,16 @@ Action steer(const SearchView& v, std::size_t i, Cell target) {
   return best;
 }
 
-// The nearest cell (Chebyshev, then Euclidean, then index) that is unresolved in `map` and
+// The nearest cell (Chebyshev, then Euclidean, then index) unresolved in the GTPM and
 // away from other UAVs' claims and targets; ignoring those when nothing else is left. False
 // when the map has no unresolved cell.
-bool nearest_unresolved(const SearchView& v, const Tpm& map, Cell from, const Claims& claims,
-                        Cell& out) {
+bool nearest_unresolved(const SearchView& v, Cell from, const Claims& claims, Cell& out) {
   const int avoid = 2 * v.footprint.reach;
+  const std::span<const int> cells = v.unresolved;
   for (int pass = 0; pass < 2; ++pass) {
     bool found = false;
     int best_cheb = 0, best_d2 = 0;
-    for (int idx = 0; idx < v.grid.cells(); ++idx) {
-      if (is_resolved(map.q[static_cast<std::size_t>(idx)], v.model)) continue;
+    for (int idx : cells) {
       const Cell c = v.grid.cell(idx);
       if (pass == 0 && (claims.taken(idx) || claims.near_target(c, avoid))) continue;
       const int cheb = chebyshev(c, from);
@@ -140,12 +141,11 @@ Action first_allowed(const SearchView& v, std::size_t i) {
 // else is heading for. Claims the chosen next footprint.
 Action greedy_decision(const SearchView& v, std::size_t i, Claims& claims) {
   const UavState& u = v.uavs[i];
-  const Tpm& map = v.ltpm[i];
   Action best = kHover;
   double best_gain = 0.0;
   for (int d : preference_order(u.last_heading)) {
     if (!v.masks[i].allows(static_cast<Action>(d))) continue;
-    const double g = footprint_gain(v, map, step(u.cell, d), claims);
+    const double g = footprint_gain(v, step(u.cell, d), claims);
     if (g > best_gain + kGainEpsilon) {
       best = static_cast<Action>(d);
       best_gain = g;
@@ -153,7 +153,7 @@ Action greedy_decision(const SearchView& v, std::size_t i, Claims& claims) {
   }
   if (best_gain <= kGainEpsilon) {
     Cell target;
-    if (nearest_unresolved(v, map, u.cell, claims, target)) {
+    if (nearest_unresolved(v, u.cell, claims, target)) {
       best = steer(v, i, target);
       claims.add_target(target);
     } else {

@@ -24,6 +24,8 @@ struct SearchView {
   std::span<const ActionMask> masks;
   std::span<const Tpm> ltpm;  ///< one per UAV (after the broadcast: equal to the GTPM)
   const Tpm& gtpm;
+  std::span<const double> uncertainty;  ///< u = exp(-k_q |Q|) of every GTPM cell, cached
+  std::span<const int> unresolved;      ///< the GTPM's unresolved cells, ascending index
 };
 
 /// Chooses every UAV's next action once per search cycle, after the broadcast (SPEC §2, T4).

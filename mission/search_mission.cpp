@@ -40,6 +40,8 @@ SearchMission::SearchMission(des::Kernel& kernel, MissionConfig cfg, UploadLink&
   masks_.assign(n_uav, ActionMask{});
   actions_.assign(n_uav, kHover);
   mu_.assign(n_uav, 0);
+  u_.assign(n_cells, 0.0);
+  unresolved_.reserve(n_cells);
   fusion_ = make_fusion_work(grid_);
   dirty_.reserve(n_cells);
   dirty_mark_.assign(n_cells, 0);
@@ -73,7 +75,19 @@ void SearchMission::start_episode(const des::SeedTree& seeds, TargetLayout layou
   std::fill(mu_.begin(), mu_.end(), std::uint8_t{0});
   resolved_ = resolved_cells(gtpm_, model_);
   false_alarms_ = tally_targets(gtpm_, layout_, model_).false_alarms;
-  total_u_ = total_uncertainty(gtpm_, model_);
+  // u of every cell; the filler cells all share one value, so most exponentials are skipped.
+  total_u_ = 0.0;
+  double last_q = 0.0, last_u = uncertainty(0.0, model_);
+  for (std::size_t c = 0; c < u_.size(); ++c) {
+    const double q = gtpm_.q[c];
+    if (q != last_q) {
+      last_q = q;
+      last_u = uncertainty(q, model_);
+    }
+    u_[c] = last_u;
+    total_u_ += last_u;
+  }
+  rebuild_unresolved();
   initial_coverage_ = static_cast<double>(resolved_) / static_cast<double>(grid_.cells());
   episode_start_ = kernel_.now();
   next_cycle_ = 0;
@@ -108,7 +122,14 @@ EpisodeSummary SearchMission::summary() const { return summary_; }
 
 SearchView SearchMission::view() const {
   const std::uint64_t cycle = next_cycle_ == 0 ? 0 : next_cycle_ - 1;
-  return SearchView{grid_, footprint_, model_, cycle, uavs_, masks_, ltpm_, gtpm_};
+  return SearchView{grid_, footprint_, model_, cycle, uavs_, masks_, ltpm_, gtpm_, u_, unresolved_};
+}
+
+void SearchMission::rebuild_unresolved() {
+  unresolved_.clear();
+  for (int c = 0; c < grid_.cells(); ++c) {
+    if (!is_resolved(gtpm_.q[static_cast<std::size_t>(c)], model_)) unresolved_.push_back(c);
+  }
 }
 
 void SearchMission::update_masks() {
@@ -147,7 +168,7 @@ void SearchMission::operator()(const Fuse& e) {
   }
   for (std::size_t i = 0; i < mu_.size(); ++i) mu_[i] = mu[i] != 0 ? 1 : 0;
   fuse_updates(gtpm_, pending_updates_, mu_, model_, cfg_.tpm.retain_unsent_updates, fusion_);
-  int changed = 0, newly = 0;
+  int changed = 0, newly = 0, reopened = 0;
   for (std::size_t k = 0; k < fusion_.cells.size(); ++k) {
     const int cell = fusion_.cells[k];
     const double before = fusion_.old_q[k];
@@ -155,14 +176,25 @@ void SearchMission::operator()(const Fuse& e) {
     mark_dirty(cell);
     if (after == before) continue;
     ++changed;
-    total_u_ += uncertainty(after, model_) - uncertainty(before, model_);
+    const double u_after = uncertainty(after, model_);
+    double& u = u_[static_cast<std::size_t>(cell)];
+    total_u_ += u_after - u;
+    u = u_after;
     const int r = (is_resolved(after, model_) ? 1 : 0) - (is_resolved(before, model_) ? 1 : 0);
     resolved_ += r;
     newly += r > 0 ? 1 : 0;
+    reopened += r < 0 ? 1 : 0;
     if (layout_.is_target[static_cast<std::size_t>(cell)] == 0) {
       false_alarms_ += (resolved_present(after, model_) ? 1 : 0) -
                        (resolved_present(before, model_) ? 1 : 0);
     }
+  }
+  if (reopened > 0) {
+    rebuild_unresolved();  // only without freeze_resolved
+  } else if (newly > 0) {
+    std::erase_if(unresolved_, [this](int c) {
+      return is_resolved(gtpm_.q[static_cast<std::size_t>(c)], model_);
+    });
   }
   result_.cells_changed = changed;
   result_.newly_resolved = newly;

@@ -166,6 +166,9 @@ class SearchMission {
   std::vector<ActionMask> masks_;
   std::vector<Action> actions_;
   std::vector<std::uint8_t> mu_;
+  std::vector<double> u_;         // uncertainty of every GTPM cell
+  std::vector<int> unresolved_;   // unresolved GTPM cells, ascending
+  void rebuild_unresolved();
   FusionWork fusion_;
   std::vector<int> dirty_;
   std::vector<std::uint64_t> dirty_mark_;

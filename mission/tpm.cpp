@@ -107,18 +107,28 @@ Tpm initial_tpm(const Grid& grid, std::span<const std::array<double, 2>> centres
   const double s1 = tpm.sigma_1_cells;
   const double norm = 1.0 / (2.0 * std::numbers::pi * s0 * s1);
   const double filler = log_odds_from_probability(tpm.eta_0);
-  for (int y = 0; y < grid.ny; ++y) {
-    for (int x = 0; x < grid.nx; ++x) {
+  // The Gaussian is separable: exp(-(dx^2/2s0^2 + dy^2/2s1^2)) = gx(x) gy(y), so each centre
+  // costs N_x + N_y exponentials instead of N_x N_y.
+  const auto nx = static_cast<std::size_t>(grid.nx);
+  const auto ny = static_cast<std::size_t>(grid.ny);
+  std::vector<double> gx(centres.size() * nx), gy(centres.size() * ny);
+  for (std::size_t m = 0; m < centres.size(); ++m) {
+    for (std::size_t x = 0; x < nx; ++x) {
+      const double dx = static_cast<double>(x) - centres[m][0];
+      gx[m * nx + x] = std::exp(-dx * dx / (2.0 * s0 * s0));
+    }
+    for (std::size_t y = 0; y < ny; ++y) {
+      const double dy = static_cast<double>(y) - centres[m][1];
+      gy[m * ny + y] = norm * std::exp(-dy * dy / (2.0 * s1 * s1));
+    }
+  }
+  for (std::size_t y = 0; y < ny; ++y) {
+    for (std::size_t x = 0; x < nx; ++x) {
       // SPEC Eq. 47: p0 = 1 - prod_m (1 - exp(-(dx^2/(2 s0^2) + dy^2/(2 s1^2))) / (2 pi s0 s1)).
       double none = 1.0;
-      for (const auto& c : centres) {
-        const double dx = x - c[0];
-        const double dy = y - c[1];
-        none *= 1.0 - norm * std::exp(-(dx * dx / (2.0 * s0 * s0) + dy * dy / (2.0 * s1 * s1)));
-      }
+      for (std::size_t m = 0; m < centres.size(); ++m) none *= 1.0 - gx[m * nx + x] * gy[m * ny + y];
       const double p = 1.0 - none;
-      map.q[static_cast<std::size_t>(grid.index(Cell{x, y}))] =
-          p < tpm.eta_0 ? filler : log_odds_from_probability(p);
+      map.q[y * nx + x] = p < tpm.eta_0 ? filler : log_odds_from_probability(p);
     }
   }
   return map;
