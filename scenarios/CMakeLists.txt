@@ -3,11 +3,12 @@
 set(COSEARCH_SCENARIO_SOURCES
   bench.cpp
   bench_des.cpp
+  bench_mission.cpp
   bench_radio.cpp
   cli.cpp
   progress.cpp
 )
-set(COSEARCH_SCENARIO_DEPS des radio)
+set(COSEARCH_SCENARIO_DEPS des mission radio)
 
 cosearch_add_module(NAME scenarios
   SOURCES ${COSEARCH_SCENARIO_SOURCES}
