@@ -7,6 +7,14 @@ cosearch_add_module(NAME learning
     nn/net.cpp
     nn/categorical.cpp
     nn/optim.cpp
+    rollout.cpp
+    trace_store.cpp
+    checkpoint.cpp
+    algo/gae.cpp
+    algo/ppo.cpp
+    algo/mixer.cpp
+    algo/qmix.cpp
+    trainer.cpp
   LIBS Eigen3::Eigen OpenMP::OpenMP_CXX)
 # GCC 12 reports false "may be used uninitialized" inside Eigen's AVX-512 intrinsics
 # (avx512fintrin.h) under -O3 -march=native; it is not our code, so it is silenced for

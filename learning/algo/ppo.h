@@ -1,0 +1,139 @@
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "learning/checkpoint.h"
+#include "learning/config_problem.h"
+#include "learning/nn/net.h"
+#include "learning/nn/optim.h"
+#include "learning/nn/value_norm.h"
+#include "learning/rollout.h"
+
+namespace cosearch::learning {
+
+/// The layers of one network between the task's input and the head.
+struct NetShape {
+  std::vector<int> conv_channels{};  ///< 3x3 conv layers on the input's map (needs a map)
+  std::vector<int> hidden{64, 64};
+  Activation activation = Activation::kReLU;
+  bool layer_norm = false;
+  bool operator==(const NetShape&) const = default;
+};
+
+/// PPO-clip settings; defaults follow SPEC and the official MAPPO implementation
+/// (Yu et al. 2022): Adam lr 5e-4, eps 1e-5, 15 epochs, 1 minibatch, clip 0.2, entropy 0.01,
+/// gradient clip 10, Huber value loss (delta 10) clipped, value normalisation on.
+struct PpoConfig {
+  bool centralized_critic = true;  ///< MAPPO: critics on the global state; false = IPPO
+  bool share_parameters = false;   ///< one actor and one critic for all agents (+ agent id)
+  NetShape actor{};
+  NetShape critic{};
+  double actor_lr = 5e-4;
+  double critic_lr = 5e-4;
+  double adam_eps = 1e-5;
+  int epochs = 15;
+  int minibatches = 1;
+  double clip = 0.2;
+  double entropy_coef = 0.01;
+  double value_loss_coef = 1.0;
+  double max_grad_norm = 10.0;
+  double huber_delta = 10.0;  ///< 0: squared error e^2/2
+  bool clip_value_loss = true;
+  bool value_norm = true;
+  bool normalize_advantages = true;
+  double gamma = 0.99;
+  double gae_lambda = 0.95;
+};
+
+/// Every problem of cfg (keys prefixed "ppo.").
+ConfigProblems validate(const PpoConfig& cfg);
+
+/// Figures of one update (means over epochs and minibatches, over all networks).
+struct PpoStats {
+  double policy_loss = 0;
+  double value_loss = 0;
+  double entropy = 0;
+  double approx_kl = 0;
+  double clip_fraction = 0;
+  double actor_grad_norm = 0;
+  double critic_grad_norm = 0;
+};
+
+/// The current inputs of `envs` parallel environments, [e][i][...] (see Rollout).
+struct StepBatch {
+  int envs = 0;
+  std::span<const float> obs;          ///< envs * agents * obs_dim
+  std::span<const std::uint8_t> mask;  ///< envs * agents * num_actions
+  std::span<const float> state;        ///< envs * state_dim (MAPPO critics only)
+};
+
+/// MAPPO / IPPO: per-agent actors on local observations with masked categorical heads,
+/// critics on the global state (MAPPO) or on the local observation (IPPO), PPO-clip with GAE.
+/// Owns its networks, optimisers, value normalisers and random streams, so that a
+/// checkpoint restores everything that the next updates depend on.
+class Ppo {
+ public:
+  Ppo(const TaskSpec& task, const PpoConfig& config, std::uint64_t seed);
+
+  const TaskSpec& task() const { return task_; }
+  const PpoConfig& config() const { return cfg_; }
+  std::int64_t updates() const { return updates_; }
+
+  /// Samples one action per agent and environment among the allowed ones; writes the
+  /// actions, their log-probabilities and the critics' (normalised) values, [e][i].
+  void act(const StepBatch& in, std::span<std::int32_t> actions, std::span<float> log_probs,
+           std::span<float> values);
+  /// The most probable allowed action per agent and environment (evaluation).
+  void act_greedy(const StepBatch& in, std::span<std::int32_t> actions);
+  /// Agent `agent`'s most probable allowed action for one observation (playback).
+  int greedy_action(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask);
+  /// The critics' outputs [e][i] (normalised when value normalisation is on).
+  void values(const StepBatch& in, std::span<float> values);
+  /// One PPO update (epochs x minibatches) from a complete rollout.
+  PpoStats update(const Rollout& rollout);
+
+  /// Writes everything (spec, config, weights, Adam moments, value normalisers, counters,
+  /// random streams).
+  void save(CheckpointWriter& w) const;
+  /// Restores a save() into this object; throws learning::Error when the checkpoint is of
+  /// another algorithm, task or shape.
+  void load(CheckpointReader& r);
+  /// Reads the spec and config that a checkpoint's header holds (to construct a Ppo for it).
+  static void read_header(CheckpointReader& r, TaskSpec& task, PpoConfig& cfg);
+
+  Net<float>& actor(int k) { return actors_[static_cast<std::size_t>(k)]; }
+  Net<float>& critic(int k) { return critics_[static_cast<std::size_t>(k)]; }
+  int num_networks() const { return static_cast<int>(actors_.size()); }
+  /// The net specs derived from the task and config (also used by benchmarks).
+  static NetSpec actor_spec(const TaskSpec& task, const PpoConfig& cfg);
+  static NetSpec critic_spec(const TaskSpec& task, const PpoConfig& cfg);
+
+ private:
+  // Rows of network k's inputs for `rows` (t, e) pairs of [r][i][...] data.
+  void actor_input(int k, const float* obs, int rows, MatrixF& out) const;
+  void critic_input(int k, const float* obs, const float* state, int rows, MatrixF& out) const;
+  void mask_input(int k, const std::uint8_t* mask, int rows, MaskMatrix& out) const;
+  // Index into [r][i] arrays of network k's j-th sample.
+  std::size_t sample_index(int k, std::size_t j) const;
+  std::size_t samples_per_row() const;
+
+  TaskSpec task_;
+  PpoConfig cfg_;
+  std::vector<Net<float>> actors_;
+  std::vector<Net<float>> critics_;
+  std::vector<Adam<float>> actor_opt_;
+  std::vector<Adam<float>> critic_opt_;
+  std::vector<ValueNorm> value_norm_;
+  Rng act_rng_;
+  Rng update_rng_;
+  std::int64_t updates_ = 0;
+
+  // Workspaces (reused, so rollouts at a fixed batch allocate nothing).
+  MatrixF in_, cin_, logp_;
+  MaskMatrix mask_;
+  Net<float>::Cache cache_, ccache_;
+};
+
+}  // namespace cosearch::learning

@@ -1,0 +1,84 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "learning/algo/ppo.h"
+#include "learning/algo/qmix.h"
+#include "learning/task.h"
+#include "learning/trace_store.h"
+
+namespace cosearch::learning {
+
+enum class Algorithm : std::uint8_t { kMappo, kIppo, kQmix, kIql };
+
+/// "mappo" | "ippo" | "qmix" | "iql"; throws learning::Error for anything else.
+Algorithm parse_algorithm(std::string_view name);
+std::string_view algorithm_name(Algorithm a);
+
+/// What train() runs. The algorithm's own settings come from `ppo` (MAPPO/IPPO: the
+/// critic input follows the algorithm) or `qmix` (QMIX/IQL: the mixer follows it).
+struct TrainerConfig {
+  Algorithm algorithm = Algorithm::kMappo;
+  int episodes = 100;           ///< stop once this many episodes have ended
+  int num_envs = 1;             ///< parallel environments, batched through the networks
+  int rollout_steps = 0;        ///< PPO: steps per env per update; 0 = the task's max_steps
+  std::uint64_t seed = 1;       ///< all learner randomness and every episode seed derive from it
+  int threads = 1;              ///< Eigen threads (results are reproducible per thread count)
+  std::string checkpoint_path;  ///< "" = none; written at the end (and every save_every)
+  int save_every = 0;           ///< episodes between checkpoints (0: only at the end)
+  PpoConfig ppo{};
+  QmixConfig qmix{};
+};
+
+/// One finished episode, passed to the per-episode callback.
+struct EpisodeReport {
+  std::int64_t episode = 0;  ///< 0, 1, ... in the order episodes end
+  int env = 0;
+  double reward = 0;         ///< the episode return, averaged over agents
+  double mean_reward = 0;    ///< reward per step (reward / steps)
+  int steps = 0;
+  bool terminated = false;   ///< false: truncated at max_steps
+  double wall_s = 0;         ///< since train() started
+  std::vector<Metric> metrics;  ///< the task's episode_metrics()
+};
+using EpisodeCallback = std::function<void(const EpisodeReport&)>;
+
+struct TrainResult {
+  std::int64_t episodes = 0;
+  std::int64_t env_steps = 0;  ///< steps summed over environments
+  std::int64_t updates = 0;
+  double wall_s = 0;
+};
+
+/// Trains `config.algorithm` on tasks from `factory` until config.episodes episodes have
+/// ended. Each rollout (PPO) or episode (QMIX/IQL) is written to `store` when given, and
+/// the update reads its batch back from it. Writes config.checkpoint_path when set.
+TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
+                  const EpisodeCallback& on_episode = {}, TraceStore* store = nullptr);
+
+/// Repeats the PPO updates of a stored training run (rollouts 0..n-1 of `store`) from the
+/// same seed, and writes the checkpoint: the weights equal the original run's bit for bit
+/// (on the same thread count). Throws learning::Error for QMIX/IQL.
+void replay_updates(const TaskSpec& task, const TrainerConfig& config, const TraceStore& store,
+                    const std::string& checkpoint_path);
+
+/// A trained policy for greedy playback (the argmax of the actor's masked distribution, or
+/// of the Q values), loaded from a checkpoint that train() wrote.
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  /// Throws learning::Error when the file is not a learner checkpoint of this version.
+  static std::unique_ptr<Policy> load(const std::string& path);
+  virtual Algorithm algorithm() const = 0;
+  virtual const TaskSpec& spec() const = 0;
+  /// Agent `agent`'s action for its observation (obs_dim floats) and mask (num_actions).
+  virtual int act(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) = 0;
+};
+
+}  // namespace cosearch::learning

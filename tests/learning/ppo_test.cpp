@@ -1,0 +1,123 @@
+#include "learning/algo/ppo.h"
+
+#include <gtest/gtest.h>
+
+#include "learning/error.h"
+#include "tests/learning/test_tasks.h"
+
+namespace cosearch::learning {
+namespace {
+
+using testing::BanditTask;
+
+// A rollout of `steps` one-step bandit episodes acted by `ppo` (context from the step index).
+Rollout collect(Ppo& ppo, int steps, std::uint64_t seed) {
+  BanditTask task;
+  Rollout r;
+  r.resize(steps, 1, task.spec());
+  std::vector<float> obs(3), state(3), v(1), rew(1);
+  std::vector<std::uint8_t> mask(4);
+  for (int t = 0; t < steps; ++t) {
+    task.reset(seed + static_cast<std::uint64_t>(t));
+    task.observation(0, obs);
+    task.state(state);
+    task.action_mask(0, mask);
+    const auto ts = static_cast<std::size_t>(t);
+    std::copy(obs.begin(), obs.end(), r.obs.begin() + static_cast<std::ptrdiff_t>(3 * ts));
+    std::copy(state.begin(), state.end(), r.state.begin() + static_cast<std::ptrdiff_t>(3 * ts));
+    std::copy(mask.begin(), mask.end(), r.mask.begin() + static_cast<std::ptrdiff_t>(4 * ts));
+    StepBatch b{1, obs, mask, state};
+    ppo.act(b, std::span<std::int32_t>(&r.action[ts], 1), std::span<float>(&r.log_prob[ts], 1),
+            std::span<float>(&r.value[ts], 1));
+    task.step(std::vector<int>{r.action[ts]}, rew);
+    r.reward[ts] = rew[0];
+    r.terminated[ts] = 1;
+  }
+  return r;
+}
+
+std::vector<float> all_weights(Ppo& p) {
+  std::vector<float> w;
+  for (int k = 0; k < p.num_networks(); ++k) {
+    for (Net<float>* n : {&p.actor(k), &p.critic(k)}) {
+      for (const Param<float>* q : n->params()) {
+        w.insert(w.end(), q->value.data(), q->value.data() + q->value.size());
+      }
+    }
+  }
+  return w;
+}
+
+TEST(Ppo, ValidateNamesTheKeyAndRange) {
+  PpoConfig c;
+  c.clip = 1.5;
+  c.epochs = 0;
+  const ConfigProblems p = validate(c);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].key, "ppo.epochs");
+  EXPECT_EQ(p[1].key, "ppo.clip");
+  EXPECT_EQ(p[1].what, "must be in (0, 1)");
+}
+
+TEST(Ppo, NeverActsOnAMaskedAction) {
+  Ppo ppo(BanditTask().spec(), PpoConfig{}, 3);
+  const Rollout r = collect(ppo, 2000, 1);
+  for (std::int32_t a : r.action) EXPECT_NE(a, 3);
+}
+
+TEST(Ppo, SaveLoadRoundTripResumesWithIdenticalResults) {
+  const TaskSpec spec = BanditTask().spec();
+  const PpoConfig cfg{.epochs = 4, .minibatches = 2};  // minibatches: the update rng matters
+  Ppo a(spec, cfg, 7);
+  for (int u = 0; u < 3; ++u) a.update(collect(a, 64, 100 * static_cast<std::uint64_t>(u)));
+  CheckpointWriter w;
+  a.save(w);
+  Ppo b(spec, cfg, 12345);  // another seed: everything must come from the checkpoint
+  CheckpointReader r(w.bytes(), "memory");
+  b.load(r);
+  EXPECT_EQ(all_weights(a), all_weights(b));
+  EXPECT_EQ(b.updates(), 3);
+  for (int u = 3; u < 6; ++u) {
+    const Rollout ra = collect(a, 64, 100 * static_cast<std::uint64_t>(u));
+    const Rollout rb = collect(b, 64, 100 * static_cast<std::uint64_t>(u));
+    EXPECT_TRUE(ra == rb) << "update " << u;  // same sampled actions: act rng restored
+    a.update(ra);
+    b.update(rb);
+  }
+  EXPECT_EQ(all_weights(a), all_weights(b));  // bit for bit
+}
+
+TEST(Ppo, LoadingAnotherShapeOrVersionIsAClearError) {
+  const TaskSpec spec = BanditTask().spec();
+  Ppo a(spec, PpoConfig{}, 1);
+  CheckpointWriter w;
+  a.save(w);
+  PpoConfig wider;
+  wider.actor.hidden = {64, 32};
+  Ppo b(spec, wider, 1);
+  CheckpointReader r(w.bytes(), "a.ckpt");
+  try {
+    b.load(r);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint a.ckpt: network layout"), std::string::npos)
+        << e.what();
+  }
+  TaskSpec other = spec;
+  other.num_actions = 5;
+  Ppo c(other, PpoConfig{}, 1);
+  CheckpointReader r2(w.bytes(), "a.ckpt");
+  EXPECT_THROW(c.load(r2), Error);
+  std::string bytes = w.bytes();
+  bytes[8] = 9;  // the version field follows the 8-byte magic
+  try {
+    CheckpointReader r3(bytes, "old.ckpt");
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "checkpoint old.ckpt: format version 9, this build reads version 1");
+  }
+  EXPECT_THROW(CheckpointReader("junk", "junk.ckpt"), Error);
+}
+
+}  // namespace
+}  // namespace cosearch::learning

@@ -1,0 +1,159 @@
+#include "learning/trainer.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <gtest/gtest.h>
+
+#include "learning/error.h"
+#include "tests/learning/test_tasks.h"
+
+namespace cosearch::learning {
+namespace {
+
+using testing::BanditTask;
+using testing::MatrixGameTask;
+using testing::TwoStepGameTask;
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("cosearch_learning_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+template <class T>
+TaskFactory factory_of() {
+  return [](int) { return std::make_unique<T>(); };
+}
+
+TEST(Trainer, ParsesAlgorithmNames) {
+  EXPECT_EQ(parse_algorithm("ippo"), Algorithm::kIppo);
+  EXPECT_EQ(algorithm_name(Algorithm::kQmix), "qmix");
+  EXPECT_THROW(parse_algorithm("dqn"), Error);
+}
+
+TEST(Trainer, MappoSolvesTheContextualBandit) {
+  // 16 envs x 8 steps = 128 one-step episodes per update; 40 updates.
+  const std::string ckpt = temp_path("bandit.ckpt");
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 40 * 128, .num_envs = 16,
+                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ckpt};
+  int reports = 0;
+  double last_rewards = 0;
+  const TrainResult res = train(factory_of<BanditTask>(), cfg, [&](const EpisodeReport& r) {
+    ++reports;
+    if (r.episode >= cfg.episodes - 128) last_rewards += r.reward;
+  });
+  EXPECT_EQ(reports, cfg.episodes);
+  EXPECT_EQ(res.updates, 40);
+  EXPECT_GT(last_rewards / 128, 0.9);  // the sampled policy is nearly greedy by then
+  auto policy = Policy::load(ckpt);
+  EXPECT_EQ(policy->algorithm(), Algorithm::kMappo);
+  const std::vector<std::uint8_t> mask{1, 1, 1, 0};
+  for (int c = 0; c < 3; ++c) {
+    std::vector<float> obs(3, 0.0f);
+    obs[static_cast<std::size_t>(c)] = 1.0f;
+    EXPECT_EQ(policy->act(0, obs, mask), (c + 1) % 3) << "context " << c;
+  }
+  std::remove(ckpt.c_str());
+}
+
+// Greedy joint action of a trained matrix-game policy.
+std::pair<int, int> greedy_pair(const std::string& ckpt) {
+  auto p = Policy::load(ckpt);
+  const std::vector<float> obs{1.0f};
+  const std::vector<std::uint8_t> mask{1, 1, 1};
+  return {p->act(0, obs, mask), p->act(1, obs, mask)};
+}
+
+TEST(Trainer, MappoAndIppoFindTheMatrixGameOptimum) {
+  for (Algorithm a : {Algorithm::kMappo, Algorithm::kIppo}) {
+    for (bool share : {false, true}) {
+      const std::string ckpt = temp_path("matrix.ckpt");
+      TrainerConfig cfg{.algorithm = a, .episodes = 60 * 128, .num_envs = 16, .rollout_steps = 8,
+                        .seed = 5, .checkpoint_path = ckpt};
+      cfg.ppo.share_parameters = share;
+      train(factory_of<MatrixGameTask>(), cfg);
+      EXPECT_EQ(greedy_pair(ckpt), std::make_pair(0, 0))
+          << algorithm_name(a) << (share ? " shared" : " separate");
+      std::remove(ckpt.c_str());
+    }
+  }
+}
+
+TEST(Trainer, TrainingThroughTheTraceStoreAndReplayingItGiveTheSameWeights) {
+  const std::string plain = temp_path("plain.ckpt");
+  const std::string stored = temp_path("stored.ckpt");
+  const std::string replayed = temp_path("replayed.ckpt");
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 5 * 64, .num_envs = 8,
+                    .rollout_steps = 8, .seed = 9, .checkpoint_path = plain};
+  train(factory_of<MatrixGameTask>(), cfg);
+  MemoryTraceStore store;
+  cfg.checkpoint_path = stored;
+  train(factory_of<MatrixGameTask>(), cfg, {}, &store);
+  EXPECT_EQ(store.rollout_count(), 5);
+  replay_updates(MatrixGameTask().spec(), cfg, store, replayed);
+  const std::string a = read_bytes(plain);
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, read_bytes(stored));
+  // The replay has no acting, so only the act rng state differs: compare the weights.
+  auto pa = Policy::load(plain);
+  auto pr = Policy::load(replayed);
+  EXPECT_EQ(greedy_pair(plain), greedy_pair(replayed));
+  std::remove(plain.c_str());
+  std::remove(stored.c_str());
+  std::remove(replayed.c_str());
+}
+
+// Greedy return of a two-step game policy.
+float two_step_return(Policy& p) {
+  TwoStepGameTask task;
+  task.reset(0);
+  std::vector<float> obs(3), rew(2);
+  const std::vector<std::uint8_t> mask{1, 1};
+  float total = 0;
+  for (int t = 0; t < 2; ++t) {
+    std::vector<int> a(2);
+    for (int i = 0; i < 2; ++i) {
+      task.observation(i, obs);
+      a[static_cast<std::size_t>(i)] = p.act(i, obs, mask);
+    }
+    task.step(a, rew);
+    total += rew[0];
+  }
+  return total;
+}
+
+TEST(Trainer, QmixSolvesTheTwoStepGameWhereIqlSettlesForSeven) {
+  // Uniform exploration throughout (epsilon 1), as in the QMIX paper's experiment: QMIX's
+  // mixer represents state 2B's payoff and reaches 8; independent learners value 2B at
+  // (1 + 8) / 2 = 4.5 < 7 against a uniform partner and choose 2A, so IQL gets 7.
+  int qmix_optimal = 0, iql_optimal = 0;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    for (Algorithm a : {Algorithm::kQmix, Algorithm::kIql}) {
+      const std::string ckpt = temp_path("two_step.ckpt");
+      TrainerConfig cfg{.algorithm = a, .episodes = 1500, .num_envs = 1, .seed = seed,
+                        .checkpoint_path = ckpt};
+      cfg.qmix.agent.hidden = {32};
+      cfg.qmix.epsilon_start = cfg.qmix.epsilon_finish = 1.0;
+      cfg.qmix.buffer_episodes = 500;
+      cfg.qmix.target_update_interval = 100;
+      train(factory_of<TwoStepGameTask>(), cfg);
+      auto p = Policy::load(ckpt);
+      const float ret = two_step_return(*p);
+      (a == Algorithm::kQmix ? qmix_optimal : iql_optimal) += ret == 8.0f ? 1 : 0;
+      std::remove(ckpt.c_str());
+    }
+  }
+  EXPECT_EQ(qmix_optimal, 3);
+  EXPECT_EQ(iql_optimal, 0);
+}
+
+}  // namespace
+}  // namespace cosearch::learning
