@@ -68,8 +68,9 @@ Store::Contents Store::inspect() {
   try {
     objects = conn_.query_int("SELECT count(*) FROM sqlite_master").value_or(0);
     app_id = conn_.query_int("PRAGMA application_id").value_or(0);
-  } catch (const StoreError& e) {
-    throw InputError(path_, "", "", fmt::format("not a SQLite database ({})", e.what()));
+  } catch (const StoreError&) {
+    throw InputError(path_, "", "",
+                     fmt::format("not a SQLite database ({})", sqlite3_errmsg(conn_.raw())));
   }
   if (objects == 0 && app_id == 0) return Contents::kEmpty;
   if (app_id != kApplicationId) {

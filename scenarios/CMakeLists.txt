@@ -5,10 +5,16 @@ set(COSEARCH_SCENARIO_SOURCES
   bench_des.cpp
   bench_mission.cpp
   bench_radio.cpp
+  bench_store.cpp
   cli.cpp
+  cmd_run.cpp
+  options.cpp
+  scenario.cpp
+  world.cpp
+  cmd_query.cpp
   progress.cpp
 )
-set(COSEARCH_SCENARIO_DEPS des mission radio)
+set(COSEARCH_SCENARIO_DEPS des mission radio analysis)
 
 cosearch_add_module(NAME scenarios
   SOURCES ${COSEARCH_SCENARIO_SOURCES}

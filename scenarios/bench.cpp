@@ -9,6 +9,7 @@ namespace cosearch::scenarios {
 const std::vector<BenchEntry>& benchmarks() {
   static const std::vector<BenchEntry> entries = {
       {"des", "hold model: kernel vs std::priority_queue at 1e3/1e5/1e6 pending", &bench_des},
+      {"store", "results store: slot and event rows/s written at trace = full", &bench_store},
       {"mission", "search cycles/s (greedy, 3 UAVs, 25x25); `mission policies`: cycles vs bounds",
        &bench_mission},
       {"radio", "spectrum slots/s (paper scenario, sense-avoid, RSSI) and kernel share", &bench_radio},
