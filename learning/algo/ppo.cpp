@@ -6,6 +6,7 @@
 #include <string>
 
 #include "learning/algo/gae.h"
+#include "learning/algo/ppo_loss.h"
 #include "learning/assert.h"
 #include "learning/error.h"
 #include "learning/nn/categorical.h"
@@ -44,17 +45,6 @@ NetSpec make_spec(const NetShape& shape, int input_dim, MapShape map, int output
                  .activation = shape.activation,
                  .layer_norm = shape.layer_norm,
                  .output_gain = gain};
-}
-
-// Huber loss with threshold d (d = 0: e^2 / 2) and its derivative in e.
-double huber(double e, double d) {
-  if (d <= 0) return 0.5 * e * e;
-  const double a = std::abs(e);
-  return a <= d ? 0.5 * e * e : d * (a - 0.5 * d);
-}
-double huber_grad(double e, double d) {
-  if (d <= 0) return e;
-  return std::clamp(e, -d, d);
 }
 
 }  // namespace
@@ -316,13 +306,9 @@ PpoStats Ppo::update(const Rollout& r) {
           ab(j) = act(s);
           const double lp = logp_(j, act(s));
           const double rho = std::exp(lp - static_cast<double>(old_logp(s)));
-          const double as = a(s);
-          const double s1 = rho * as;
-          const double s2 = std::clamp(rho, 1 - clip, 1 + clip) * as;
-          pl -= std::min(s1, s2);
-          // d/dlogp of -min(s1, s2)/B: s1 = rho A has d/dlogp = rho A; the clipped branch is
-          // flat wherever it is the smaller one.
-          c_logp(j) = s1 <= s2 ? static_cast<float>(-s1 / static_cast<double>(bsz)) : 0.0f;
+          double dlp = 0;
+          pl += clipped_surrogate_loss(lp, old_logp(s), a(s), clip, &dlp);
+          c_logp(j) = static_cast<float>(dlp / static_cast<double>(bsz));
           kl += static_cast<double>(old_logp(s)) - lp;
           clipped += std::abs(rho - 1) > clip ? 1 : 0;
           double h = 0;
@@ -348,21 +334,9 @@ PpoStats Ppo::update(const Rollout& r) {
         for (Eigen::Index j = 0; j < bsz; ++j) {
           const Eigen::Index s = idx[static_cast<std::size_t>(j)];
           const double target = cfg_.value_norm ? vn.normalize(g(s)) : g(s);
-          const double v = cc.out(j, 0);
-          const double ov = old_v(s);
-          const double vc = ov + std::clamp(v - ov, -clip, clip);
-          const double eo = target - v;
-          const double ec = target - vc;
-          const double lo_ = huber(eo, cfg_.huber_delta);
-          const double lc = huber(ec, cfg_.huber_delta);
-          double grad;
-          if (!cfg_.clip_value_loss || lo_ >= lc) {
-            vl += lo_;
-            grad = -huber_grad(eo, cfg_.huber_delta);
-          } else {
-            vl += lc;
-            grad = std::abs(v - ov) < clip ? -huber_grad(ec, cfg_.huber_delta) : 0.0;
-          }
+          double grad = 0;
+          vl += clipped_value_loss(cc.out(j, 0), old_v(s), target, clip, cfg_.huber_delta,
+                                   cfg_.clip_value_loss, &grad);
           dv(j, 0) = static_cast<float>(cfg_.value_loss_coef * grad / static_cast<double>(bsz));
         }
         critic.backward(CX, cc, dv);
