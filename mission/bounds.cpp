@@ -11,8 +11,8 @@ namespace {
 int ceil_div(long a, long b) { return static_cast<int>((a + b - 1) / b); }
 
 // The exact minimum makespan of the tour model of CompletionBounds::tour.
-int tour_bound(std::span<const Cell> nodes, std::span<const int> need,
-               std::span<const Cell> starts, int reach) {
+int tour_bound(std::span<const Cell> nodes, std::span<const int> need, std::span<const Cell> starts,
+               int reach) {
   const int n = static_cast<int>(nodes.size());
   if (n == 0) return 0;
   const std::uint32_t full = (1U << n) - 1;

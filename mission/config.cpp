@@ -52,7 +52,8 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
   const UavConfig& u = cfg.uav;
   if (u.count < 1) p.add("uav.count", u.count, "must be >= 1");
   if (grid_ok && u.count > grid.cells()) {
-    p.add("uav.count", u.count, fmt::format("more UAVs than the {} cells of the grid", grid.cells()));
+    p.add("uav.count", u.count,
+          fmt::format("more UAVs than the {} cells of the grid", grid.cells()));
   }
   if (!(u.altitude_m > 0.0)) p.add("uav.altitude_m", u.altitude_m, "must be > 0");
   if (!(u.speed_mps > 0.0)) {
@@ -115,15 +116,17 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
     // The densest packing at Chebyshev separation sep is the square lattice of pitch sep.
     const long fit = static_cast<long>((w + sep - 1) / sep) * ((h + sep - 1) / sep);
     if (t.targets > fit) {
-      p.add("tpm.targets", t.targets,
-            fmt::format("more targets than fit: at most {} on the {} x {} {} cells at separation {}",
-                        fit, w, h, t.targets_on_border ? "" : "interior", sep));
+      p.add(
+          "tpm.targets", t.targets,
+          fmt::format("more targets than fit: at most {} on the {} x {} {} cells at separation {}",
+                      fit, w, h, t.targets_on_border ? "" : "interior", sep));
     }
   }
 
   const TimingConfig& tm = cfg.timing;
   if (!(tm.cycle_s > 0.0)) p.add("timing.cycle_s", tm.cycle_s, "must be > 0");
-  if (!(tm.sense_offset_s >= 0.0)) p.add("timing.sense_offset_s", tm.sense_offset_s, "must be >= 0");
+  if (!(tm.sense_offset_s >= 0.0))
+    p.add("timing.sense_offset_s", tm.sense_offset_s, "must be >= 0");
   if (!(tm.upload_offset_s > tm.sense_offset_s)) {
     p.add("timing.upload_offset_s", tm.upload_offset_s, "must come after timing.sense_offset_s");
   }

@@ -41,17 +41,17 @@ struct SensorConfig {
 
 /// [tpm]: the target probability maps, their prior and the fusion options (SPEC §3, TPM).
 struct TpmConfig {
-  double eta_0 = 0.05;             ///< absence threshold: resolved when p <= eta_0
-  double eta_1 = 0.95;             ///< presence threshold: resolved when p >= eta_1
-  double q_clamp = 20.0;           ///< |Q| bound of the log-odds maps
-  double k_q = 1.0;                ///< uncertainty u = exp(-k_q |Q|)
-  double sigma_0_cells = 1.0;      ///< prior spread along x, cells (SPEC Eq. 47)
-  double sigma_1_cells = 1.0;      ///< prior spread along y, cells
-  int targets = 15;                ///< stationary targets, at most one per cell
-  int min_target_separation = 3;   ///< Chebyshev distance between targets, cells
-  bool targets_on_border = false;  ///< false: targets only on interior cells
-  double prior_error_sigma = 0.0;  ///< Gaussian offset of the prior centres, cells
-  bool freeze_resolved = true;     ///< resolved cells take no further updates
+  double eta_0 = 0.05;                 ///< absence threshold: resolved when p <= eta_0
+  double eta_1 = 0.95;                 ///< presence threshold: resolved when p >= eta_1
+  double q_clamp = 20.0;               ///< |Q| bound of the log-odds maps
+  double k_q = 1.0;                    ///< uncertainty u = exp(-k_q |Q|)
+  double sigma_0_cells = 1.0;          ///< prior spread along x, cells (SPEC Eq. 47)
+  double sigma_1_cells = 1.0;          ///< prior spread along y, cells
+  int targets = 15;                    ///< stationary targets, at most one per cell
+  int min_target_separation = 3;       ///< Chebyshev distance between targets, cells
+  bool targets_on_border = false;      ///< false: targets only on interior cells
+  double prior_error_sigma = 0.0;      ///< Gaussian offset of the prior centres, cells
+  bool freeze_resolved = true;         ///< resolved cells take no further updates
   bool retain_unsent_updates = false;  ///< a failed upload's increments wait for the next one
 };
 

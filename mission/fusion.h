@@ -15,8 +15,8 @@ namespace cosearch::mission {
 /// The log-odds increments dQ_i a UAV has gathered and not yet delivered to the GCS: dense per
 /// cell, with the list of cells touched so that nothing scans the whole grid.
 struct PendingUpdates {
-  std::vector<double> dq;               ///< per cell index; 0 where untouched
-  std::vector<int> touched;             ///< cells with an increment, in first-touch order
+  std::vector<double> dq;                ///< per cell index; 0 where untouched
+  std::vector<int> touched;              ///< cells with an increment, in first-touch order
   std::vector<std::uint8_t> is_touched;  ///< per cell index
 };
 
@@ -42,8 +42,8 @@ struct FusionWork {
   std::vector<double> sum;          ///< per cell: sum_i mu_i dQ_i of this fusion
   std::vector<std::uint64_t> mark;  ///< per cell: epoch of the last fusion that touched it
   std::uint64_t epoch = 0;
-  std::vector<int> cells;           ///< cells fused this time, in first-touch order
-  std::vector<double> old_q;        ///< their GTPM value before the fusion
+  std::vector<int> cells;     ///< cells fused this time, in first-touch order
+  std::vector<double> old_q;  ///< their GTPM value before the fusion
 };
 FusionWork make_fusion_work(const Grid& grid);
 

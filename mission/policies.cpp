@@ -89,8 +89,8 @@ Action steer(const SearchView& v, std::size_t i, Cell target) {
   for (int d : preference_order(u.last_heading)) {
     if (!mask.allows(static_cast<Action>(d))) continue;
     const Cell s = kHeadingSteps[static_cast<std::size_t>(d)];
-    const double cosine = bn > 0.0 ? (s.x * bx + s.y * by) / (std::sqrt(s.x * s.x + s.y * s.y) * bn)
-                                   : 1.0;
+    const double cosine =
+        bn > 0.0 ? (s.x * bx + s.y * by) / (std::sqrt(s.x * s.x + s.y * s.y) * bn) : 1.0;
     const Cell n = step(u.cell, d);
     const int d2 = (n.x - target.x) * (n.x - target.x) + (n.y - target.y) * (n.y - target.y);
     if (cosine > best_cos + 1e-12 || (std::fabs(cosine - best_cos) <= 1e-12 && d2 < best_d2)) {
@@ -221,8 +221,7 @@ class WaypointPolicy : public SearchPolicy {
         ++next_[i];
         stuck_[i] = 0;
       }
-      if (next_[i] < route.size() &&
-          ++stuck_[i] > 4 * chebyshev(u.cell, route[next_[i]]) + 8) {
+      if (next_[i] < route.size() && ++stuck_[i] > 4 * chebyshev(u.cell, route[next_[i]]) + 8) {
         ++next_[i];
         stuck_[i] = 0;
       }

@@ -5,11 +5,17 @@
 #include <fmt/format.h>
 
 namespace cosearch::mission {
+namespace {
+MissionConfig checked(MissionConfig cfg) {
+  check(cfg);  // throws InputError on the first problem
+  return cfg;
+}
+}  // namespace
 
 SearchMission::SearchMission(des::Kernel& kernel, MissionConfig cfg, UploadLink& link,
                              SearchPolicy& policy)
     : kernel_{kernel},
-      cfg_{std::move(cfg)},
+      cfg_{checked(std::move(cfg))},
       link_{&link},
       policy_{&policy},
       grid_{make_grid(cfg_.area)},
@@ -185,8 +191,8 @@ void SearchMission::operator()(const Fuse& e) {
     newly += r > 0 ? 1 : 0;
     reopened += r < 0 ? 1 : 0;
     if (layout_.is_target[static_cast<std::size_t>(cell)] == 0) {
-      false_alarms_ += (resolved_present(after, model_) ? 1 : 0) -
-                       (resolved_present(before, model_) ? 1 : 0);
+      false_alarms_ +=
+          (resolved_present(after, model_) ? 1 : 0) - (resolved_present(before, model_) ? 1 : 0);
     }
   }
   if (reopened > 0) {
@@ -198,8 +204,8 @@ void SearchMission::operator()(const Fuse& e) {
   }
   result_.cells_changed = changed;
   result_.newly_resolved = newly;
-  pending_ = kernel_.schedule_at(stage_time(e.cycle, t_broadcast_), ev_broadcast_,
-                                 Broadcast{{e.cycle}});
+  pending_ =
+      kernel_.schedule_at(stage_time(e.cycle, t_broadcast_), ev_broadcast_, Broadcast{{e.cycle}});
 }
 
 void SearchMission::operator()(const Broadcast& e) {
@@ -247,15 +253,16 @@ void SearchMission::operator()(const Decide& e) {
   policy_->choose(view(), actions_);
   for (std::size_t i = 0; i < uavs_.size(); ++i) {
     if (!masks_[i].allows(actions_[i])) {
-      throw std::logic_error(fmt::format("mission: policy chose action {} for UAV {}, which its "
-                                         "mask {:#x} forbids",
-                                         actions_[i], i, masks_[i].bits));
+      throw std::logic_error(
+          fmt::format("mission: policy chose action {} for UAV {}, which its "
+                      "mask {:#x} forbids",
+                      actions_[i], i, masks_[i].bits));
     }
     uavs_[i] = apply_action(uavs_[i], actions_[i]);
   }
   update_masks();
-  pending_ = kernel_.schedule_at(stage_time(e.cycle + 1, t_sense_), ev_sense_,
-                                 Sense{{e.cycle + 1}});
+  pending_ =
+      kernel_.schedule_at(stage_time(e.cycle + 1, t_sense_), ev_sense_, Sense{{e.cycle + 1}});
 }
 
 }  // namespace cosearch::mission

@@ -21,20 +21,20 @@ namespace cosearch::mission {
 /// mission and stay valid until its next decision.
 struct CycleResult {
   std::uint64_t cycle = 0;
-  des::Time time;                     ///< the broadcast instant
-  double coverage = 0.0;              ///< eta_c of the GTPM after fusion (paper Eq. 19)
-  double total_uncertainty = 0.0;     ///< sum of u over the GTPM after fusion
-  double uncertainty_drop = 0.0;      ///< shared reward r(t) = sum u(t) - sum u(t+1) (SPEC §5)
+  des::Time time;                  ///< the broadcast instant
+  double coverage = 0.0;           ///< eta_c of the GTPM after fusion (paper Eq. 19)
+  double total_uncertainty = 0.0;  ///< sum of u over the GTPM after fusion
+  double uncertainty_drop = 0.0;   ///< shared reward r(t) = sum u(t) - sum u(t+1) (SPEC §5)
   int resolved_cells = 0;
-  int newly_resolved = 0;             ///< cells of the GTPM resolved by this fusion
-  int cells_changed = 0;              ///< GTPM cells whose Q changed in this fusion
-  int targets_found = 0;              ///< target cells resolved present
-  int targets_wrongly_cleared = 0;    ///< target cells resolved absent
-  int false_alarms = 0;               ///< empty cells resolved present
-  std::span<const std::uint8_t> mu;   ///< upload outcome per UAV
-  std::span<const UavState> uavs;     ///< where each UAV sensed, with its last heading
-  bool terminated = false;            ///< every cell resolved: the episode is over
-  bool truncated = false;             ///< cycle limit reached first
+  int newly_resolved = 0;            ///< cells of the GTPM resolved by this fusion
+  int cells_changed = 0;             ///< GTPM cells whose Q changed in this fusion
+  int targets_found = 0;             ///< target cells resolved present
+  int targets_wrongly_cleared = 0;   ///< target cells resolved absent
+  int false_alarms = 0;              ///< empty cells resolved present
+  std::span<const std::uint8_t> mu;  ///< upload outcome per UAV
+  std::span<const UavState> uavs;    ///< where each UAV sensed, with its last heading
+  bool terminated = false;           ///< every cell resolved: the episode is over
+  bool truncated = false;            ///< cycle limit reached first
 };
 
 /// The whole episode.
@@ -72,8 +72,9 @@ class CycleObserver {
 ///   while (!done()) { ext.set_actions(a); run_cycle(); /* reward = last_result() */ }
 class SearchMission {
  public:
-  /// Registers the handlers on `kernel`. `cfg` must be valid (see check()); `link` and
-  /// `policy` must outlive the mission.
+  /// Registers the handlers on `kernel`. Throws InputError when `cfg` is invalid (the
+  /// assembly should first run validate(cfg, upload_window_s) to report every problem).
+  /// `link` and `policy` must outlive the mission.
   SearchMission(des::Kernel& kernel, MissionConfig cfg, UploadLink& link, SearchPolicy& policy);
   SearchMission(const SearchMission&) = delete;
   SearchMission& operator=(const SearchMission&) = delete;
@@ -166,8 +167,8 @@ class SearchMission {
   std::vector<ActionMask> masks_;
   std::vector<Action> actions_;
   std::vector<std::uint8_t> mu_;
-  std::vector<double> u_;         // uncertainty of every GTPM cell
-  std::vector<int> unresolved_;   // unresolved GTPM cells, ascending
+  std::vector<double> u_;        // uncertainty of every GTPM cell
+  std::vector<int> unresolved_;  // unresolved GTPM cells, ascending
   void rebuild_unresolved();
   FusionWork fusion_;
   std::vector<int> dirty_;

@@ -30,9 +30,9 @@ int resolved_cells(const Tpm& tpm, const TpmModel& m) {
 }
 
 double coverage(const Tpm& tpm, const TpmModel& m) {
-  return tpm.q.empty() ? 0.0
-                       : static_cast<double>(resolved_cells(tpm, m)) /
-                             static_cast<double>(tpm.q.size());
+  return tpm.q.empty()
+             ? 0.0
+             : static_cast<double>(resolved_cells(tpm, m)) / static_cast<double>(tpm.q.size());
 }
 
 double total_uncertainty(const Tpm& tpm, const TpmModel& m) {
@@ -42,7 +42,8 @@ double total_uncertainty(const Tpm& tpm, const TpmModel& m) {
 }
 
 TargetLayout make_layout(const Grid& grid, std::span<const Cell> targets) {
-  TargetLayout layout{grid, {targets.begin(), targets.end()},
+  TargetLayout layout{grid,
+                      {targets.begin(), targets.end()},
                       std::vector<std::uint8_t>(static_cast<std::size_t>(grid.cells()), 0)};
   for (Cell c : targets) layout.is_target[static_cast<std::size_t>(grid.index(c))] = 1;
   return layout;
@@ -126,7 +127,8 @@ Tpm initial_tpm(const Grid& grid, std::span<const std::array<double, 2>> centres
     for (std::size_t x = 0; x < nx; ++x) {
       // SPEC Eq. 47: p0 = 1 - prod_m (1 - exp(-(dx^2/(2 s0^2) + dy^2/(2 s1^2))) / (2 pi s0 s1)).
       double none = 1.0;
-      for (std::size_t m = 0; m < centres.size(); ++m) none *= 1.0 - gx[m * nx + x] * gy[m * ny + y];
+      for (std::size_t m = 0; m < centres.size(); ++m)
+        none *= 1.0 - gx[m * nx + x] * gy[m * ny + y];
       const double p = 1.0 - none;
       map.q[y * nx + x] = p < tpm.eta_0 ? filler : log_odds_from_probability(p);
     }

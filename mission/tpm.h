@@ -14,12 +14,12 @@ namespace cosearch::mission {
 
 /// The log-odds constants that follow from the config (SPEC §3, log-odds form).
 struct TpmModel {
-  double hit_step = 0.0;    ///< ln(P_f / P_d): added on a = 1 (-2.197 at the defaults)
-  double miss_step = 0.0;   ///< ln((1 - P_f) / (1 - P_d)): added on a = 0 (+2.197)
-  double q_present = 0.0;   ///< ln(1/eta_1 - 1): resolved present when Q <= it (-2.944)
-  double q_absent = 0.0;    ///< ln(1/eta_0 - 1): resolved absent when Q >= it (+2.944)
-  double q_clamp = 20.0;    ///< |Q| <= q_clamp
-  double k_q = 1.0;         ///< uncertainty exp(-k_q |Q|)
+  double hit_step = 0.0;   ///< ln(P_f / P_d): added on a = 1 (-2.197 at the defaults)
+  double miss_step = 0.0;  ///< ln((1 - P_f) / (1 - P_d)): added on a = 0 (+2.197)
+  double q_present = 0.0;  ///< ln(1/eta_1 - 1): resolved present when Q <= it (-2.944)
+  double q_absent = 0.0;   ///< ln(1/eta_0 - 1): resolved absent when Q >= it (+2.944)
+  double q_clamp = 20.0;   ///< |Q| <= q_clamp
+  double k_q = 1.0;        ///< uncertainty exp(-k_q |Q|)
   bool freeze_resolved = true;
   /// Resolved tests compare in Q with this tolerance: filler cells sit exactly at eta_0.
   static constexpr double kTolerance = 1e-9;

@@ -120,8 +120,9 @@ int run_policies(BenchReport& report, int seeds_n) {
       "{} seeds (episode seeds SeedTree(1).child(\"episode\", k)), paper scenario, perfect "
       "collaboration, cycle limit {}; cycles of a truncated episode count as the limit",
       seeds_n, cfg.max_cycles));
-  report.note("bounds assume ideal readings and ignore the turn limit; tour = exact min-makespan "
-              "team tour over the targets (one UAV per target)");
+  report.note(
+      "bounds assume ideal readings and ignore the turn limit; tour = exact min-makespan "
+      "team tour over the targets (one UAV per target)");
   return 0;
 }
 

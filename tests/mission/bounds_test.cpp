@@ -29,7 +29,8 @@ TEST(CompletionBounds, OneTargetOneUavByHand) {
   des::Rng unused(0);
   const Tpm map = initial_tpm(g, prior_centres(layout, TpmConfig{}, unused), TpmConfig{});
   const std::vector<Cell> starts = {{12, 0}};
-  const CompletionBounds b = completion_bounds(map, layout, starts, make_footprint(300, 200), kModel);
+  const CompletionBounds b =
+      completion_bounds(map, layout, starts, make_footprint(300, 200), kModel);
   EXPECT_EQ(b.look_count, 2);
   EXPECT_EQ(b.confirmation, 3);
   EXPECT_EQ(b.reach, 14);

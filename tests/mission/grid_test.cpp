@@ -54,9 +54,11 @@ TEST(ActionMask, CornersAndEdgesForEveryLastHeading) {
   for (const EdgeCase& c : cases) {
     for (int d = 0; d < 8; ++d) {
       std::uint16_t bits = 0;
-      for (int h : c.allowed[static_cast<std::size_t>(d)]) bits = static_cast<std::uint16_t>(bits | (1U << h));
+      for (int h : c.allowed[static_cast<std::size_t>(d)])
+        bits = static_cast<std::uint16_t>(bits | (1U << h));
       if (bits == 0) bits = 1U << kHover;
-      const UavState uav{.cell = c.cell, .last_heading = d, .hovered = false, .unconstrained = false};
+      const UavState uav{
+          .cell = c.cell, .last_heading = d, .hovered = false, .unconstrained = false};
       EXPECT_EQ(action_mask(uav, kGrid).bits, bits) << c.name << " last heading " << d;
     }
   }
@@ -79,8 +81,8 @@ TEST(ActionMask, HoverOnlyWhenNoHeadingIsAllowed) {
   for (int y = 0; y < kGrid.ny; ++y) {
     for (int x = 0; x < kGrid.nx; ++x) {
       for (int d = 0; d < 8; ++d) {
-        const UavState uav{.cell = {x, y}, .last_heading = d, .hovered = false,
-                           .unconstrained = false};
+        const UavState uav{
+            .cell = {x, y}, .last_heading = d, .hovered = false, .unconstrained = false};
         const ActionMask m = action_mask(uav, kGrid);
         const bool any_heading = (m.bits & 0xFF) != 0;
         EXPECT_NE(m.allows(kHover), any_heading) << x << "," << y << " d=" << d;

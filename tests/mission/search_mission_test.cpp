@@ -52,9 +52,9 @@ TEST(SearchMission, StagesRunAtTheirOffsetsInsideTheCycle) {
   m.run_cycle();
   // Defaults: T1 at 0, T2 at 0.5 s, T3 at 2 s, T4 at 2.5 s, decide at 3 s; next T1 at 10 s.
   const std::vector<std::pair<std::string, des::Time>> expected = {
-      {"mission.sense", 0_s},        {"mission.upload", 500_ms}, {"mission.fuse", 2_s},
-      {"mission.broadcast", 2500_ms}, {"mission.decide", 3_s},   {"mission.sense", 10_s},
-      {"mission.upload", 10500_ms},  {"mission.fuse", 12_s},     {"mission.broadcast", 12500_ms}};
+      {"mission.sense", 0_s},         {"mission.upload", 500_ms}, {"mission.fuse", 2_s},
+      {"mission.broadcast", 2500_ms}, {"mission.decide", 3_s},    {"mission.sense", 10_s},
+      {"mission.upload", 10500_ms},   {"mission.fuse", 12_s},     {"mission.broadcast", 12500_ms}};
   ASSERT_EQ(seen.size(), expected.size());
   for (std::size_t k = 0; k < expected.size(); ++k) {
     EXPECT_EQ(seen[k].name, expected[k].first) << k;
@@ -221,6 +221,22 @@ INSTANTIATE_TEST_SUITE_P(Classical, PolicyCompletes,
 TEST(SearchPolicyFactory, UnknownNameIsAnInputError) {
   EXPECT_THROW(make_search_policy("random-walk"), InputError);
   EXPECT_EQ(search_policy_names().size(), 3u);
+}
+
+}  // namespace
+}  // namespace cosearch::mission
+
+namespace cosearch::mission {
+namespace {
+
+TEST(SearchMission, InvalidConfigIsRefusedAtConstruction) {
+  des::Kernel kernel;
+  PerfectUploadLink link;
+  ExternalSearchPolicy ext;
+  MissionConfig cfg;
+  cfg.uav.count = 2;
+  cfg.uav.start_cells = {{0, 0}};  // one cell for two UAVs
+  EXPECT_THROW(SearchMission(kernel, cfg, link, ext), InputError);
 }
 
 }  // namespace

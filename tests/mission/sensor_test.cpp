@@ -32,7 +32,8 @@ TEST(Footprint, ClippedAtTheEdgesOfTheGrid) {
   std::array<int, 9> out{};
   // Corner (0,0): cells (0,0), (1,0), (0,1), (1,1) = indices 0, 1, 25, 26.
   ASSERT_EQ(observed_cells({0, 0}, fp, g, out), 4);
-  EXPECT_EQ((std::array<int, 4>{out[0], out[1], out[2], out[3]}), (std::array<int, 4>{0, 1, 25, 26}));
+  EXPECT_EQ((std::array<int, 4>{out[0], out[1], out[2], out[3]}),
+            (std::array<int, 4>{0, 1, 25, 26}));
   // South edge (12,0): x 11..13 on rows 0 and 1: 11, 12, 13, 36, 37, 38.
   ASSERT_EQ(observed_cells({12, 0}, fp, g, out), 6);
   EXPECT_EQ(out[0], 11);

@@ -31,7 +31,8 @@ TEST(LogOdds, FromHalfTwoMissesResolveACellAndOneDoesNot) {
   // 0.1 * 0.1 / (0.1 * 0.1 + 0.9 * 0.9) = 0.01 / 0.82 = 0.0121951.
   EXPECT_NEAR(probability_from_log_odds(q), 0.01 / 0.82, 1e-15);
   // Two detections resolve it present; one detection then one miss brings it back to 0.5.
-  EXPECT_TRUE(resolved_present(log_odds_update(log_odds_update(0.0, 1, kModel), 1, kModel), kModel));
+  EXPECT_TRUE(
+      resolved_present(log_odds_update(log_odds_update(0.0, 1, kModel), 1, kModel), kModel));
   EXPECT_NEAR(log_odds_update(log_odds_update(0.0, 1, kModel), 0, kModel), 0.0, 1e-15);
 }
 
@@ -137,8 +138,7 @@ TEST(InitialTpm, HandBuiltPinwheelGives136) {
   EXPECT_EQ(unresolved(layout, TpmConfig{}), 136);
   des::Rng unused(0);
   const Tpm map = initial_tpm(layout.grid, prior_centres(layout, TpmConfig{}, unused), TpmConfig{});
-  EXPECT_NEAR(probability_from_log_odds(map.q[static_cast<std::size_t>(6 * 25 + 6)]), 0.0512,
-              5e-4);
+  EXPECT_NEAR(probability_from_log_odds(map.q[static_cast<std::size_t>(6 * 25 + 6)]), 0.0512, 5e-4);
 }
 
 TEST(InitialTpm, PriorErrorMovesTheCentres) {
