@@ -7,6 +7,10 @@ set(COSEARCH_SCENARIO_SOURCES
   bench_radio.cpp
   bench_store.cpp
   cli.cpp
+  cmd_run.cpp
+  options.cpp
+  scenario.cpp
+  world.cpp
   cmd_query.cpp
   progress.cpp
 )

@@ -7,6 +7,7 @@
 
 #include "des/error.h"
 #include "scenarios/bench.h"
+#include "scenarios/scenario.h"
 
 namespace po = boost::program_options;
 
@@ -14,11 +15,32 @@ namespace cosearch::scenarios {
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
+      {"run", "run episodes of a scenario into a results database", &cmd_run},
+      {"keys", "list every scenario key with its default", &cmd_keys},
       {"bench", "run a benchmark: cosearch bench NAME [--json]", &cmd_bench},
       {"query", "print a view of a results database: cosearch query DB NAME [--csv|--json]",
        &cmd_query},
   };
   return table;
+}
+
+int cmd_keys(const std::vector<std::string>& args) {
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    fmt::print("cosearch keys: every scenario key, its kind, its SPEC default and what it means\n");
+    return 0;
+  }
+  if (!args.empty()) throw InputError("", args[0], "", "cosearch keys takes no arguments");
+  const Scenario defaults = Scenario::defaults();
+  for (const KeyInfo& k : scenario_keys()) {
+    std::string value;
+    try {
+      value = defaults.get(k.key);
+    } catch (const InputError&) {
+      value = "(shorthand)";
+    }
+    fmt::print("{:<30} {:<8} {:<16} {}\n", k.key, k.kind, value.empty() ? "\"\"" : value, k.help);
+  }
+  return 0;
 }
 
 int cmd_bench(const std::vector<std::string>& args) {

@@ -1,0 +1,79 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "analysis/rows.h"
+#include "mission/config.h"
+#include "radio/config.h"
+
+namespace cosearch::scenarios {
+
+/// [run]: what to run and how much to keep.
+struct RunConfig {
+  std::uint64_t seed = 1;
+  int episodes = 1;
+  analysis::TraceLevel trace = analysis::TraceLevel::kCycles;
+  std::string spectrum = "sweep-predict";  ///< channel policy (or a checkpoint path)
+  std::string search = "greedy";           ///< search policy (or a checkpoint path)
+};
+
+/// Where a key's value came from, for error messages ("paper.ini:14", "--jammer.count").
+struct KeyOrigin {
+  std::string where;
+  std::string value;
+};
+
+/// One `section.key=value` from the command line.
+struct Override {
+  std::string key;
+  std::string value;
+};
+
+/// A scenario: every parameter of SPEC as one value, read from an INI file, then overridden
+/// from the command line, then validated as a whole. Construct through load() or parse().
+///
+/// File format: `[section]` headers, `key = value` lines, `#` or `;` comments (whole lines, or
+/// after whitespace), blank lines. Every key is documented by `cosearch keys`; unknown keys,
+/// duplicate keys, malformed lines, values of the wrong type or out of range are InputErrors
+/// naming file:line, key and value.
+struct Scenario {
+  std::string path;  ///< as given ("" for a scenario made from text or defaults)
+  radio::RadioConfig radio;
+  mission::MissionConfig mission;
+  RunConfig run;
+  std::vector<Override> overrides;  ///< as applied, in order
+  std::map<std::string, KeyOrigin> origins;  ///< keys that were set, with where
+
+  /// Reads `path`, applies `overrides`, validates. Throws InputError.
+  static Scenario load(const std::string& path, const std::vector<Override>& overrides = {});
+  /// The same from text; `name` stands for the file in messages.
+  static Scenario parse(std::string_view text, const std::string& name,
+                        const std::vector<Override>& overrides = {});
+  /// SPEC defaults, with overrides.
+  static Scenario defaults(const std::vector<Override>& overrides = {});
+
+  /// Every key with its value, as a scenario file that load() reads back to the same scenario.
+  std::string resolved_text() const;
+  /// "key=value key=value" of the overrides.
+  std::string overrides_text() const;
+  /// The value of one key as text (throws InputError for an unknown key).
+  std::string get(std::string_view key) const;
+};
+
+/// One documented key: "radio.tx_power_dbm", its kind and one line of help.
+struct KeyInfo {
+  std::string key;
+  std::string kind;  ///< "real", "integer", "bool", "text", "list"
+  std::string help;
+};
+/// Every scenario key, in file order.
+std::vector<KeyInfo> scenario_keys();
+
+/// Parses a `--section.key=value` or `section.key=value` argument (InputError when malformed).
+Override parse_override(std::string_view arg);
+
+}  // namespace cosearch::scenarios
