@@ -18,7 +18,8 @@ namespace cosearch::analysis {
 /// dropped on add (check wants() to skip producing them). One writer per run; writers of
 /// parallel runs may share one Store.
 ///
-/// Memory: about 100 bytes per slot row and 50 per event row until commit.
+/// Memory until commit: 72 bytes per slot row, 40 per event row (a full-trace paper episode of
+/// 500 cycles: 15k slot rows, about 1 MB).
 class RunWriter {
  public:
   /// Starts the wall clock; fills info.started_at with now when it is empty.
