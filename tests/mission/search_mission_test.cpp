@@ -241,3 +241,70 @@ TEST(SearchMission, InvalidConfigIsRefusedAtConstruction) {
 
 }  // namespace
 }  // namespace cosearch::mission
+
+namespace cosearch::mission {
+namespace {
+
+struct Variant {
+  const char* name;
+  MissionConfig cfg;
+  bool must_finish;
+};
+
+std::vector<Variant> variants() {
+  std::vector<Variant> v;
+  MissionConfig small;  // 10 x 10 cells, one UAV, two targets
+  small.area.width_m = small.area.height_m = 2000.0;
+  small.uav.count = 1;
+  small.tpm.targets = 2;
+  v.push_back({"small", small, true});
+  MissionConfig wide;  // r_c = 400 m: 13-cell footprint, reach 2
+  wide.sensor.radius_m = 400.0;
+  v.push_back({"wide_footprint", wide, true});
+  MissionConfig five;
+  five.uav.count = 5;
+  v.push_back({"five_uavs", five, true});
+  MissionConfig rect;  // 30 x 15 cells, targets on the border allowed
+  rect.area.width_m = 6000.0;
+  rect.area.height_m = 3000.0;
+  rect.tpm.targets = 8;
+  rect.tpm.targets_on_border = true;
+  v.push_back({"rectangle", rect, true});
+  MissionConfig unfrozen;  // false alarms can reopen cells: coverage may fall
+  unfrozen.tpm.freeze_resolved = false;
+  unfrozen.max_cycles = 200;
+  v.push_back({"unfrozen", unfrozen, false});
+  MissionConfig rough;  // prior centres off by N(0, 1 cell)
+  rough.tpm.prior_error_sigma = 1.0;
+  v.push_back({"prior_error", rough, true});
+  return v;
+}
+
+TEST(SearchMission, ClassicalPoliciesCopeWithOtherScenarios) {
+  for (const Variant& var : variants()) {
+    for (std::string_view name : search_policy_names()) {
+      des::Kernel kernel;
+      PerfectUploadLink link;
+      auto policy = make_search_policy(name);
+      SearchMission m(kernel, var.cfg, link, *policy);
+      for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+        m.start_episode(des::SeedTree{seed});
+        const EpisodeSummary s = m.run_episode();
+        if (var.must_finish) {
+          EXPECT_TRUE(s.cycles_to_completion.has_value()) << var.name << " " << name;
+        }
+        // The incremental statistics agree with a recount of the final map.
+        EXPECT_EQ(m.last_result().resolved_cells, resolved_cells(m.gtpm(), m.model()))
+            << var.name << " " << name;
+        EXPECT_NEAR(m.last_result().total_uncertainty, total_uncertainty(m.gtpm(), m.model()),
+                    1e-9);
+        EXPECT_EQ(s.false_alarms, tally_targets(m.gtpm(), m.layout(), m.model()).false_alarms);
+        EXPECT_EQ(m.view().unresolved.size(),
+                  static_cast<std::size_t>(m.grid().cells() - m.last_result().resolved_cells));
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cosearch::mission
