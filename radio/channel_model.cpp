@@ -59,11 +59,6 @@ double air_to_air_loss_db(double distance_3d_m, double carrier_hz) {
   return fspl_db(distance_3d_m, carrier_hz);
 }
 
-double shannon_rate_bps(double sinr, double bandwidth_hz) {
-  // Paper Eq. 16: R = B log2(1 + gamma); log1p keeps tiny SINRs (jammed channels) exact.
-  return bandwidth_hz * std::log1p(sinr) / std::numbers::ln2;
-}
-
 double noise_power_w(double noise_psd_dbm_per_mhz, double bandwidth_hz) {
   return dbm_to_w(noise_psd_dbm_per_mhz) * (bandwidth_hz / 1e6);
 }

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cmath>
+#include <numbers>
 #include <optional>
 #include <string_view>
 
@@ -55,7 +57,10 @@ double ground_link_loss_db(double distance_m, double carrier_hz);
 /// Air-to-air loss between two UAVs in dB: free space over the 3-D distance (rssi_model = uav).
 double air_to_air_loss_db(double distance_3d_m, double carrier_hz);
 /// Shannon rate in bit/s: B log2(1 + sinr) (paper Eq. 16). sinr linear (>= 0), B in Hz.
-double shannon_rate_bps(double sinr, double bandwidth_hz);
+/// log1p keeps tiny SINRs (jammed channels, ~1e-7) exact. Inline: it runs per UAV and sub-slot.
+inline double shannon_rate_bps(double sinr, double bandwidth_hz) {
+  return bandwidth_hz * std::log1p(sinr) / std::numbers::ln2;
+}
 /// Noise power in watts over the bandwidth: sigma^2 (dBm/MHz) x B. -100 dBm/MHz over 1 MHz
 /// gives 1e-13 W (-100 dBm).
 double noise_power_w(double noise_psd_dbm_per_mhz, double bandwidth_hz);

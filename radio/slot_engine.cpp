@@ -142,6 +142,7 @@ void SlotEngine::set_uav_positions(std::span<const UavPosition> positions) {
 }
 
 void SlotEngine::start_jammers(des::Time epoch, std::span<const int> start_channels) {
+  COSEARCH_ASSERT(!in_slot_, "restart the jammers between slots");
   jammers_.restart(epoch, start_channels.empty() ? std::span<const int>(jammer_start_) : start_channels);
 }
 

@@ -263,17 +263,42 @@ TEST(SlotEngine, ObserverSeesEverySlot) {
   EXPECT_EQ(rig.kernel.now(), 2500_ms);
 }
 
+// Allocations the kernel may make while the clock advances (see SlotsAllocateNothing).
+constexpr long kKernelGrowthAllowance = 16;
+
 TEST(SlotEngine, SlotsAllocateNothing) {
   RadioConfig c = jammers_at({0, 4, 8}, {{3500, 2500}, {2500, 4000}, {1000, 1000}});
   c.jammer.fading = true;
-  c.jammer.dwell_slots = 0.7;
+  c.jammer.dwell_slots = 0.7;  // split slots too
   Rig rig(c, {kEast2_5Km, kWest2_5Km, kAboveGcs});
   rig.policy.set_channels(std::vector<int>{1, 1, 9});
   rig.engine.run_slots(des::Time::zero(), 100);  // warm-up
   const long before = g_allocations.load();
   rig.engine.run_slots(rig.kernel.now(), 1000);
   for (int i = 0; i < 100; ++i) rig.engine.step_slot();
-  EXPECT_EQ(g_allocations.load(), before);
+  rig.engine.run_window(rig.kernel.now());
+  // The des kernel's radix heap grows a bucket the first time simulated time crosses a new
+  // power of two (O(log t) in all); anything per slot would add >= 1110 here.
+  EXPECT_LE(g_allocations.load() - before, kKernelGrowthAllowance);
+}
+
+TEST(SlotEngine, NoPolicyAllocatesPerSlot) {
+  for (RssiModel model : {RssiModel::kGcs, RssiModel::kUav}) {
+    for (std::string_view name : channel_policy_names()) {
+      RadioConfig c;
+      c.rssi_model = model;
+      des::Kernel kernel;
+      SlotEngine engine(kernel, c, 3, des::SeedTree{4});
+      auto policy = make_channel_policy(name, PolicyOptions{});
+      engine.set_policy(*policy);
+      engine.set_uav_positions(std::vector<UavPosition>{kEast2_5Km, kWest2_5Km, kAboveGcs});
+      engine.start_jammers(des::Time::zero());
+      engine.run_slots(des::Time::zero(), 50);
+      const long before = g_allocations.load();
+      engine.run_slots(kernel.now(), 500);
+      EXPECT_LE(g_allocations.load() - before, kKernelGrowthAllowance) << name;
+    }
+  }
 }
 
 }  // namespace
