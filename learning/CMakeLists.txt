@@ -15,6 +15,7 @@ cosearch_add_module(NAME learning
     algo/mixer.cpp
     algo/qmix.cpp
     trainer.cpp
+    parallel.cpp
   LIBS Eigen3::Eigen OpenMP::OpenMP_CXX)
 # GCC 12 reports false "may be used uninitialized" inside Eigen's AVX-512 intrinsics
 # (avx512fintrin.h) under -O3 -march=native; it is not our code, so it is silenced for

@@ -7,6 +7,7 @@
 
 #include "learning/assert.h"
 #include "learning/error.h"
+#include "learning/parallel.h"
 
 namespace cosearch::learning {
 
@@ -372,7 +373,7 @@ TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
                   const EpisodeCallback& on_episode, TraceStore* store) {
   if (config.num_envs < 1) throw Error("trainer: num_envs must be >= 1");
   if (config.episodes < 1) throw Error("trainer: episodes must be >= 1");
-  Eigen::setNbThreads(std::max(1, config.threads));
+  set_num_threads(config.threads);
   if (is_ppo(config.algorithm)) return train_ppo(factory, config, on_episode, store);
   return train_qmix(factory, config, on_episode, store);
 }
@@ -380,7 +381,7 @@ TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
 void replay_updates(const TaskSpec& task, const TrainerConfig& config, const TraceStore& store,
                     const std::string& checkpoint_path) {
   if (!is_ppo(config.algorithm)) throw Error("replay: only MAPPO and IPPO updates replay");
-  Eigen::setNbThreads(std::max(1, config.threads));
+  set_num_threads(config.threads);
   Ppo ppo(task, ppo_config(config), config.seed);
   Rollout r;
   for (std::int64_t id = 0; id < store.rollout_count(); ++id) {

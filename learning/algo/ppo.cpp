@@ -10,6 +10,7 @@
 #include "learning/assert.h"
 #include "learning/error.h"
 #include "learning/nn/categorical.h"
+#include "learning/parallel.h"
 
 namespace cosearch::learning {
 
@@ -152,31 +153,61 @@ void Ppo::mask_input(int k, const std::uint8_t* mask, int rows, MaskMatrix& out)
   }
 }
 
-void Ppo::act(const StepBatch& in, std::span<std::int32_t> actions, std::span<float> log_probs,
-              std::span<float> values_out) {
-  for (int k = 0; k < num_networks(); ++k) {
-    actor_input(k, in.obs.data(), in.envs, in_);
-    mask_input(k, in.mask.data(), in.envs, mask_);
-    actors_[static_cast<std::size_t>(k)].forward(in_, cache_);
-    masked_log_softmax<float>(cache_.out, mask_, logp_);
-    for (Eigen::Index j = 0; j < logp_.rows(); ++j) {
-      const std::size_t s = sample_index(k, static_cast<std::size_t>(j));
-      const int a = sample_masked<float>(logp_, mask_, j, act_rng_);
-      actions[s] = a;
-      log_probs[s] = logp_(j, a);
+namespace {
+// Below this many multiply-adds per forward pass, a thread fork costs more than it saves.
+constexpr std::int64_t kParallelMacs = 1 << 20;
+}  // namespace
+
+void Ppo::forward_all(const StepBatch& in, bool with_actors) {
+  const int nets = num_networks();
+  ain_.resize(static_cast<std::size_t>(nets));
+  cin_.resize(static_cast<std::size_t>(nets));
+  acache_.resize(static_cast<std::size_t>(nets));
+  ccache_.resize(static_cast<std::size_t>(nets));
+  const int threads = num_threads();
+  const bool par = threads > 1 && nets > 1 &&
+                   critics_[0].forward_macs() * in.envs * static_cast<std::int64_t>(samples_per_row()) >= kParallelMacs;
+  const int tasks = with_actors ? 2 * nets : nets;
+#pragma omp parallel for num_threads(threads) schedule(static) if (par)
+  for (int task = 0; task < tasks; ++task) {
+    const int k = with_actors ? task / 2 : task;
+    const auto uk = static_cast<std::size_t>(k);
+    if (with_actors && task % 2 == 0) {
+      actor_input(k, in.obs.data(), in.envs, ain_[uk]);
+      actors_[uk].forward(ain_[uk], acache_[uk]);
+    } else {
+      critic_input(k, in.obs.data(), in.state.data(), in.envs, cin_[uk]);
+      critics_[uk].forward(cin_[uk], ccache_[uk]);
     }
   }
-  values(in, values_out);
+}
+
+void Ppo::act(const StepBatch& in, std::span<std::int32_t> actions, std::span<float> log_probs,
+              std::span<float> values_out) {
+  forward_all(in, /*with_actors=*/true);
+  mask_.resize(actors_.size());
+  for (int k = 0; k < num_networks(); ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    mask_input(k, in.mask.data(), in.envs, mask_[uk]);
+    masked_log_softmax<float>(acache_[uk].out, mask_[uk], logp_);
+    for (Eigen::Index j = 0; j < logp_.rows(); ++j) {
+      const std::size_t s = sample_index(k, static_cast<std::size_t>(j));
+      const int a = sample_masked<float>(logp_, mask_[uk], j, act_rng_);
+      actions[s] = a;
+      log_probs[s] = logp_(j, a);
+      values_out[s] = ccache_[uk].out(j, 0);
+    }
+  }
 }
 
 void Ppo::act_greedy(const StepBatch& in, std::span<std::int32_t> actions) {
   for (int k = 0; k < num_networks(); ++k) {
     actor_input(k, in.obs.data(), in.envs, in_);
-    mask_input(k, in.mask.data(), in.envs, mask_);
+    mask_input(k, in.mask.data(), in.envs, mask1_);
     actors_[static_cast<std::size_t>(k)].forward(in_, cache_);
     for (Eigen::Index j = 0; j < cache_.out.rows(); ++j) {
       actions[sample_index(k, static_cast<std::size_t>(j))] =
-          argmax_masked<float>(cache_.out, mask_, j);
+          argmax_masked<float>(cache_.out, mask1_, j);
     }
   }
 }
@@ -188,17 +219,135 @@ int Ppo::greedy_action(int agent, std::span<const float> obs,
   in_.setZero(1, d + (cfg_.share_parameters ? task_.num_agents : 0));
   std::copy_n(obs.data(), d, in_.data());
   if (cfg_.share_parameters) in_(0, d + agent) = 1.0f;
-  mask_ = Eigen::Map<const MaskMatrix>(mask.data(), 1, task_.num_actions);
+  mask1_ = Eigen::Map<const MaskMatrix>(mask.data(), 1, task_.num_actions);
   actors_[static_cast<std::size_t>(k)].forward(in_, cache_);
-  return argmax_masked<float>(cache_.out, mask_, 0);
+  return argmax_masked<float>(cache_.out, mask1_, 0);
 }
 
 void Ppo::values(const StepBatch& in, std::span<float> out) {
+  forward_all(in, /*with_actors=*/false);
   for (int k = 0; k < num_networks(); ++k) {
-    critic_input(k, in.obs.data(), in.state.data(), in.envs, cin_);
-    critics_[static_cast<std::size_t>(k)].forward(cin_, ccache_);
-    for (Eigen::Index j = 0; j < ccache_.out.rows(); ++j) {
-      out[sample_index(k, static_cast<std::size_t>(j))] = ccache_.out(j, 0);
+    const auto& o = ccache_[static_cast<std::size_t>(k)].out;
+    for (Eigen::Index j = 0; j < o.rows(); ++j) {
+      out[sample_index(k, static_cast<std::size_t>(j))] = o(j, 0);
+    }
+  }
+}
+
+struct Ppo::Batch {
+  MatrixF x, cx;
+  MaskMatrix m;
+  Eigen::VectorXi act;
+  Eigen::VectorXf old_logp, old_v, adv, ret;
+  std::vector<std::vector<Eigen::Index>> perm;  // per epoch
+};
+
+namespace {
+// Minibatch `mbi` of `minibatches` over an order of `samples` indices.
+std::vector<Eigen::Index> minibatch(const std::vector<Eigen::Index>& perm, int mbi,
+                                    int minibatches) {
+  const auto samples = static_cast<Eigen::Index>(perm.size());
+  const Eigen::Index size = (samples + minibatches - 1) / minibatches;
+  const Eigen::Index lo = std::min(samples, mbi * size);
+  const Eigen::Index hi = std::min(samples, lo + size);
+  return {perm.begin() + lo, perm.begin() + hi};
+}
+}  // namespace
+
+void Ppo::update_actor(int k, const Batch& b, PpoStats& st) {
+  // L = -mean(min(rho A, clip(rho) A)) - c_ent mean(H), one Adam step per minibatch.
+  auto& actor = actors_[static_cast<std::size_t>(k)];
+  const ParamList<float> ap = actor.params();
+  MatrixF xb, logp, dlogits;
+  MaskMatrix mb;
+  Net<float>::Cache ac;
+  const bool whole = cfg_.minibatches == 1;
+  for (int epoch = 0; epoch < cfg_.epochs; ++epoch) {
+    for (int mbi = 0; mbi < cfg_.minibatches; ++mbi) {
+      const std::vector<Eigen::Index> idx =
+          minibatch(b.perm[static_cast<std::size_t>(epoch)], mbi, cfg_.minibatches);
+      const auto bsz = static_cast<Eigen::Index>(idx.size());
+      if (bsz == 0) continue;
+      if (!whole) {
+        xb = b.x(idx, Eigen::all);
+        mb = b.m(idx, Eigen::all);
+      }
+      const MatrixF& X = whole ? b.x : xb;
+      const MaskMatrix& M = whole ? b.m : mb;
+      actor.forward(X, ac);
+      masked_log_softmax<float>(ac.out, M, logp);
+      const double inv = 1.0 / static_cast<double>(bsz);
+      Eigen::VectorXf c_logp(bsz);
+      const Eigen::VectorXf c_ent =
+          Eigen::VectorXf::Constant(bsz, static_cast<float>(-cfg_.entropy_coef * inv));
+      Eigen::VectorXi ab(bsz);
+      double pl = 0, ent = 0, kl = 0, clipped = 0;
+      for (Eigen::Index j = 0; j < bsz; ++j) {
+        const Eigen::Index s = idx[static_cast<std::size_t>(j)];
+        ab(j) = b.act(s);
+        const double lp = logp(j, b.act(s));
+        double dlp = 0;
+        pl += clipped_surrogate_loss(lp, b.old_logp(s), b.adv(s), cfg_.clip, &dlp);
+        c_logp(j) = static_cast<float>(dlp * inv);
+        kl += static_cast<double>(b.old_logp(s)) - lp;
+        clipped += std::abs(std::exp(lp - static_cast<double>(b.old_logp(s))) - 1) > cfg_.clip ? 1 : 0;
+        for (Eigen::Index q = 0; q < logp.cols(); ++q) {
+          if (M(j, q) != 0) ent -= std::exp(static_cast<double>(logp(j, q))) * logp(j, q);
+        }
+      }
+      masked_categorical_backward<float>(logp, M, ab, c_logp, c_ent, dlogits);
+      actor.backward(X, ac, dlogits);
+      st.actor_grad_norm += clip_grad_norm(ap, cfg_.max_grad_norm);
+      actor_opt_[static_cast<std::size_t>(k)].step(ap);
+      st.policy_loss += pl * inv;
+      st.entropy += ent * inv;
+      st.approx_kl += kl * inv;
+      st.clip_fraction += clipped * inv;
+    }
+  }
+}
+
+void Ppo::update_critic(int k, const Batch& b, PpoStats& st) {
+  // L = c_v mean(max(huber(R - V), huber(R - V_clipped))) in normalised units; the value
+  // normaliser folds in each minibatch's returns first (official MAPPO).
+  auto& critic = critics_[static_cast<std::size_t>(k)];
+  auto& vn = value_norm_[static_cast<std::size_t>(k)];
+  const ParamList<float> cp = critic.params();
+  MatrixF cxb, dv;
+  Net<float>::Cache cc;
+  const bool whole = cfg_.minibatches == 1;
+  std::vector<float> gb;
+  for (int epoch = 0; epoch < cfg_.epochs; ++epoch) {
+    for (int mbi = 0; mbi < cfg_.minibatches; ++mbi) {
+      const std::vector<Eigen::Index> idx =
+          minibatch(b.perm[static_cast<std::size_t>(epoch)], mbi, cfg_.minibatches);
+      const auto bsz = static_cast<Eigen::Index>(idx.size());
+      if (bsz == 0) continue;
+      if (!whole) cxb = b.cx(idx, Eigen::all);
+      const MatrixF& CX = whole ? b.cx : cxb;
+      critic.forward(CX, cc);
+      if (cfg_.value_norm) {
+        gb.resize(static_cast<std::size_t>(bsz));
+        for (Eigen::Index j = 0; j < bsz; ++j) {
+          gb[static_cast<std::size_t>(j)] = b.ret(idx[static_cast<std::size_t>(j)]);
+        }
+        vn.update(gb);
+      }
+      dv.resize(bsz, 1);
+      double vl = 0;
+      const double inv = 1.0 / static_cast<double>(bsz);
+      for (Eigen::Index j = 0; j < bsz; ++j) {
+        const Eigen::Index s = idx[static_cast<std::size_t>(j)];
+        const double target = cfg_.value_norm ? vn.normalize(b.ret(s)) : b.ret(s);
+        double grad = 0;
+        vl += clipped_value_loss(cc.out(j, 0), b.old_v(s), target, cfg_.clip, cfg_.huber_delta,
+                                 cfg_.clip_value_loss, &grad);
+        dv(j, 0) = static_cast<float>(cfg_.value_loss_coef * grad * inv);
+      }
+      critic.backward(CX, cc, dv);
+      st.critic_grad_norm += clip_grad_norm(cp, cfg_.max_grad_norm);
+      critic_opt_[static_cast<std::size_t>(k)].step(cp);
+      st.value_loss += vl * inv;
     }
   }
 }
@@ -237,131 +386,77 @@ PpoStats Ppo::update(const Rollout& r) {
     }
   }
 
-  PpoStats stats;
-  int count = 0;
-  const double clip = cfg_.clip;
-  MatrixF x, cx, xb, cxb, dlogits, dv;
-  MaskMatrix m, mb;
-  Net<float>::Cache ac, cc;
-  for (int k = 0; k < num_networks(); ++k) {
-    auto& actor = actors_[static_cast<std::size_t>(k)];
-    auto& critic = critics_[static_cast<std::size_t>(k)];
-    auto& vn = value_norm_[static_cast<std::size_t>(k)];
-    const ParamList<float> ap = actor.params();
-    const ParamList<float> cp = critic.params();
-    actor_input(k, r.obs.data(), rows, x);
-    critic_input(k, r.obs.data(), r.state.data(), rows, cx);
-    mask_input(k, r.mask.data(), rows, m);
-    const auto samples = static_cast<Eigen::Index>(x.rows());
-    Eigen::VectorXi act(samples);
-    Eigen::VectorXf old_logp(samples), old_v(samples), a(samples), g(samples);
+  // Per network: its inputs, and a minibatch order per epoch drawn up front, so that the
+  // networks can update side by side without sharing the random stream.
+  const int nets = num_networks();
+  std::vector<Batch> batches(static_cast<std::size_t>(nets));
+  for (int k = 0; k < nets; ++k) {
+    Batch& b = batches[static_cast<std::size_t>(k)];
+    actor_input(k, r.obs.data(), rows, b.x);
+    critic_input(k, r.obs.data(), r.state.data(), rows, b.cx);
+    mask_input(k, r.mask.data(), rows, b.m);
+    const auto samples = static_cast<Eigen::Index>(b.x.rows());
+    b.act.resize(samples);
+    b.old_logp.resize(samples);
+    b.old_v.resize(samples);
+    b.adv.resize(samples);
+    b.ret.resize(samples);
     for (Eigen::Index j = 0; j < samples; ++j) {
       const std::size_t s = sample_index(k, static_cast<std::size_t>(j));
-      act(j) = r.action[s];
-      old_logp(j) = r.log_prob[s];
-      old_v(j) = r.value[s];
-      a(j) = adv[s];
-      g(j) = ret[s];
+      b.act(j) = r.action[s];
+      b.old_logp(j) = r.log_prob[s];
+      b.old_v(j) = r.value[s];
+      b.adv(j) = adv[s];
+      b.ret(j) = ret[s];
     }
     if (cfg_.normalize_advantages && samples > 1) {
       // Official MAPPO: (A - mean) / (std + 1e-5), population std over the whole batch.
-      const double mean = a.cast<double>().mean();
-      const double var = (a.cast<double>().array() - mean).square().mean();
-      a = ((a.cast<double>().array() - mean) / (std::sqrt(var) + 1e-5)).cast<float>();
+      const Eigen::VectorXd ad = b.adv.cast<double>();
+      const double mean = ad.mean();
+      const double var = (ad.array() - mean).square().mean();
+      b.adv = ((ad.array() - mean) / (std::sqrt(var) + 1e-5)).cast<float>();
     }
+    b.perm.resize(static_cast<std::size_t>(cfg_.epochs));
     std::vector<Eigen::Index> perm(static_cast<std::size_t>(samples));
     std::iota(perm.begin(), perm.end(), Eigen::Index{0});
-    const Eigen::Index mbsize = (samples + cfg_.minibatches - 1) / cfg_.minibatches;
-    for (int epoch = 0; epoch < cfg_.epochs; ++epoch) {
+    for (auto& p : b.perm) {
       if (cfg_.minibatches > 1) {
         for (std::size_t j = perm.size(); j > 1; --j) {
           std::swap(perm[j - 1], perm[update_rng_.uniform_int(j)]);
         }
       }
-      for (int mbi = 0; mbi < cfg_.minibatches; ++mbi) {
-        const Eigen::Index lo = mbi * mbsize;
-        const Eigen::Index hi = std::min(samples, lo + mbsize);
-        if (hi <= lo) continue;
-        const Eigen::Index bsz = hi - lo;
-        const bool whole = cfg_.minibatches == 1;
-        std::vector<Eigen::Index> idx(perm.begin() + lo, perm.begin() + hi);
-        if (!whole) {
-          xb = x(idx, Eigen::all);
-          cxb = cx(idx, Eigen::all);
-          mb = m(idx, Eigen::all);
-        }
-        const MatrixF& X = whole ? x : xb;
-        const MatrixF& CX = whole ? cx : cxb;
-        const MaskMatrix& M = whole ? m : mb;
-
-        // Actor: L = -mean(min(rho A, clip(rho) A)) - c_ent mean(H).
-        actor.forward(X, ac);
-        masked_log_softmax<float>(ac.out, M, logp_);
-        Eigen::VectorXf c_logp(bsz), c_ent = Eigen::VectorXf::Constant(
-                                                bsz, static_cast<float>(-cfg_.entropy_coef / static_cast<double>(bsz)));
-        Eigen::VectorXi ab(bsz);
-        double pl = 0, ent = 0, kl = 0, clipped = 0;
-        for (Eigen::Index j = 0; j < bsz; ++j) {
-          const Eigen::Index s = idx[static_cast<std::size_t>(j)];
-          ab(j) = act(s);
-          const double lp = logp_(j, act(s));
-          const double rho = std::exp(lp - static_cast<double>(old_logp(s)));
-          double dlp = 0;
-          pl += clipped_surrogate_loss(lp, old_logp(s), a(s), clip, &dlp);
-          c_logp(j) = static_cast<float>(dlp / static_cast<double>(bsz));
-          kl += static_cast<double>(old_logp(s)) - lp;
-          clipped += std::abs(rho - 1) > clip ? 1 : 0;
-          double h = 0;
-          for (Eigen::Index q = 0; q < logp_.cols(); ++q) {
-            if (M(j, q) != 0) h -= std::exp(static_cast<double>(logp_(j, q))) * logp_(j, q);
-          }
-          ent += h;
-        }
-        masked_categorical_backward<float>(logp_, M, ab, c_logp, c_ent, dlogits);
-        actor.backward(X, ac, dlogits);
-        stats.actor_grad_norm += clip_grad_norm(ap, cfg_.max_grad_norm);
-        actor_opt_[static_cast<std::size_t>(k)].step(ap);
-
-        // Critic: L = c_v mean(max(huber(R - V), huber(R - V_clipped))) in normalised units.
-        critic.forward(CX, cc);
-        if (cfg_.value_norm) {
-          std::vector<float> gb(static_cast<std::size_t>(bsz));
-          for (Eigen::Index j = 0; j < bsz; ++j) gb[static_cast<std::size_t>(j)] = g(idx[static_cast<std::size_t>(j)]);
-          vn.update(gb);
-        }
-        dv.resize(bsz, 1);
-        double vl = 0;
-        for (Eigen::Index j = 0; j < bsz; ++j) {
-          const Eigen::Index s = idx[static_cast<std::size_t>(j)];
-          const double target = cfg_.value_norm ? vn.normalize(g(s)) : g(s);
-          double grad = 0;
-          vl += clipped_value_loss(cc.out(j, 0), old_v(s), target, clip, cfg_.huber_delta,
-                                   cfg_.clip_value_loss, &grad);
-          dv(j, 0) = static_cast<float>(cfg_.value_loss_coef * grad / static_cast<double>(bsz));
-        }
-        critic.backward(CX, cc, dv);
-        stats.critic_grad_norm += clip_grad_norm(cp, cfg_.max_grad_norm);
-        critic_opt_[static_cast<std::size_t>(k)].step(cp);
-
-        stats.policy_loss += pl / static_cast<double>(bsz);
-        stats.value_loss += vl / static_cast<double>(bsz);
-        stats.entropy += ent / static_cast<double>(bsz);
-        stats.approx_kl += kl / static_cast<double>(bsz);
-        stats.clip_fraction += clipped / static_cast<double>(bsz);
-        ++count;
-      }
+      p = perm;
     }
   }
-  if (count > 0) {
-    const double c = count;
-    stats.policy_loss /= c;
-    stats.value_loss /= c;
-    stats.entropy /= c;
-    stats.approx_kl /= c;
-    stats.clip_fraction /= c;
-    stats.actor_grad_norm /= c;
-    stats.critic_grad_norm /= c;
+  std::vector<PpoStats> part(static_cast<std::size_t>(2 * nets));
+  const int threads = num_threads();
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1 && nets > 1)
+  for (int task = 0; task < 2 * nets; ++task) {
+    const int k = task / 2;
+    if (task % 2 == 0) {
+      update_actor(k, batches[static_cast<std::size_t>(k)], part[static_cast<std::size_t>(task)]);
+    } else {
+      update_critic(k, batches[static_cast<std::size_t>(k)], part[static_cast<std::size_t>(task)]);
+    }
   }
+  PpoStats stats;
+  for (const PpoStats& p : part) {
+    stats.policy_loss += p.policy_loss;
+    stats.value_loss += p.value_loss;
+    stats.entropy += p.entropy;
+    stats.approx_kl += p.approx_kl;
+    stats.clip_fraction += p.clip_fraction;
+    stats.actor_grad_norm += p.actor_grad_norm;
+    stats.critic_grad_norm += p.critic_grad_norm;
+  }
+  const double count = static_cast<double>(nets) * cfg_.epochs * cfg_.minibatches;
+  stats.policy_loss /= count;
+  stats.value_loss /= count;
+  stats.entropy /= count;
+  stats.approx_kl /= count;
+  stats.clip_fraction /= count;
+  stats.actor_grad_norm /= count;
+  stats.critic_grad_norm /= count;
   ++updates_;
   return stats;
 }

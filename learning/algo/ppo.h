@@ -130,10 +130,20 @@ class Ppo {
   Rng update_rng_;
   std::int64_t updates_ = 0;
 
-  // Workspaces (reused, so rollouts at a fixed batch allocate nothing).
-  MatrixF in_, cin_, logp_;
-  MaskMatrix mask_;
-  Net<float>::Cache cache_, ccache_;
+  // Forward passes of all actors and critics (side by side on several threads).
+  void forward_all(const StepBatch& in, bool actors);
+  // One network's share of an update (k = network, actor or critic side).
+  struct Batch;
+  void update_actor(int k, const Batch& b, PpoStats& s);
+  void update_critic(int k, const Batch& b, PpoStats& s);
+
+  // Workspaces per network (reused, so rollouts at a fixed batch allocate nothing).
+  std::vector<MatrixF> ain_, cin_;
+  std::vector<MaskMatrix> mask_;
+  std::vector<Net<float>::Cache> acache_, ccache_;
+  MatrixF in_, logp_;
+  MaskMatrix mask1_;
+  Net<float>::Cache cache_;
 };
 
 }  // namespace cosearch::learning
