@@ -3,18 +3,20 @@
 set(COSEARCH_SCENARIO_SOURCES
   bench.cpp
   bench_des.cpp
+  bench_learner.cpp
   bench_mission.cpp
   bench_radio.cpp
   bench_store.cpp
   cli.cpp
   cmd_run.cpp
+  cmd_sweep.cpp
   options.cpp
   scenario.cpp
   world.cpp
   cmd_query.cpp
   progress.cpp
 )
-set(COSEARCH_SCENARIO_DEPS des mission radio analysis)
+set(COSEARCH_SCENARIO_DEPS des mission radio analysis learning)
 
 cosearch_add_module(NAME scenarios
   SOURCES ${COSEARCH_SCENARIO_SOURCES}

@@ -16,6 +16,7 @@ namespace cosearch::scenarios {
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       {"run", "run episodes of a scenario into a results database", &cmd_run},
+      {"sweep", "run a grid of scenario values x seeds in parallel", &cmd_sweep},
       {"keys", "list every scenario key with its default", &cmd_keys},
       {"bench", "run a benchmark: cosearch bench NAME [--json]", &cmd_bench},
       {"query", "print a view of a results database: cosearch query DB NAME [--csv|--json]",

@@ -19,6 +19,7 @@ const std::vector<Command>& commands();
 int cmd_bench(const std::vector<std::string>& args);
 int cmd_query(const std::vector<std::string>& args);
 int cmd_run(const std::vector<std::string>& args);
+int cmd_sweep(const std::vector<std::string>& args);
 int cmd_keys(const std::vector<std::string>& args);
 
 }  // namespace cosearch::scenarios
