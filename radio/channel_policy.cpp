@@ -96,24 +96,61 @@ void SweepPredictPolicy::reset() {
   std::fill(shift_seen_.begin(), shift_seen_.end(), std::numeric_limits<int>::min() / 2);
 }
 
-int SweepPredictPolicy::best_shift() const {
-  // Overlap of the current hot set with the previous one moved by d; ties to the smaller |d|,
-  // then to the positive d.
+void SweepPredictPolicy::record_shifts() {
+  // Each channel that turned hot is explained by the nearest channel hot in the slot before:
+  // its displacement d is how far a jammer moved in one slot (+1 for the paper's sweep, 0 or 1
+  // for longer dwells, up to 2-3 for dwells under a slot). A hot set that only stayed or shrank
+  // shows d = 0. Ties record both signs.
+  bool entered = false;
+  for (int n = 0; n < m_; ++n) {
+    if (!hot_[static_cast<std::size_t>(n)] || prev_hot_[static_cast<std::size_t>(n)]) continue;
+    entered = true;
+    int best = kMaxShift + 1;
+    for (int p = 0; p < m_; ++p) {
+      if (!prev_hot_[static_cast<std::size_t>(p)]) continue;
+      const int d = wrap(n - p + m_ / 2, m_) - m_ / 2;  // in [-M/2, M/2)
+      best = std::min(best, std::abs(d));
+    }
+    if (best > kMaxShift) continue;  // not a sweep step
+    for (int p = 0; p < m_; ++p) {
+      if (!prev_hot_[static_cast<std::size_t>(p)]) continue;
+      const int d = wrap(n - p + m_ / 2, m_) - m_ / 2;
+      if (std::abs(d) == best) shift_seen_[static_cast<std::size_t>(d + m_)] = slots_seen_;
+    }
+  }
+  if (!entered) shift_seen_[static_cast<std::size_t>(m_)] = slots_seen_;
+}
+
+int SweepPredictPolicy::best_overlap_shift() const {
+  // The shift that maps the previous hot set onto the current one best (ties to the smaller
+  // |d|, then the positive one): exact for steady sweeps, whatever their speed.
   int best = 0, best_overlap = -1;
-  for (int a = 0; a <= m_ / 2; ++a) {
+  for (int a = 0; a <= kMaxShift; ++a) {
     for (int d : {a, -a}) {
-      if (a == 0 && d != 0) continue;
       int overlap = 0;
       for (int m = 0; m < m_; ++m) {
-        overlap += (hot_[static_cast<std::size_t>(m)] && prev_hot_[static_cast<std::size_t>(wrap(m - d, m_))]) ? 1 : 0;
+        overlap += (hot_[static_cast<std::size_t>(m)] &&
+                    prev_hot_[static_cast<std::size_t>(wrap(m - d, m_))]) ? 1 : 0;
       }
       if (overlap > best_overlap) {
         best_overlap = overlap;
         best = d;
       }
+      if (a == 0) break;
     }
   }
   return best;
+}
+
+void SweepPredictPolicy::predict(int only_shift) {
+  std::fill(risky_.begin(), risky_.end(), 0);
+  for (int d = -kMaxShift; d <= kMaxShift; ++d) {
+    if (only_shift != kAllShifts && d != only_shift) continue;
+    if (only_shift == kAllShifts && shift_seen_[static_cast<std::size_t>(d + m_)] < slots_seen_ - kMemory) continue;
+    for (int m = 0; m < m_; ++m) {
+      if (hot_[static_cast<std::size_t>(m)]) risky_[static_cast<std::size_t>(wrap(m + d, m_))] = 1;
+    }
+  }
 }
 
 void SweepPredictPolicy::choose(const SlotContext& ctx, std::span<int> out) {
@@ -131,34 +168,41 @@ void SweepPredictPolicy::choose(const SlotContext& ctx, std::span<int> out) {
   }
   bool prev_nonempty = false;
   for (char h : prev_hot_) prev_nonempty = prev_nonempty || h;
+  int steady = 0;
   if (have_prev_ && hot_count > 0 && prev_nonempty) {
-    shift_seen_[static_cast<std::size_t>(best_shift() + m_)] = slots_seen_;
+    record_shifts();
+    steady = best_overlap_shift();
   }
 
-  // Risky channels of the next slot: the hot set moved by every recently seen shift (and 0).
-  std::copy(hot_.begin(), hot_.end(), risky_.begin());
+  // Risky channels of the next slot: the hot set moved by every recently seen shift; without
+  // history, the hot set and both its neighbours.
   int up = 0, down = 0;
   bool any_recent = false;
-  for (int d = -m_; d <= m_; ++d) {
+  for (int d = -kMaxShift; d <= kMaxShift; ++d) {
     if (shift_seen_[static_cast<std::size_t>(d + m_)] < slots_seen_ - kMemory) continue;
     any_recent = true;
-    if (d > 0) ++up;
-    if (d < 0) ++down;
-    for (std::size_t m = 0; m < M; ++m) {
-      if (hot_[m]) risky_[static_cast<std::size_t>(wrap(static_cast<int>(m) + d, m_))] = 1;
-    }
+    up += d > 0 ? 1 : 0;
+    down += d < 0 ? 1 : 0;
   }
-  if (!any_recent) {
-    for (std::size_t m = 0; m < M; ++m) {
-      if (hot_[m]) {
-        risky_[static_cast<std::size_t>(wrap(static_cast<int>(m) + 1, m_))] = 1;
-        risky_[static_cast<std::size_t>(wrap(static_cast<int>(m) - 1, m_))] = 1;
+  if (any_recent) {
+    predict(kAllShifts);
+  } else {
+    std::fill(risky_.begin(), risky_.end(), 0);
+    for (int d = -1; d <= 1; ++d) {
+      for (std::size_t m = 0; m < M; ++m) {
+        if (hot_[m]) risky_[static_cast<std::size_t>(wrap(static_cast<int>(m) + d, m_))] = 1;
       }
     }
   }
-  int risky_count = 0;
-  for (char r : risky_) risky_count += r;
-  if (m_ - risky_count < n) std::copy(hot_.begin(), hot_.end(), risky_.begin());  // too few: avoid the hot ones only
+  // Too few channels left: trust only the steady shift of the last two slots, then only the
+  // hot set itself.
+  auto risky_count = [&] {
+    int c = 0;
+    for (char r : risky_) c += r;
+    return c;
+  };
+  if (m_ - risky_count() < n) predict(steady);
+  if (m_ - risky_count() < n) std::copy(hot_.begin(), hot_.end(), risky_.begin());
 
   // Hops until a sweep reaches channel c (larger = safer for longer).
   const int dir = up > 0 && down == 0 ? 1 : (down > 0 && up == 0 ? -1 : 0);

@@ -120,14 +120,17 @@ class SenseAvoidPolicy final : public ChannelPolicy {
 /// jammers will occupy, on distinct channels (a coordinated heuristic).
 ///
 /// Each slot it marks a channel hot when every UAV saw it above noise + threshold (the minimum
-/// over the UAVs' rows removes each UAV's own transmission from the GCS-side RSSI), finds the
-/// shift d that best maps the previous hot set onto the current one (the sweep's channels per
-/// slot: 0 or 1 for dwells of one slot or more, 2 for half-slot dwells; either sign), and
-/// remembers the shifts seen in the last 16 slots. The risky set of the next slot is the hot set
-/// moved by each remembered shift and by 0; without history it is the hot set and both its
-/// neighbours. Jammers sharing a channel only shrink the hot set; an unknown dwell shows as a
-/// mix of shifts 0 and 1. A UAV keeps its channel while it is not risky; otherwise it moves to
-/// the free non-risky channel that the sweep reaches last.
+/// over the UAVs' rows removes each UAV's own transmission from the GCS-side RSSI). Every
+/// channel that turned hot is explained by the nearest channel hot the slot before; that
+/// displacement d (|d| <= 4) is how far a jammer moved in one slot: always +1 for the paper's
+/// sweep, a mix of 0 and +-1 for an unknown longer dwell or a phase offset, +-2..3 for dwells
+/// under a slot; a hot set that only stayed or shrank counts as d = 0. The shifts seen in the
+/// last 16 slots are plausible; the risky set of the next slot is the hot set moved by each
+/// plausible shift (without history: the hot set and both neighbours). If that leaves fewer
+/// channels than UAVs, only the shift that best maps the previous hot set onto the current one
+/// is used (a fast sweep moves its whole block), then only the hot set. Jammers sharing a
+/// channel only shrink the hot set. A UAV keeps its channel while it is not risky; otherwise it
+/// moves to the free non-risky channel that the sweep reaches last.
 class SweepPredictPolicy final : public ChannelPolicy {
  public:
   SweepPredictPolicy(int uav_count, int channel_count, double threshold_db);
@@ -136,8 +139,13 @@ class SweepPredictPolicy final : public ChannelPolicy {
   std::string_view name() const override { return "sweep-predict"; }
 
  private:
-  static constexpr int kMemory = 16;
-  int best_shift() const;
+  static constexpr int kMemory = 16;   // slots a seen shift stays plausible
+  static constexpr int kMaxShift = 4;  // channels a sweep may move per slot (dwell >= 1/4 slot)
+  static constexpr int kAllShifts = 1 << 20;
+  void record_shifts();
+  int best_overlap_shift() const;
+  /// risky := hot moved by `only_shift`, or by every recently seen shift (kAllShifts).
+  void predict(int only_shift);
 
   int m_;
   double threshold_db_;

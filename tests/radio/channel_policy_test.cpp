@@ -237,18 +237,13 @@ TEST(PaperScenario, SweepPredictReaches99PercentOfTheGenieSumRate) {
   EXPECT_GE(sweep.bits / genie.bits, 0.99);
 }
 
-TEST(PaperScenario, SweepPredictCopesWithALongerUnknownDwellAndAPhaseOffset) {
-  // Dwell 1.3 slots with offset 0.4 and downward sweeps: the policy is not told either.
-  RadioConfig cfg;
-  cfg.jammer.dwell_slots = 1.3;
-  cfg.jammer.hop_offset_slots = 0.4;
-  cfg.jammer.direction = SweepDirection::kDown;
+// Sum rate of sweep-predict over the genie's on 3000 slots of `cfg` (fixed positions).
+double sweep_over_genie(const RadioConfig& cfg, std::uint64_t seed = 7) {
   double bits[2] = {0, 0};
   const char* names[2] = {"genie", "sweep-predict"};
   for (int k = 0; k < 2; ++k) {
     des::Kernel kernel;
-    const des::SeedTree seeds(7);
-    SlotEngine engine(kernel, cfg, 3, seeds);
+    SlotEngine engine(kernel, cfg, 3, des::SeedTree(seed));
     auto p = make_channel_policy(names[k], PolicyOptions{});
     engine.set_policy(*p);
     engine.set_uav_positions(std::vector<UavPosition>{{1000, 1000, 100}, {4000, 2500, 100}, {2500, 2600, 100}});
@@ -259,8 +254,33 @@ TEST(PaperScenario, SweepPredictCopesWithALongerUnknownDwellAndAPhaseOffset) {
     engine.run_slots(kernel.now(), 3000);
     bits[k] = t.bits;
   }
-  std::printf("dwell 1.3, offset 0.4, down: sweep-predict / genie = %.5f\n", bits[1] / bits[0]);
-  EXPECT_GE(bits[1] / bits[0], 0.98);
+  return bits[1] / bits[0];
+}
+
+TEST(PaperScenario, SweepPredictCopesWithAnUnknownDwellDirectionAndPhaseOffset) {
+  // The policy is told none of these: it sees only the RSSI.
+  struct Variant {
+    double dwell, offset;
+    SweepDirection dir;
+  };
+  for (const Variant& v : {Variant{1.3, 0.4, SweepDirection::kDown}, Variant{0.5, 0.2, SweepDirection::kUp},
+                           Variant{2.0, 0.0, SweepDirection::kUp}, Variant{3.7, 1.1, SweepDirection::kDown}}) {
+    RadioConfig cfg;
+    cfg.jammer.dwell_slots = v.dwell;
+    cfg.jammer.hop_offset_slots = v.offset;
+    cfg.jammer.direction = v.dir;
+    const double ratio = sweep_over_genie(cfg);
+    std::printf("dwell %.1f offset %.1f %s: sweep-predict / genie = %.5f\n", v.dwell, v.offset,
+                std::string(to_string(v.dir)).c_str(), ratio);
+    EXPECT_GE(ratio, 0.98);
+  }
+}
+
+TEST(PaperScenario, SweepPredictHandlesJammersSharingAChannel) {
+  RadioConfig cfg;
+  cfg.jammer.phase = JammerPhase::kExplicit;
+  cfg.jammer.start_channels = {4, 4, 9};
+  EXPECT_GE(sweep_over_genie(cfg), 0.99);
 }
 
 }  // namespace
