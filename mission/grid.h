@@ -20,6 +20,13 @@ struct Grid {
   Cell cell(int index) const { return Cell{index % nx, index / nx}; }
 };
 
+/// The centre of cell `c` in metres, the area's south-west corner at the origin:
+/// ((x + 0.5) L, (y + 0.5) L). For the radio assembly's distances (the GCS stands at the
+/// area centre, SPEC §1).
+inline std::array<double, 2> cell_centre_m(Cell c, double cell_m) {
+  return {(c.x + 0.5) * cell_m, (c.y + 0.5) * cell_m};
+}
+
 /// The grid of an area: N_x = round(width_m / cell_m), N_y = round(height_m / cell_m).
 Grid make_grid(const AreaConfig& area);
 

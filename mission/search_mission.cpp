@@ -164,7 +164,9 @@ void SearchMission::operator()(const Sense& e) {
 
 void SearchMission::operator()(const Upload& e) {
   link_->begin_upload(e.cycle, uavs_, kernel_.now());
-  pending_ = kernel_.schedule_at(stage_time(e.cycle, t_fuse_), ev_fuse_, Fuse{{e.cycle}});
+  // Lowest priority: a radio slot that ends exactly at the fuse instant still counts.
+  pending_ = kernel_.schedule_at(stage_time(e.cycle, t_fuse_), ev_fuse_, Fuse{{e.cycle}},
+                                 des::kLowestPriority);
 }
 
 void SearchMission::operator()(const Fuse& e) {

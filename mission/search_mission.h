@@ -64,7 +64,9 @@ class CycleObserver {
 ///   T3 fuse: GTPM += sum mu_i dQ_i with mu from UploadLink::mu();
 ///   T4 broadcast: every LTPM := GTPM; the CycleResult goes out; the episode may end;
 ///   decide: SearchPolicy::choose, then every UAV moves one cell (or hovers).
-/// Exactly one mission event is pending at any time. Nothing allocates per cycle.
+/// Exactly one mission event is pending at any time. T3 runs at des::kLowestPriority, after
+/// any other event of the same instant (a radio slot ending exactly at the fuse offset).
+/// Nothing allocates per cycle.
 ///
 /// Running an episode: `start_episode(seeds); auto s = run_episode();`
 /// Stepping with external actions (an RL adapter with an ExternalSearchPolicy):

@@ -308,3 +308,45 @@ TEST(SearchMission, ClassicalPoliciesCopeWithOtherScenarios) {
 
 }  // namespace
 }  // namespace cosearch::mission
+
+namespace cosearch::mission {
+namespace {
+using namespace des::literals;
+
+// An upload window that ends exactly at the fuse offset (0.5 s + 15 slots of 100 ms = 2 s)
+// and only then decides that UAV 0 failed.
+class LastSlotAtFuseLink final : public UploadLink {
+ public:
+  explicit LastSlotAtFuseLink(des::Kernel& k) : kernel_{k} {
+    ev_ = kernel_.register_handler<SlotEnd>(*this, "test.slot_end");
+  }
+  void begin_upload(std::uint64_t, std::span<const UavState> uavs, des::Time start) override {
+    mu_.assign(uavs.size(), 1);
+    kernel_.schedule_at(start + 1500_ms, ev_, SlotEnd{});
+  }
+  std::span<const std::uint8_t> mu() const override { return mu_; }
+  struct SlotEnd {
+    int unused = 0;
+  };
+  void operator()(const SlotEnd&) { mu_[0] = 0; }
+
+ private:
+  des::Kernel& kernel_;
+  des::EventType<SlotEnd> ev_;
+  std::vector<std::uint8_t> mu_;
+};
+
+TEST(SearchMission, FuseRunsAfterARadioSlotEndingAtTheSameInstant) {
+  des::Kernel kernel;
+  LastSlotAtFuseLink link(kernel);
+  ExternalSearchPolicy ext;
+  SearchMission m(kernel, MissionConfig{}, link, ext);
+  EXPECT_TRUE(validate(m.config(), /*upload_window_s=*/1.5).empty());
+  m.start_episode(des::SeedTree{1});
+  m.run_cycle();
+  EXPECT_EQ(m.last_result().mu[0], 0);
+  EXPECT_EQ(m.last_result().mu[1], 1);
+}
+
+}  // namespace
+}  // namespace cosearch::mission
