@@ -148,7 +148,14 @@ ResultTable read_view(Store& store, std::string_view name, std::optional<std::in
   }
   // `name` is one of ours, so it is safe to splice into the SQL.
   std::string sql = fmt::format("SELECT * FROM {}", name);
-  if (run_id) sql += fmt::format(" WHERE run_id = {}", *run_id);
+  if (run_id) {
+    const ResultTable shape = store.query(sql + " LIMIT 0");
+    if (std::find(shape.columns.begin(), shape.columns.end(), "run_id") == shape.columns.end()) {
+      throw InputError(store.path(), "run", std::to_string(*run_id),
+                       fmt::format("view {} has no run_id column to filter on", name));
+    }
+    sql += fmt::format(" WHERE run_id = {}", *run_id);
+  }
   if (limit) sql += fmt::format(" LIMIT {}", limit);
   return store.query(sql);
 }

@@ -1,30 +1,36 @@
 -- Coverage vs. cycle per method (search policy x spectrum policy x jammer count) over every
 -- finished single run that stored cycles (Fig. 13 with --spectrum perfect, Fig. 14 with a
 -- learned or reference spectrum policy). An episode that completed early keeps its final
--- coverage for the later cycles, so every episode counts at every cycle up to the longest.
+-- coverage for the later cycles, so every episode counts at every cycle up to the longest
+-- episode of its method.
 -- sqlite3 -header -column DB < analysis/queries/coverage_curves.sql
 WITH RECURSIVE
 eps AS (
-  SELECT st.run_id, st.episode, st.cycles, r.search_policy, r.spectrum_policy, r.jammers
-  FROM search_steps st JOIN run_list r USING (run_id)
-  WHERE r.status = 'done' AND r.batch IS NULL AND r.trace_level <> 'summary'),
-horizon AS (SELECT coalesce(max(cycles), 0) AS n FROM eps),
-steps(cycle) AS (
-  SELECT 0 UNION ALL SELECT cycle + 1 FROM steps, horizon WHERE cycle < horizon.n),
+  SELECT run_id, search_policy, spectrum_policy, jammers FROM run_list
+  WHERE status = 'done' AND batch IS NULL AND trace_level <> 'summary'),
+curve AS (
+  SELECT c.run_id, c.episode, c.cycle, c.coverage, e.search_policy, e.spectrum_policy, e.jammers
+  FROM coverage_curve c JOIN eps e USING (run_id)),
+last AS (  -- SQLite: with max(), the bare column `coverage` comes from the row of the max
+  SELECT run_id, episode, search_policy, spectrum_policy, jammers, max(cycle) AS last_cycle,
+         coverage
+  FROM curve GROUP BY run_id, episode),
 groups AS (
-  SELECT search_policy, spectrum_policy, jammers, max(cycles) AS n
-  FROM eps GROUP BY search_policy, spectrum_policy, jammers),
+  SELECT search_policy, spectrum_policy, jammers, max(last_cycle) AS n
+  FROM last GROUP BY search_policy, spectrum_policy, jammers),
+horizon AS (SELECT coalesce(max(n), 0) AS n FROM groups),
+steps(cycle) AS (
+  SELECT 1 UNION ALL SELECT cycle + 1 FROM steps, horizon WHERE cycle < horizon.n),
 filled AS (
-  SELECT e.search_policy, e.spectrum_policy, e.jammers, s.cycle,
-         (SELECT c.coverage FROM coverage_curve c
-          WHERE c.run_id = e.run_id AND c.episode = e.episode AND c.cycle <= s.cycle
-          ORDER BY c.cycle DESC LIMIT 1) AS coverage
-  FROM eps e
-  JOIN groups g ON g.search_policy IS e.search_policy AND g.spectrum_policy IS e.spectrum_policy
-               AND g.jammers IS e.jammers
-  JOIN steps s ON s.cycle <= g.n)
+  SELECT search_policy, spectrum_policy, jammers, cycle, coverage FROM curve
+  UNION ALL
+  SELECT l.search_policy, l.spectrum_policy, l.jammers, s.cycle, l.coverage
+  FROM last l
+  JOIN groups g ON g.search_policy IS l.search_policy AND g.spectrum_policy IS l.spectrum_policy
+               AND g.jammers IS l.jammers
+  JOIN steps s ON s.cycle > l.last_cycle AND s.cycle <= g.n)
 SELECT search_policy, spectrum_policy, jammers, cycle,
-       count(coverage) AS episodes,
+       count(*) AS episodes,
        round(avg(coverage), 5) AS mean_coverage,
        round(min(coverage), 5) AS min_coverage,
        round(max(coverage), 5) AS max_coverage

@@ -79,6 +79,8 @@ TEST(ReadView, FiltersByRunAndLimits) {
   EXPECT_EQ(read_view(store, "search_steps").rows.size(), 6u);
   EXPECT_EQ(read_view(store, "search_steps", ids[1]).rows.size(), 3u);
   EXPECT_EQ(read_view(store, "search_steps", ids[1], 2).rows.size(), 2u);
+  // sweep_summary groups runs: it has no run_id to filter on.
+  EXPECT_THROW(read_view(store, "sweep_summary", ids[1]), InputError);
 }
 
 // Every shipped query file is one SELECT that runs on a database of every kind of row.
