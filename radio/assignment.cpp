@@ -9,8 +9,12 @@
 namespace cosearch::radio {
 
 AssignmentSolver::AssignmentSolver(std::size_t max_rows, std::size_t max_cols)
-    : u_(max_rows + 1), v_(max_cols + 1), minv_(max_cols + 1), p_(max_cols + 1),
-      way_(max_cols + 1), used_(max_cols + 1) {}
+    : u_(max_rows + 1),
+      v_(max_cols + 1),
+      minv_(max_cols + 1),
+      p_(max_cols + 1),
+      way_(max_cols + 1),
+      used_(max_cols + 1) {}
 
 double AssignmentSolver::solve_max(std::span<const double> weight, std::size_t rows,
                                    std::size_t cols, std::span<int> out) {

@@ -11,11 +11,16 @@ AirToGroundParams environment_params(Environment env, const AirToGroundParams& p
   // Al-Hourani, Kandeepan, Lardner, "Optimal LAP altitude for maximum coverage", IEEE WCL 2014,
   // Table I (a, b) and the excess losses (eta_LoS, eta_NLoS) at 2 GHz.
   switch (env) {
-    case Environment::kPaper: return paper;
-    case Environment::kSuburban: return {.a = 4.88, .b = 0.43, .los_excess_db = 0.1, .nlos_excess_db = 21.0};
-    case Environment::kUrban: return {.a = 9.61, .b = 0.16, .los_excess_db = 1.0, .nlos_excess_db = 20.0};
-    case Environment::kDenseUrban: return {.a = 12.08, .b = 0.11, .los_excess_db = 1.6, .nlos_excess_db = 23.0};
-    case Environment::kHighRise: return {.a = 27.23, .b = 0.08, .los_excess_db = 2.3, .nlos_excess_db = 34.0};
+    case Environment::kPaper:
+      return paper;
+    case Environment::kSuburban:
+      return {.a = 4.88, .b = 0.43, .los_excess_db = 0.1, .nlos_excess_db = 21.0};
+    case Environment::kUrban:
+      return {.a = 9.61, .b = 0.16, .los_excess_db = 1.0, .nlos_excess_db = 20.0};
+    case Environment::kDenseUrban:
+      return {.a = 12.08, .b = 0.11, .los_excess_db = 1.6, .nlos_excess_db = 23.0};
+    case Environment::kHighRise:
+      return {.a = 27.23, .b = 0.08, .los_excess_db = 2.3, .nlos_excess_db = 34.0};
   }
   return paper;
 }
@@ -67,11 +72,16 @@ std::string_view to_string(LossAverage v) { return v == LossAverage::kDb ? "db" 
 
 std::string_view to_string(Environment v) {
   switch (v) {
-    case Environment::kPaper: return "paper";
-    case Environment::kSuburban: return "suburban";
-    case Environment::kUrban: return "urban";
-    case Environment::kDenseUrban: return "dense_urban";
-    case Environment::kHighRise: return "high_rise";
+    case Environment::kPaper:
+      return "paper";
+    case Environment::kSuburban:
+      return "suburban";
+    case Environment::kUrban:
+      return "urban";
+    case Environment::kDenseUrban:
+      return "dense_urban";
+    case Environment::kHighRise:
+      return "high_rise";
   }
   return "paper";
 }

@@ -42,14 +42,16 @@ void FixedPolicy::choose(const SlotContext& ctx, std::span<int> out) {
 void RoundRobinPolicy::choose(const SlotContext& ctx, std::span<int> out) {
   const auto m = static_cast<std::uint64_t>(ctx.channel_count);
   for (int i = 0; i < ctx.uav_count; ++i) {
-    const auto base = static_cast<std::uint64_t>(fixed_channel(i, ctx.uav_count, ctx.channel_count));
+    const auto base =
+        static_cast<std::uint64_t>(fixed_channel(i, ctx.uav_count, ctx.channel_count));
     out[static_cast<std::size_t>(i)] = static_cast<int>((base + ctx.slot % m) % m);
   }
 }
 
 // --- sense and avoid ------------------------------------------------------------------------
 
-SenseAvoidPolicy::SenseAvoidPolicy(des::Rng rng, int channel_count, double threshold_db, bool sticky)
+SenseAvoidPolicy::SenseAvoidPolicy(des::Rng rng, int channel_count, double threshold_db,
+                                   bool sticky)
     : rng_{rng}, threshold_db_{threshold_db}, sticky_{sticky} {
   clear_.reserve(static_cast<std::size_t>(channel_count));
 }
@@ -85,7 +87,8 @@ SweepPredictPolicy::SweepPredictPolicy(int uav_count, int channel_count, double 
       prev_hot_(static_cast<std::size_t>(channel_count), 0),
       risky_(static_cast<std::size_t>(channel_count), 0),
       taken_(static_cast<std::size_t>(channel_count), 0),
-      shift_seen_(static_cast<std::size_t>(2 * channel_count + 1), std::numeric_limits<int>::min() / 2) {
+      shift_seen_(static_cast<std::size_t>(2 * channel_count + 1),
+                  std::numeric_limits<int>::min() / 2) {
   (void)uav_count;
 }
 
@@ -130,7 +133,9 @@ int SweepPredictPolicy::best_overlap_shift() const {
       int overlap = 0;
       for (int m = 0; m < m_; ++m) {
         overlap += (hot_[static_cast<std::size_t>(m)] &&
-                    prev_hot_[static_cast<std::size_t>(wrap(m - d, m_))]) ? 1 : 0;
+                    prev_hot_[static_cast<std::size_t>(wrap(m - d, m_))])
+                       ? 1
+                       : 0;
       }
       if (overlap > best_overlap) {
         best_overlap = overlap;
@@ -146,7 +151,9 @@ void SweepPredictPolicy::predict(int only_shift) {
   std::fill(risky_.begin(), risky_.end(), 0);
   for (int d = -kMaxShift; d <= kMaxShift; ++d) {
     if (only_shift != kAllShifts && d != only_shift) continue;
-    if (only_shift == kAllShifts && shift_seen_[static_cast<std::size_t>(d + m_)] < slots_seen_ - kMemory) continue;
+    if (only_shift == kAllShifts &&
+        shift_seen_[static_cast<std::size_t>(d + m_)] < slots_seen_ - kMemory)
+      continue;
     for (int m = 0; m < m_; ++m) {
       if (hot_[static_cast<std::size_t>(m)]) risky_[static_cast<std::size_t>(wrap(m + d, m_))] = 1;
     }
@@ -162,7 +169,8 @@ void SweepPredictPolicy::choose(const SlotContext& ctx, std::span<int> out) {
   for (std::size_t m = 0; m < M; ++m) {
     // The minimum over the UAVs' rows: a UAV's own transmission is not in its own row.
     double lowest = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < n; ++i) lowest = std::min(lowest, ctx.rssi_dbm[static_cast<std::size_t>(i) * M + m]);
+    for (int i = 0; i < n; ++i)
+      lowest = std::min(lowest, ctx.rssi_dbm[static_cast<std::size_t>(i) * M + m]);
     hot_[m] = (n > 0 && lowest > limit) ? 1 : 0;
     hot_count += hot_[m];
   }
@@ -265,7 +273,9 @@ double GeniePolicy::channel_sum_rate(const SlotContext& ctx, std::span<const int
   const double free_share = std::max(0.0, 1.0 - g.jammed_share[static_cast<std::size_t>(channel)]);
   if (free_share <= 0.0) return 0.0;
   double total_w = 0.0;
-  auto on = [&](int k) { return k == extra_uav || channels[static_cast<std::size_t>(k)] == channel; };
+  auto on = [&](int k) {
+    return k == extra_uav || channels[static_cast<std::size_t>(k)] == channel;
+  };
   for (int k = 0; k < ctx.uav_count; ++k) {
     if (on(k)) total_w += g.signal_w[static_cast<std::size_t>(k)];
   }
@@ -301,7 +311,8 @@ void GeniePolicy::choose(const SlotContext& ctx, std::span<int> out) {
     }
     solver_.solve_max(weight_, m, n, pick_);
     std::fill(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n), kNoChannel);
-    for (std::size_t c = 0; c < m; ++c) out[static_cast<std::size_t>(pick_[c])] = static_cast<int>(c);
+    for (std::size_t c = 0; c < m; ++c)
+      out[static_cast<std::size_t>(pick_[c])] = static_cast<int>(c);
   }
   // UAVs left without a channel or on a fully jammed one: share the channel that adds most.
   for (std::size_t i = 0; i < n; ++i) {
@@ -312,8 +323,8 @@ void GeniePolicy::choose(const SlotContext& ctx, std::span<int> out) {
     double best_gain = 0.0;
     for (std::size_t c = 0; c < m; ++c) {
       const int ci = static_cast<int>(c);
-      const double gain = channel_sum_rate(ctx, out, ci, static_cast<int>(i)) -
-                          channel_sum_rate(ctx, out, ci, -1);
+      const double gain =
+          channel_sum_rate(ctx, out, ci, static_cast<int>(i)) - channel_sum_rate(ctx, out, ci, -1);
       if (gain > best_gain) {
         best_gain = gain;
         best = ci;
@@ -339,11 +350,13 @@ void ExternalPolicy::choose(const SlotContext& ctx, std::span<int> out) {
 
 std::span<const std::string_view> channel_policy_names() {
   static constexpr std::array<std::string_view, 7> kNames = {
-      "genie", "random", "fixed", "round-robin", "sense-avoid", "sense-avoid-sticky", "sweep-predict"};
+      "genie",        "random", "fixed", "round-robin", "sense-avoid", "sense-avoid-sticky",
+      "sweep-predict"};
   return kNames;
 }
 
-std::unique_ptr<ChannelPolicy> make_channel_policy(std::string_view name, const PolicyOptions& opt) {
+std::unique_ptr<ChannelPolicy> make_channel_policy(std::string_view name,
+                                                   const PolicyOptions& opt) {
   if (name == "genie") return std::make_unique<GeniePolicy>(opt.uav_count, opt.channel_count);
   if (name == "random") return std::make_unique<RandomPolicy>(opt.rng);
   if (name == "fixed") return std::make_unique<FixedPolicy>();
@@ -353,7 +366,8 @@ std::unique_ptr<ChannelPolicy> make_channel_policy(std::string_view name, const 
                                               name == "sense-avoid-sticky");
   }
   if (name == "sweep-predict") {
-    return std::make_unique<SweepPredictPolicy>(opt.uav_count, opt.channel_count, opt.jam_threshold_db);
+    return std::make_unique<SweepPredictPolicy>(opt.uav_count, opt.channel_count,
+                                                opt.jam_threshold_db);
   }
   std::string all;
   for (std::string_view n : channel_policy_names()) {

@@ -38,7 +38,7 @@ struct SlotContext {
   /// uav_count x channel_count, row-major: row i is the RSSI (dBm) UAV i observed in the
   /// previous slot (SPEC §4, paper Eq. 38). All noise_dbm before any slot ran.
   std::span<const double> rssi_dbm;
-  double noise_dbm = -100.0;      ///< the noise floor of the RSSI
+  double noise_dbm = -100.0;         ///< the noise floor of the RSSI
   const GenieView* genie = nullptr;  ///< non-null only for policies with wants_genie()
 
   std::span<const double> rssi(std::size_t uav) const {
@@ -64,7 +64,7 @@ class ChannelPolicy {
 struct PolicyOptions {
   int uav_count = 3;
   int channel_count = 16;
-  des::Rng rng{};              ///< for random / sense-avoid draws (the caller names the stream)
+  des::Rng rng{};                  ///< for random / sense-avoid draws (the caller names the stream)
   double jam_threshold_db = 10.0;  ///< a channel counts as jammed when RSSI > noise + this
 };
 
@@ -180,7 +180,8 @@ class GeniePolicy final : public ChannelPolicy {
 /// Plays channels set from outside (the RL adapter: set_channels(actions) before each slot).
 class ExternalPolicy final : public ChannelPolicy {
  public:
-  explicit ExternalPolicy(int uav_count) : channels_(static_cast<std::size_t>(uav_count), kNoChannel) {}
+  explicit ExternalPolicy(int uav_count)
+      : channels_(static_cast<std::size_t>(uav_count), kNoChannel) {}
   void set_channels(std::span<const int> channels);
   void choose(const SlotContext& ctx, std::span<int> out) override;
   std::string_view name() const override { return "external"; }

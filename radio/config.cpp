@@ -43,7 +43,8 @@ ConfigProblems validate(const RadioConfig& cfg) {
   if (!(cfg.nlos_excess_db >= 0.0) || !std::isfinite(cfg.nlos_excess_db)) {
     c.add("radio.nlos_excess_db", num(cfg.nlos_excess_db), "must be >= 0 dB");
   }
-  if (!(cfg.tau_0 > 0.0 && cfg.tau_0 <= 1.0)) c.add("radio.tau_0", num(cfg.tau_0), "must be in (0, 1]");
+  if (!(cfg.tau_0 > 0.0 && cfg.tau_0 <= 1.0))
+    c.add("radio.tau_0", num(cfg.tau_0), "must be in (0, 1]");
   if (!(cfg.switch_penalty >= 0.0 && cfg.switch_penalty <= 1.0)) {
     c.add("radio.switch_penalty", num(cfg.switch_penalty), "must be in [0, 1]");
   }
@@ -52,7 +53,8 @@ ConfigProblems validate(const RadioConfig& cfg) {
   }
   if (cfg.upload_slots < 1) c.add("radio.upload_slots", num(cfg.upload_slots), "must be >= 1");
   c.positive("radio.area_side_m", cfg.area_side_m);
-  for (auto [key, v] : {std::pair{"radio.gcs_x_m", cfg.gcs_x_m}, std::pair{"radio.gcs_y_m", cfg.gcs_y_m}}) {
+  for (auto [key, v] :
+       {std::pair{"radio.gcs_x_m", cfg.gcs_x_m}, std::pair{"radio.gcs_y_m", cfg.gcs_y_m}}) {
     if (v && !(*v >= 0.0 && *v <= cfg.area_side_m)) {
       c.add(key, num(*v), fmt::format("must be in [0, {}] (inside the area)", cfg.area_side_m));
     }
@@ -84,7 +86,8 @@ ConfigProblems validate(const RadioConfig& cfg) {
     }
     for (const Point& p : j.positions_m) {
       if (!(p.x_m >= 0.0 && p.x_m <= cfg.area_side_m && p.y_m >= 0.0 && p.y_m <= cfg.area_side_m)) {
-        c.add("jammer.positions_m", fmt::format("({}, {})", p.x_m, p.y_m), "must lie inside the area");
+        c.add("jammer.positions_m", fmt::format("({}, {})", p.x_m, p.y_m),
+              "must lie inside the area");
       }
     }
   } else {
@@ -108,14 +111,16 @@ ConfigProblems validate(const RadioConfig& cfg) {
 }
 
 AirToGroundParams air_to_ground_params(const RadioConfig& cfg) {
-  return environment_params(cfg.environment, AirToGroundParams{.a = cfg.b2,
-                                                               .b = cfg.b1,
-                                                               .los_excess_db = cfg.los_excess_db,
-                                                               .nlos_excess_db = cfg.nlos_excess_db});
+  return environment_params(cfg.environment,
+                            AirToGroundParams{.a = cfg.b2,
+                                              .b = cfg.b1,
+                                              .los_excess_db = cfg.los_excess_db,
+                                              .nlos_excess_db = cfg.nlos_excess_db});
 }
 
 Point gcs_position(const RadioConfig& cfg) {
-  return Point{cfg.gcs_x_m.value_or(cfg.area_side_m / 2.0), cfg.gcs_y_m.value_or(cfg.area_side_m / 2.0)};
+  return Point{cfg.gcs_x_m.value_or(cfg.area_side_m / 2.0),
+               cfg.gcs_y_m.value_or(cfg.area_side_m / 2.0)};
 }
 
 des::Time slot_length(const RadioConfig& cfg) { return des::Time::from_seconds(cfg.slot_s); }
@@ -137,9 +142,15 @@ std::vector<int> jammer_start_channels(const RadioConfig& cfg, des::Rng& rng) {
       case JammerPhase::kRandom:
         ch = static_cast<int>(rng.uniform_int(static_cast<std::uint64_t>(cfg.channels)));
         break;
-      case JammerPhase::kAligned: ch = 0; break;
-      case JammerPhase::kSpread: ch = j * cfg.channels / n; break;
-      case JammerPhase::kExplicit: ch = cfg.jammer.start_channels.at(static_cast<std::size_t>(j)); break;
+      case JammerPhase::kAligned:
+        ch = 0;
+        break;
+      case JammerPhase::kSpread:
+        ch = j * cfg.channels / n;
+        break;
+      case JammerPhase::kExplicit:
+        ch = cfg.jammer.start_channels.at(static_cast<std::size_t>(j));
+        break;
     }
     out[static_cast<std::size_t>(j)] = ch;
   }
@@ -161,19 +172,26 @@ std::vector<Point> jammer_positions(const RadioConfig& cfg, des::Rng& rng) {
 std::string_view to_string(RssiModel v) { return v == RssiModel::kGcs ? "gcs" : "uav"; }
 std::string_view to_string(JammerPattern v) {
   switch (v) {
-    case JammerPattern::kSweep: return "sweep";
-    case JammerPattern::kRandom: return "random";
-    case JammerPattern::kReactive: return "reactive";
+    case JammerPattern::kSweep:
+      return "sweep";
+    case JammerPattern::kRandom:
+      return "random";
+    case JammerPattern::kReactive:
+      return "reactive";
   }
   return "sweep";
 }
 std::string_view to_string(SweepDirection v) { return v == SweepDirection::kUp ? "up" : "down"; }
 std::string_view to_string(JammerPhase v) {
   switch (v) {
-    case JammerPhase::kRandom: return "random";
-    case JammerPhase::kAligned: return "aligned";
-    case JammerPhase::kSpread: return "spread";
-    case JammerPhase::kExplicit: return "explicit";
+    case JammerPhase::kRandom:
+      return "random";
+    case JammerPhase::kAligned:
+      return "aligned";
+    case JammerPhase::kSpread:
+      return "spread";
+    case JammerPhase::kExplicit:
+      return "explicit";
   }
   return "random";
 }
@@ -195,7 +213,8 @@ std::optional<SweepDirection> parse_sweep_direction(std::string_view s) {
   return std::nullopt;
 }
 std::optional<JammerPhase> parse_jammer_phase(std::string_view s) {
-  for (auto v : {JammerPhase::kRandom, JammerPhase::kAligned, JammerPhase::kSpread, JammerPhase::kExplicit}) {
+  for (auto v : {JammerPhase::kRandom, JammerPhase::kAligned, JammerPhase::kSpread,
+                 JammerPhase::kExplicit}) {
     if (s == to_string(v)) return v;
   }
   return std::nullopt;

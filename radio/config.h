@@ -71,24 +71,24 @@ struct JammerConfig {
 /// Radio parameters (SPEC §1 and §4). The UAVs' positions and altitude are not configuration:
 /// they come in at run time (SlotEngine::set_uav_positions).
 struct RadioConfig {
-  int channels = 16;                    ///< M
-  double carrier_hz = 2e9;              ///< f_c
-  double bandwidth_hz = 1e6;            ///< B, per channel
-  double tx_power_dbm = 23.0;           ///< P_u
-  double noise_psd_dbm_per_mhz = -100.0;  ///< sigma^2
-  double b1 = 0.13;                     ///< LoS S-curve slope b (SPEC: b = b_1)
-  double b2 = 11.9;                     ///< LoS S-curve offset a (SPEC: a = b_2)
-  double los_excess_db = 0.0;           ///< eta_LoS (paper: 0)
-  double nlos_excess_db = 20.0;         ///< psi_NLoS
+  int channels = 16;                              ///< M
+  double carrier_hz = 2e9;                        ///< f_c
+  double bandwidth_hz = 1e6;                      ///< B, per channel
+  double tx_power_dbm = 23.0;                     ///< P_u
+  double noise_psd_dbm_per_mhz = -100.0;          ///< sigma^2
+  double b1 = 0.13;                               ///< LoS S-curve slope b (SPEC: b = b_1)
+  double b2 = 11.9;                               ///< LoS S-curve offset a (SPEC: a = b_2)
+  double los_excess_db = 0.0;                     ///< eta_LoS (paper: 0)
+  double nlos_excess_db = 20.0;                   ///< psi_NLoS
   Environment environment = Environment::kPaper;  ///< non-paper presets override b1..nlos
   LossAverage loss_average = LossAverage::kDb;
   RssiModel rssi_model = RssiModel::kGcs;
-  double tau_0 = 0.9;                   ///< relative upload threshold, in (0, 1]
-  double switch_penalty = 0.1;          ///< varsigma_0, in [0, 1]
-  double slot_s = 0.1;                  ///< spectrum slot length
-  int upload_slots = 10;                ///< N_c
-  double area_side_m = 5000.0;          ///< square area (for the GCS and jammer placement)
-  std::optional<double> gcs_x_m;        ///< GCS position; default the area centre
+  double tau_0 = 0.9;             ///< relative upload threshold, in (0, 1]
+  double switch_penalty = 0.1;    ///< varsigma_0, in [0, 1]
+  double slot_s = 0.1;            ///< spectrum slot length
+  int upload_slots = 10;          ///< N_c
+  double area_side_m = 5000.0;    ///< square area (for the GCS and jammer placement)
+  std::optional<double> gcs_x_m;  ///< GCS position; default the area centre
   std::optional<double> gcs_y_m;
   JammerConfig jammer;
 };

@@ -137,9 +137,12 @@ int JammerBank::reactive_choice(std::size_t j) const {
 
 int JammerBank::channel_after_hop(std::size_t j, std::int64_t hop_index, int current) const {
   switch (pattern_) {
-    case JammerPattern::kSweep: return sweep_channel(start_[j], step_, hop_index, channels_);
-    case JammerPattern::kRandom: return hop_index == hops_[j] + 1 ? next_random_[j] : current;
-    case JammerPattern::kReactive: return reactive_choice(j);
+    case JammerPattern::kSweep:
+      return sweep_channel(start_[j], step_, hop_index, channels_);
+    case JammerPattern::kRandom:
+      return hop_index == hops_[j] + 1 ? next_random_[j] : current;
+    case JammerPattern::kReactive:
+      return reactive_choice(j);
   }
   return current;
 }

@@ -90,8 +90,7 @@ SlotEngine::SlotEngine(des::Kernel& kernel, const RadioConfig& cfg, std::size_t 
   fade_.assign(j * mu_, 1.0);
   fade_stamp_.assign(j * mu_, 0);
   // Sub-intervals per slot: at most (slot / dwell + 1) hops per jammer, plus one.
-  const auto hops_per_slot =
-      static_cast<std::size_t>(std::ceil(1.0 / cfg_.jammer.dwell_slots)) + 1;
+  const auto hops_per_slot = static_cast<std::size_t>(std::ceil(1.0 / cfg_.jammer.dwell_slots)) + 1;
   subs_.reserve(j * hops_per_slot + 1);
   sub_sinr_db_.reserve((j * hops_per_slot + 1) * n_);
   rssi_dbm_.assign(n_ * mu_, noise_dbm_);
@@ -117,7 +116,8 @@ void SlotEngine::set_uav_positions(std::span<const UavPosition> positions) {
     COSEARCH_ASSERT(p.altitude_m > 0.0, "UAV altitude must be > 0");
     // SPEC §4: G_i = 10^(-g_i/10), g_i the mean air-to-ground loss to the GCS.
     const double r = dist(Point{p.x_m, p.y_m}, gcs_);
-    const double g_db = air_to_ground_loss_db(r, p.altitude_m, cfg_.carrier_hz, a2g_, cfg_.loss_average);
+    const double g_db =
+        air_to_ground_loss_db(r, p.altitude_m, cfg_.carrier_hz, a2g_, cfg_.loss_average);
     signal_w_[i] = tx_w_ * loss_db_to_gain(g_db);
     free_rate_bps_[i] = shannon_rate_bps(signal_w_[i] / noise_w_, bandwidth_hz_);
     for (std::size_t k = 0; k < jammers_.count(); ++k) {
@@ -132,10 +132,10 @@ void SlotEngine::set_uav_positions(std::span<const UavPosition> positions) {
       if (i == k) continue;
       const UavPosition& a = uav_pos_[i];
       const UavPosition& b = uav_pos_[k];
-      const double d = std::max(kMinDistanceM, std::sqrt((a.x_m - b.x_m) * (a.x_m - b.x_m) +
-                                                         (a.y_m - b.y_m) * (a.y_m - b.y_m) +
-                                                         (a.altitude_m - b.altitude_m) *
-                                                             (a.altitude_m - b.altitude_m)));
+      const double d =
+          std::max(kMinDistanceM,
+                   std::sqrt((a.x_m - b.x_m) * (a.x_m - b.x_m) + (a.y_m - b.y_m) * (a.y_m - b.y_m) +
+                             (a.altitude_m - b.altitude_m) * (a.altitude_m - b.altitude_m)));
       aa_w_[i * n_ + k] = tx_w_ * loss_db_to_gain(air_to_air_loss_db(d, cfg_.carrier_hz));
     }
   }
@@ -143,7 +143,8 @@ void SlotEngine::set_uav_positions(std::span<const UavPosition> positions) {
 
 void SlotEngine::start_jammers(des::Time epoch, std::span<const int> start_channels) {
   COSEARCH_ASSERT(!in_slot_, "restart the jammers between slots");
-  jammers_.restart(epoch, start_channels.empty() ? std::span<const int>(jammer_start_) : start_channels);
+  jammers_.restart(epoch,
+                   start_channels.empty() ? std::span<const int>(jammer_start_) : start_channels);
 }
 
 void SlotEngine::reset_observations() {
@@ -308,7 +309,8 @@ void SlotEngine::close_sub_interval(des::Time t) {
       jam_now_w_[uc] = 0.0;
     }
     if (cfg_.rssi_model == RssiModel::kUav) {
-      for (std::size_t i = 0; i < n_; ++i) jam_avg_uav_w_[i * mu_ + uc] += share * jam_uav_w_[j * n_ + i];
+      for (std::size_t i = 0; i < n_; ++i)
+        jam_avg_uav_w_[i * mu_ + uc] += share * jam_uav_w_[j * n_ + i];
     }
   }
   subs_.push_back(SubInterval{sub_start_, len});
@@ -316,8 +318,9 @@ void SlotEngine::close_sub_interval(des::Time t) {
 }
 
 void SlotEngine::compute_rssi() {
-  // SPEC §4, Eq. 38: RSSI_i,m = 10 lg(sum_{n != i on m} P_u G_n + sum_{j on m} P_J H_j,m + B sigma^2) + 30.
-  // Untouched channels hold only noise; each touched one needs one log per distinct value.
+  // SPEC §4, Eq. 38: RSSI_i,m = 10 lg(sum_{n != i on m} P_u G_n + sum_{j on m} P_J H_j,m + B
+  // sigma^2) + 30. Untouched channels hold only noise; each touched one needs one log per distinct
+  // value.
   std::fill(rssi_dbm_.begin(), rssi_dbm_.end(), noise_dbm_);
   if (cfg_.rssi_model == RssiModel::kGcs) {
     for (int c : touched_) {
@@ -383,7 +386,8 @@ void SlotEngine::on_slot_end(const SlotEnd& e) {
   compute_rssi();
   if (cfg_.jammer.pattern == JammerPattern::kReactive) jammers_.record_slot(channels_);
   if (window_open_) {
-    for (std::size_t i = 0; i < n_; ++i) window_uavs_[i].data_bits += uav_results_[i].rate_bps * slot_s_;
+    for (std::size_t i = 0; i < n_; ++i)
+      window_uavs_[i].data_bits += uav_results_[i].rate_bps * slot_s_;
     --window_slots_left_;
   }
   slot_result_.index = slot_counter_;

@@ -229,11 +229,11 @@ class SlotEngine {
   std::vector<double> jam_avg_uav_w_;  // N x M: jamming at the UAVs, time-averaged (rssi uav)
   std::vector<char> touched_flag_;     // M: channel has jamming or UAVs this slot
   std::vector<int> touched_;
-  std::vector<double> fade_;           // J x M
+  std::vector<double> fade_;  // J x M
   std::vector<std::uint64_t> fade_stamp_;
   std::vector<SubInterval> subs_;
   std::vector<double> sub_sinr_db_;
-  std::vector<double> rssi_dbm_;       // N x M
+  std::vector<double> rssi_dbm_;  // N x M
   std::vector<UavSlotResult> uav_results_;
   std::vector<double> genie_share_;
   GenieView genie_view_;

@@ -46,7 +46,8 @@ double run_engine(const Case& c, std::uint64_t slots) {
   engine.set_policy(*policy);
   des::Rng layout = seeds.stream("bench.layout");
   std::vector<radio::UavPosition> pos;
-  for (int i = 0; i < 3; ++i) pos.push_back({layout.uniform(0, 5000), layout.uniform(0, 5000), 100.0});
+  for (int i = 0; i < 3; ++i)
+    pos.push_back({layout.uniform(0, 5000), layout.uniform(0, 5000), 100.0});
   engine.set_uav_positions(pos);
   engine.start_jammers(des::Time::zero());
   engine.step_idle_slot();
@@ -63,7 +64,8 @@ double run_stepping(const Case& c, std::uint64_t slots) {
   radio::SlotEngine engine(kernel, c.cfg, 3, seeds);
   radio::ExternalPolicy policy(3);
   engine.set_policy(policy);
-  engine.set_uav_positions(std::vector<radio::UavPosition>{{800, 900, 100}, {4100, 2000, 100}, {2600, 4400, 100}});
+  engine.set_uav_positions(
+      std::vector<radio::UavPosition>{{800, 900, 100}, {4100, 2000, 100}, {2600, 4400, 100}});
   engine.start_jammers(des::Time::zero());
   const std::vector<int> actions = {1, 6, 11};
   const auto t0 = Clock::now();
@@ -89,10 +91,13 @@ struct EmptySlots {
   des::EventType<Start> start;
   des::EventType<End> end;
   des::Time slot = des::Time::from_ms(100);
-  void on_start(const Start& e) { kernel->schedule_in(slot, end, End{e.remaining}, radio::kSlotEndPriority); }
+  void on_start(const Start& e) {
+    kernel->schedule_in(slot, end, End{e.remaining}, radio::kSlotEndPriority);
+  }
   void on_end(const End& e) {
     if (e.remaining > 1) {
-      kernel->schedule_in(des::Time::zero(), start, Start{e.remaining - 1}, radio::kSlotStartPriority);
+      kernel->schedule_in(des::Time::zero(), start, Start{e.remaining - 1},
+                          radio::kSlotStartPriority);
     } else {
       kernel->stop();
     }
@@ -111,11 +116,12 @@ double run_empty(int jammers, std::uint64_t slots) {
   std::vector<std::unique_ptr<des::PeriodicClock>> clocks;
   for (int j = 0; j < jammers; ++j) {
     clocks.push_back(std::make_unique<des::PeriodicClock>(
-        kernel, [](void* c, std::uint64_t t) { static_cast<EmptySlots*>(c)->on_tick(t); }, &h, "hop",
-        radio::kJammerHopPriority));
+        kernel, [](void* c, std::uint64_t t) { static_cast<EmptySlots*>(c)->on_tick(t); }, &h,
+        "hop", radio::kJammerHopPriority));
   }
   for (auto& c : clocks) c->start(des::Time::from_ms(100), des::Time::from_ms(100));
-  kernel.schedule_at(des::Time::zero(), h.start, EmptySlots::Start{slots}, radio::kSlotStartPriority);
+  kernel.schedule_at(des::Time::zero(), h.start, EmptySlots::Start{slots},
+                     radio::kSlotStartPriority);
   const auto t0 = Clock::now();
   kernel.run();
   return static_cast<double>(slots) / seconds_since(t0);
@@ -154,10 +160,11 @@ int bench_radio(const BenchOptions& options) {
   for (int rep = 0; rep < reps; ++rep) step = std::max(step, run_stepping(cases[0], slots / 4));
   report.add("paper/step_slot", "slots_per_s", step, "1/s");
   report.add("kernel-only", "slots_per_s", empty, "1/s");
-  report.note(fmt::format("1 thread; {} slots per run, best of {}; 5 kernel events per slot "
-                          "(start, end, 3 hops); kernel_share = time per slot of the empty-handler "
-                          "twin (kernel-only) / time per slot of the case",
-                          slots, reps));
+  report.note(
+      fmt::format("1 thread; {} slots per run, best of {}; 5 kernel events per slot "
+                  "(start, end, 3 hops); kernel_share = time per slot of the empty-handler "
+                  "twin (kernel-only) / time per slot of the case",
+                  slots, reps));
   return 0;
 }
 

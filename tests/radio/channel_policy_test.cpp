@@ -31,7 +31,8 @@ double sum_rate(const State& s, const std::vector<int>& ch) {
     if (c < 0 || s.share[static_cast<std::size_t>(c)] >= 1.0) continue;
     double interference = s.noise;
     for (int k = 0; k < s.n; ++k) {
-      if (k != i && ch[static_cast<std::size_t>(k)] == c) interference += s.signal[static_cast<std::size_t>(k)];
+      if (k != i && ch[static_cast<std::size_t>(k)] == c)
+        interference += s.signal[static_cast<std::size_t>(k)];
     }
     total += s.bandwidth * std::log2(1.0 + s.signal[static_cast<std::size_t>(i)] / interference);
   }
@@ -44,7 +45,8 @@ double brute_best(const State& s) {
   while (true) {
     best = std::max(best, sum_rate(s, ch));
     int i = 0;
-    while (i < s.n && ++ch[static_cast<std::size_t>(i)] == s.m) ch[static_cast<std::size_t>(i++)] = 0;
+    while (i < s.n && ++ch[static_cast<std::size_t>(i)] == s.m)
+      ch[static_cast<std::size_t>(i++)] = 0;
     if (i == s.n) break;
   }
   return best;
@@ -67,8 +69,13 @@ std::vector<int> genie_choice(const State& s, std::vector<int> prev = {}) {
   if (prev.empty()) prev.assign(static_cast<std::size_t>(s.n), kNoChannel);
   const GenieView v = s.view();
   std::vector<double> rssi(static_cast<std::size_t>(s.n * s.m), -100.0);
-  SlotContext ctx{.slot = 0, .uav_count = s.n, .channel_count = s.m, .previous_channels = prev,
-                  .rssi_dbm = rssi, .noise_dbm = -100.0, .genie = &v};
+  SlotContext ctx{.slot = 0,
+                  .uav_count = s.n,
+                  .channel_count = s.m,
+                  .previous_channels = prev,
+                  .rssi_dbm = rssi,
+                  .noise_dbm = -100.0,
+                  .genie = &v};
   std::vector<int> out(static_cast<std::size_t>(s.n));
   g.choose(ctx, out);
   return out;
@@ -130,8 +137,13 @@ TEST(Policies, FactoryKnowsEveryNameAndRejectsOthers) {
 TEST(Policies, FixedAndRoundRobinUseDistinctChannels) {
   std::vector<int> prev(3, kNoChannel), out(3);
   std::vector<double> rssi(48, -100.0);
-  SlotContext ctx{.slot = 7, .uav_count = 3, .channel_count = 16, .previous_channels = prev,
-                  .rssi_dbm = rssi, .noise_dbm = -100.0, .genie = nullptr};
+  SlotContext ctx{.slot = 7,
+                  .uav_count = 3,
+                  .channel_count = 16,
+                  .previous_channels = prev,
+                  .rssi_dbm = rssi,
+                  .noise_dbm = -100.0,
+                  .genie = nullptr};
   FixedPolicy().choose(ctx, out);
   EXPECT_EQ(out, (std::vector<int>{0, 5, 10}));
   RoundRobinPolicy().choose(ctx, out);
@@ -145,8 +157,13 @@ TEST(Policies, SenseAvoidNeverPicksAChannelItSawJammed) {
     rssi[static_cast<std::size_t>(c)] = -40.0;
     rssi[16 + static_cast<std::size_t>(c)] = -40.0;
   }
-  SlotContext ctx{.slot = 0, .uav_count = 2, .channel_count = 16, .previous_channels = prev,
-                  .rssi_dbm = rssi, .noise_dbm = -100.0, .genie = nullptr};
+  SlotContext ctx{.slot = 0,
+                  .uav_count = 2,
+                  .channel_count = 16,
+                  .previous_channels = prev,
+                  .rssi_dbm = rssi,
+                  .noise_dbm = -100.0,
+                  .genie = nullptr};
   SenseAvoidPolicy p(des::Rng(1), 16, 10.0, false);
   for (int rep = 0; rep < 200; ++rep) {
     p.choose(ctx, out);
@@ -190,7 +207,8 @@ Tally run_paper(std::string_view policy, std::uint64_t seed = 2025) {
   Tally t;
   for (int ep = 0; ep < 10; ++ep) {
     std::vector<UavPosition> pos;
-    for (int i = 0; i < 3; ++i) pos.push_back({layout.uniform(0, 5000), layout.uniform(0, 5000), 100.0});
+    for (int i = 0; i < 3; ++i)
+      pos.push_back({layout.uniform(0, 5000), layout.uniform(0, 5000), 100.0});
     engine.set_uav_positions(pos);
     engine.start_jammers(kernel.now(), jammer_start_channels(cfg, layout));
     engine.reset_observations();
@@ -207,8 +225,9 @@ TEST(PaperScenario, ReferencePoliciesLandNearSpecFractions) {
     const char* name;
     double spec;  // SPEC §4 reference fraction of UAV-slots neither jammed nor collided
   };
-  const Row rows[] = {{"random", 0.72}, {"fixed", 0.83}, {"sense-avoid", 0.70},
-                      {"sense-avoid-sticky", -1}, {"round-robin", -1}, {"sweep-predict", 1.00},
+  const Row rows[] = {{"random", 0.72},      {"fixed", 0.83},
+                      {"sense-avoid", 0.70}, {"sense-avoid-sticky", -1},
+                      {"round-robin", -1},   {"sweep-predict", 1.00},
                       {"genie", 1.00}};
   std::printf("%-20s %8s %8s %8s %8s %8s %10s\n", "policy", "clean", "spec", "jammed", "collided",
               "switched", "Mbit/slot");
@@ -246,7 +265,8 @@ double sweep_over_genie(const RadioConfig& cfg, std::uint64_t seed = 7) {
     SlotEngine engine(kernel, cfg, 3, des::SeedTree(seed));
     auto p = make_channel_policy(names[k], PolicyOptions{});
     engine.set_policy(*p);
-    engine.set_uav_positions(std::vector<UavPosition>{{1000, 1000, 100}, {4000, 2500, 100}, {2500, 2600, 100}});
+    engine.set_uav_positions(
+        std::vector<UavPosition>{{1000, 1000, 100}, {4000, 2500, 100}, {2500, 2600, 100}});
     engine.start_jammers(des::Time::zero());
     engine.step_idle_slot();
     Tally t;
@@ -263,8 +283,9 @@ TEST(PaperScenario, SweepPredictCopesWithAnUnknownDwellDirectionAndPhaseOffset) 
     double dwell, offset;
     SweepDirection dir;
   };
-  for (const Variant& v : {Variant{1.3, 0.4, SweepDirection::kDown}, Variant{0.5, 0.2, SweepDirection::kUp},
-                           Variant{2.0, 0.0, SweepDirection::kUp}, Variant{3.7, 1.1, SweepDirection::kDown}}) {
+  for (const Variant& v :
+       {Variant{1.3, 0.4, SweepDirection::kDown}, Variant{0.5, 0.2, SweepDirection::kUp},
+        Variant{2.0, 0.0, SweepDirection::kUp}, Variant{3.7, 1.1, SweepDirection::kDown}}) {
     RadioConfig cfg;
     cfg.jammer.dwell_slots = v.dwell;
     cfg.jammer.hop_offset_slots = v.offset;

@@ -54,9 +54,9 @@ TEST(RadioConfig, ValidateReportsEveryProblem) {
   c.jammer.start_channels = {1, 2};
   c.jammer.reactive_window_slots = 0;
   const ConfigProblems ps = validate(c);
-  for (const char* key : {"radio.channels", "radio.bandwidth_hz", "radio.slot_s",
-                          "radio.upload_slots", "jammer.hop_offset_slots",
-                          "jammer.start_channels", "jammer.reactive_window_slots"}) {
+  for (const char* key :
+       {"radio.channels", "radio.bandwidth_hz", "radio.slot_s", "radio.upload_slots",
+        "jammer.hop_offset_slots", "jammer.start_channels", "jammer.reactive_window_slots"}) {
     EXPECT_TRUE(has(ps, key)) << key;
   }
 }

@@ -20,8 +20,8 @@ RadioConfig three_jammers(JammerPattern pattern) {
 TEST(Sweep, WrapsAtM) {
   EXPECT_EQ(sweep_channel(15, +1, 1, 16), 0);
   EXPECT_EQ(sweep_channel(0, -1, 1, 16), 15);
-  EXPECT_EQ(sweep_channel(3, +1, 35, 16), 6);   // 3 + 35 = 38 = 2 x 16 + 6
-  EXPECT_EQ(sweep_channel(3, -1, 35, 16), 0);   // 3 - 35 = -32 = -2 x 16
+  EXPECT_EQ(sweep_channel(3, +1, 35, 16), 6);  // 3 + 35 = 38 = 2 x 16 + 6
+  EXPECT_EQ(sweep_channel(3, -1, 35, 16), 0);  // 3 - 35 = -32 = -2 x 16
 }
 
 TEST(Sweep, WithOneSlotDwellTheJammedSetMovesUpOneChannelPerSlot) {
@@ -123,7 +123,8 @@ TEST(RandomHop, PredictionOfTheNextHopIsExact) {
     k.run_until(t0);
     bank.predict_occupancy(t0, t0 + 100_ms, share);
     k.run_until(t0 + 60_ms);
-    for (std::size_t j = 0; j < 3; ++j) EXPECT_GE(share[static_cast<std::size_t>(bank.channel(j))], 0.5);
+    for (std::size_t j = 0; j < 3; ++j)
+      EXPECT_GE(share[static_cast<std::size_t>(bank.channel(j))], 0.5);
   }
 }
 
@@ -136,7 +137,7 @@ TEST(ChannelUsage, MostUsedRanksByCountThenChannel) {
   EXPECT_EQ(u.most_used(0, -1), 2);  // 2 and 5 both used twice: the lower first
   EXPECT_EQ(u.most_used(1, -1), 5);
   EXPECT_EQ(u.most_used(2, -1), 6);
-  EXPECT_EQ(u.most_used(3, -1), -1);  // nothing else used
+  EXPECT_EQ(u.most_used(3, -1), -1);   // nothing else used
   u.add_slot(std::vector<int>{7, 7});  // drops the first slot {2, 5}
   EXPECT_EQ(u.count(2), 1);
   EXPECT_EQ(u.most_used(0, -1), 7);

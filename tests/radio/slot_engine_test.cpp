@@ -50,7 +50,8 @@ struct Rig {
   SlotEngine engine;
   ExternalPolicy policy;
   Rig(const RadioConfig& cfg, std::vector<UavPosition> uavs, std::uint64_t seed = 1)
-      : engine(kernel, cfg, uavs.size(), des::SeedTree{seed}), policy(static_cast<int>(uavs.size())) {
+      : engine(kernel, cfg, uavs.size(), des::SeedTree{seed}),
+        policy(static_cast<int>(uavs.size())) {
     engine.set_uav_positions(uavs);
     engine.set_policy(policy);
     engine.start_jammers(des::Time::zero());
@@ -173,7 +174,8 @@ TEST(SlotEngine, ASlotSplitByAHopIsRatedPiecewise) {
 TEST(SlotEngine, UploadWindowComparesDataWithTau0TimesRmax) {
   // Jammers on 0, 1, 2 sweeping up: in slots 0..9 they cover {s, s+1, s+2}, so channel 5 is
   // jammed in slots 3, 4, 5 (7 of 10 slots usable, 0.7 < tau_0 = 0.9) and channel 15 never.
-  Rig rig(jammers_at({0, 1, 2}, {{3500, 2500}, {2500, 4000}, {1000, 1000}}), {kEast2_5Km, kWest2_5Km});
+  Rig rig(jammers_at({0, 1, 2}, {{3500, 2500}, {2500, 4000}, {1000, 1000}}),
+          {kEast2_5Km, kWest2_5Km});
   rig.policy.set_channels(std::vector<int>{5, 15});
   const WindowResult& w = rig.engine.run_window(des::Time::zero());
   EXPECT_EQ(w.slots, 10);
@@ -197,7 +199,8 @@ TEST(SlotEngine, ScheduledWindowReportsAtTheEndOfItsLastSlot) {
     bool mu = false;
   } seen{&rig.kernel, {}, 0, false};
   rig.engine.schedule_window(
-      3_s, [](void* c, const WindowResult& w) {
+      3_s,
+      [](void* c, const WindowResult& w) {
         auto* s = static_cast<Seen*>(c);
         s->at = s->k->now();
         ++s->calls;
