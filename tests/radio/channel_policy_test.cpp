@@ -110,6 +110,30 @@ TEST(Genie, MatchesBruteForceOverAllAssignmentsOnSmallCases) {
   }
 }
 
+TEST(Genie, StaysNearTheOptimumWhenFewerFreeChannelsThanUavsRemain) {
+  // Outside SPEC's situation sharing is forced; the genie's greedy placement of the UAVs left
+  // on jammed channels is a heuristic there. Printed, and asserted loosely.
+  des::Rng rng(5);
+  double worst = 1.0, total_got = 0.0, total_best = 0.0;
+  for (int rep = 0; rep < 400; ++rep) {
+    const int n = 2 + static_cast<int>(rng.uniform_int(3));
+    const int m = n + static_cast<int>(rng.uniform_int(2));
+    State s = random_state(rng, n, m, 0);
+    const int free_channels =
+        1 + static_cast<int>(rng.uniform_int(static_cast<std::uint64_t>(n - 1)));
+    for (int c = free_channels; c < m; ++c) s.share[static_cast<std::size_t>(c)] = 1.0;
+    const double best = brute_best(s);
+    const double got = sum_rate(s, genie_choice(s));
+    worst = std::min(worst, got / best);
+    total_got += got;
+    total_best += best;
+  }
+  std::printf("scarce channels: genie / brute force = %.5f overall, %.5f worst case\n",
+              total_got / total_best, worst);
+  EXPECT_GE(total_got / total_best, 0.99);
+  EXPECT_GE(worst, 0.95);
+}
+
 TEST(Genie, SharesAFreeChannelRatherThanSitOnAJammedOne) {
   // Two UAVs at 2.5 km (-102.96 dBm), one free channel of two: sharing gives 2 x 0.418 Mbit/s,
   // more than 0.591 Mbit/s alone.
