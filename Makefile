@@ -5,7 +5,7 @@ JOBS ?= 2
 CMAKE_FLAGS ?=
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
-.PHONY: all deps configure build test test-all demo asan bench clean
+.PHONY: all deps configure build test test-all demo asan regression-update fuzz clean
 
 all: build
 
@@ -27,8 +27,18 @@ test: build
 test-all: build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
 
+# The main job on the default scenario: the paper's setting with the best non-learning
+# policies (sweep-predict channels, greedy search), 5 episodes into results.db.
 demo: build
-	$(BUILD)/bin/cosearch bench des
+	$(BUILD)/bin/cosearch run scenarios/paper.ini --spectrum sweep-predict --search greedy \
+	  --episodes 5 --db results.db
+
+# Rewrites scenarios/regression/expected/*.csv from the current build, on purpose; review
+# the diff before committing it.
+regression-update: build
+	@for f in scenarios/regression/*.ini; do \
+	  bash tests/regression.sh $(BUILD)/bin/cosearch $$f \
+	    scenarios/regression/expected/$$(basename $$f .ini).csv --update; done
 
 asan:
 	$(MAKE) BUILD=build-asan CMAKE_FLAGS="-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOSEARCH_SANITIZE=ON" test

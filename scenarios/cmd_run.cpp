@@ -147,6 +147,8 @@ int cmd_run(const std::vector<std::string>& args) {
       return 130;
     }
     progress.finish();
+    writer.add_param("fingerprint", fmt::format("{:016x}", world.fingerprint()));
+    writer.add_param("events", std::to_string(world.kernel().events_processed()));
     run_id = writer.commit(store);
   } catch (const std::exception& e) {
     std::signal(SIGINT, old_int);

@@ -209,6 +209,13 @@ World::World(const Scenario& scenario, std::string spectrum, std::string search)
   recorder_ = std::make_unique<Recorder>(*this);
   mission_->set_cycle_observer(recorder_.get());
   if (slots_) slots_->set_slot_observer(&Recorder::on_slot, recorder_.get());
+  kernel_.add_observer(
+      +[](void* ctx, const des::EventInfo& e) {
+        auto& f = *static_cast<std::uint64_t*>(ctx);
+        f = des::splitmix64(f ^ static_cast<std::uint64_t>(e.time.ns()) ^
+                            (static_cast<std::uint64_t>(e.type) << 56));
+      },
+      &fingerprint_);
 }
 
 World::~World() = default;

@@ -89,6 +89,9 @@ class World {
   radio::SlotEngine* slots() { return slots_.get(); }
   const Scenario& scenario() const { return scenario_; }
   bool perfect_spectrum() const { return perfect_; }
+  /// A fingerprint of every event executed so far (time and type, in order; OMNeT++'s run
+  /// fingerprint): equal for equal traces, different as soon as one event differs.
+  std::uint64_t fingerprint() const { return fingerprint_; }
   /// The seeds of episode `e`: SeedTree(seed).child("episode", e).
   des::SeedTree episode_seeds(std::int64_t e) const;
 
@@ -106,6 +109,7 @@ class World {
   std::unique_ptr<mission::SearchPolicy> search_policy_;
   std::unique_ptr<mission::SearchMission> mission_;
   std::unique_ptr<Recorder> recorder_;
+  std::uint64_t fingerprint_ = 0x6a09e667f3bcc908ULL;
 };
 
 /// RunInfo for a run of `scenario` (policies, sizes, revision) before any episode.

@@ -16,3 +16,23 @@ add_test(NAME layering_detects_violation COMMAND ${CMAKE_COMMAND}
   -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 set_tests_properties(layering_detects_violation PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "layer 'radio' includes 'mission'.*layer 'learning' includes 'des'.*2 layering violation")
+
+# Regression scenarios: each scenarios/regression/NAME.ini runs with its fixed seed and its
+# summary rows must equal scenarios/regression/expected/NAME.csv. `make regression-update`
+# rewrites the expected files on purpose.
+file(GLOB regression_scenarios ${PROJECT_SOURCE_DIR}/scenarios/regression/*.ini)
+foreach(ini IN LISTS regression_scenarios)
+  get_filename_component(name ${ini} NAME_WE)
+  add_test(NAME regression_${name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regression.sh $<TARGET_FILE:cosearch> ${ini}
+      ${PROJECT_SOURCE_DIR}/scenarios/regression/expected/${name}.csv)
+  set_tests_properties(regression_${name} PROPERTIES LABELS regression)
+endforeach()
+
+# The command line end to end: views agree with the printed table, runs are reproducible,
+# bad input exits 2 and writes nothing, a killed run leaves no partial rows.
+foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep)
+  add_test(NAME ${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${script}.sh
+    $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${script} PROPERTIES LABELS cli)
+endforeach()
