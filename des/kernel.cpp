@@ -27,6 +27,9 @@ struct Later {
 }  // namespace
 
 Kernel::Kernel(std::size_t reserve) {
+  // Every bucket gets a little room up front, so a run whose clock first crosses a new
+  // power of two of nanoseconds does not allocate then (a long run crosses dozens).
+  for (auto& b : buckets_) b.reserve(16);
   instant_.reserve(64);
   generation_.reserve(reserve);
   free_.reserve(reserve);
