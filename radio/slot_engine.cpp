@@ -141,6 +141,20 @@ void SlotEngine::set_uav_positions(std::span<const UavPosition> positions) {
   }
 }
 
+void SlotEngine::set_slot_observer(SlotObserver fn, void* ctx) {
+  observers_.clear();
+  if (fn != nullptr) observers_.push_back(Observer{fn, ctx});
+}
+
+std::size_t SlotEngine::add_slot_observer(SlotObserver fn, void* ctx) {
+  observers_.push_back(Observer{fn, ctx});
+  return observers_.size() - 1;
+}
+
+void SlotEngine::remove_slot_observer(std::size_t handle) {
+  if (handle < observers_.size()) observers_[handle].fn = nullptr;
+}
+
 void SlotEngine::start_jammers(des::Time epoch, std::span<const int> start_channels) {
   COSEARCH_ASSERT(!in_slot_, "restart the jammers between slots");
   jammers_.restart(epoch,
@@ -406,7 +420,9 @@ void SlotEngine::on_slot_end(const SlotEnd& e) {
     }
   }
   touched_.clear();
-  if (observer_ != nullptr) observer_(observer_ctx_, slot_result_);
+  for (const Observer& o : observers_) {
+    if (o.fn != nullptr) o.fn(o.ctx, slot_result_);
+  }
   if (window_open_ && window_slots_left_ == 0) {
     window_open_ = false;
     for (UavWindowResult& w : window_uavs_) w.mu = w.data_bits >= cfg_.tau_0 * w.r_max_bits;

@@ -112,11 +112,13 @@ class SlotEngine {
   void set_uav_positions(std::span<const UavPosition> positions);
   /// The policy that picks the channels; must outlive its use.
   void set_policy(ChannelPolicy& policy) { policy_ = &policy; }
-  /// Called at the end of every slot (a recorder); may be null.
-  void set_slot_observer(SlotObserver fn, void* ctx) {
-    observer_ = fn;
-    observer_ctx_ = ctx;
-  }
+  /// Replaces every observer by `fn` (null: none). Observers are called at the end of every
+  /// slot with its SlotResult (a recorder).
+  void set_slot_observer(SlotObserver fn, void* ctx);
+  /// Adds one more end-of-slot observer (a recorder beside a task adapter); returns a handle
+  /// for remove_slot_observer. Observers run in the order added and must not start slots.
+  std::size_t add_slot_observer(SlotObserver fn, void* ctx);
+  void remove_slot_observer(std::size_t handle);
   /// Starts the jammer clocks with time origin `epoch`, from the given start channels (or the
   /// layout's / seed-drawn ones when empty).
   void start_jammers(des::Time epoch, std::span<const int> start_channels = {});
@@ -199,8 +201,11 @@ class SlotEngine {
   des::EventType<SlotStart> start_type_;
   des::EventType<SlotEnd> end_type_;
   ChannelPolicy* policy_ = nullptr;
-  SlotObserver observer_ = nullptr;
-  void* observer_ctx_ = nullptr;
+  struct Observer {
+    SlotObserver fn;
+    void* ctx;
+  };
+  std::vector<Observer> observers_;  // removed entries have fn == nullptr
   WindowCallback window_done_ = nullptr;
   void* window_ctx_ = nullptr;
 

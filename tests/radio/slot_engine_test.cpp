@@ -264,6 +264,14 @@ TEST(SlotEngine, ObserverSeesEverySlot) {
   EXPECT_EQ(calls, 25);
   EXPECT_EQ(rig.engine.slots_run(), 25u);
   EXPECT_EQ(rig.kernel.now(), 2500_ms);
+  int second = 0;
+  const std::size_t h = rig.engine.add_slot_observer(
+      [](void* c, const SlotResult&) { ++*static_cast<int*>(c); }, &second);
+  rig.engine.run_slots(rig.kernel.now(), 5);
+  rig.engine.remove_slot_observer(h);
+  rig.engine.run_slots(rig.kernel.now(), 5);
+  EXPECT_EQ(calls, 35);
+  EXPECT_EQ(second, 5);
 }
 
 // Allocations the kernel may make while the clock advances (see SlotsAllocateNothing).
