@@ -281,6 +281,7 @@ void Ppo::update_actor(int k, const Batch& b, PpoStats& st) {
       const Eigen::VectorXf c_ent =
           Eigen::VectorXf::Constant(bsz, static_cast<float>(-cfg_.entropy_coef * inv));
       Eigen::VectorXi ab(bsz);
+      Eigen::VectorXf h;
       double pl = 0, ent = 0, kl = 0, clipped = 0;
       for (Eigen::Index j = 0; j < bsz; ++j) {
         const Eigen::Index s = idx[static_cast<std::size_t>(j)];
@@ -291,10 +292,9 @@ void Ppo::update_actor(int k, const Batch& b, PpoStats& st) {
         c_logp(j) = static_cast<float>(dlp * inv);
         kl += static_cast<double>(b.old_logp(s)) - lp;
         clipped += std::abs(std::exp(lp - static_cast<double>(b.old_logp(s))) - 1) > cfg_.clip ? 1 : 0;
-        for (Eigen::Index q = 0; q < logp.cols(); ++q) {
-          if (M(j, q) != 0) ent -= std::exp(static_cast<double>(logp(j, q))) * logp(j, q);
-        }
       }
+      masked_entropy<float>(logp, M, h);
+      ent = static_cast<double>(h.sum());
       masked_categorical_backward<float>(logp, M, ab, c_logp, c_ent, dlogits);
       actor.backward(X, ac, dlogits);
       st.actor_grad_norm += clip_grad_norm(ap, cfg_.max_grad_norm);

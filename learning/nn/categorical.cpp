@@ -11,38 +11,24 @@ template <class T>
 void masked_log_softmax(CRef<T> logits, const MaskMatrix& mask, Matrix<T>& logp) {
   COSEARCH_LEARNING_ASSERT(logits.rows() == mask.rows() && logits.cols() == mask.cols(),
                            "masked_log_softmax: mask shape");
-  const Eigen::Index rows = logits.rows();
-  const Eigen::Index cols = logits.cols();
-  logp.resize(rows, cols);
+  // Row-wise and vectorised: z = logits where allowed, else -inf; logp = z - max - log sum
+  // exp(z - max). exp(-inf) contributes nothing to the sum.
   const T neg_inf = -std::numeric_limits<T>::infinity();
-  for (Eigen::Index b = 0; b < rows; ++b) {
-    T mx = neg_inf;
-    for (Eigen::Index a = 0; a < cols; ++a) {
-      if (mask(b, a) != 0 && logits(b, a) > mx) mx = logits(b, a);
-    }
-    COSEARCH_LEARNING_ASSERT(mx != neg_inf, "masked_log_softmax: row without allowed action");
-    T sum = 0;
-    for (Eigen::Index a = 0; a < cols; ++a) {
-      if (mask(b, a) != 0) sum += std::exp(logits(b, a) - mx);
-    }
-    const T lse = mx + std::log(sum);
-    for (Eigen::Index a = 0; a < cols; ++a) {
-      logp(b, a) = mask(b, a) != 0 ? logits(b, a) - lse : neg_inf;
-    }
-  }
+  logp = (mask.array() != 0).select(logits.array(), neg_inf);
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> mx = logp.rowwise().maxCoeff();
+  COSEARCH_LEARNING_ASSERT((mx.array() > neg_inf).all(),
+                           "masked_log_softmax: row without allowed action");
+  logp.colwise() -= mx;
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> lse =
+      (mask.array() != 0).select(logp.array().exp(), T{0}).rowwise().sum().log();
+  logp.colwise() -= lse;
+  logp = (mask.array() != 0).select(logp.array(), neg_inf);
 }
 
 template <class T>
 void masked_entropy(CRef<T> logp, const MaskMatrix& mask,
                     Eigen::Matrix<T, Eigen::Dynamic, 1>& h) {
-  h.resize(logp.rows());
-  for (Eigen::Index b = 0; b < logp.rows(); ++b) {
-    T s = 0;
-    for (Eigen::Index a = 0; a < logp.cols(); ++a) {
-      if (mask(b, a) != 0) s -= std::exp(logp(b, a)) * logp(b, a);
-    }
-    h(b) = s;
-  }
+  h = -(mask.array() != 0).select(logp.array().exp() * logp.array(), T{0}).rowwise().sum();
 }
 
 template <class T>
@@ -79,19 +65,14 @@ void masked_categorical_backward(CRef<T> logp, const MaskMatrix& mask,
                                  Matrix<T>& dlogits) {
   // log p_j = z_j - lse(z): d log p_a / dz_j = 1[j=a] - p_j.
   // H = -sum p log p: dH/dz_j = -p_j (log p_j + H).
-  dlogits.setZero(logp.rows(), logp.cols());
-  for (Eigen::Index b = 0; b < logp.rows(); ++b) {
-    T h = 0;
-    for (Eigen::Index a = 0; a < logp.cols(); ++a) {
-      if (mask(b, a) != 0) h -= std::exp(logp(b, a)) * logp(b, a);
-    }
-    for (Eigen::Index a = 0; a < logp.cols(); ++a) {
-      if (mask(b, a) == 0) continue;
-      const T p = std::exp(logp(b, a));
-      dlogits(b, a) = c_logp(b) * ((a == actions(b) ? T{1} : T{0}) - p) -
-                      c_ent(b) * p * (logp(b, a) + h);
-    }
-  }
+  const auto allowed = (mask.array() != 0);
+  const Matrix<T> p = allowed.select(logp.array().exp(), T{0});
+  const Matrix<T> safe_logp = allowed.select(logp.array(), T{0});
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> h = -(p.array() * safe_logp.array()).rowwise().sum();
+  // dlogits = -c_logp p - c_ent p (log p + H), then + c_logp at the taken action.
+  dlogits = -(p.array().colwise() * c_logp.array()) -
+            (p.array() * (safe_logp.array().colwise() + h.array())).colwise() * c_ent.array();
+  for (Eigen::Index b = 0; b < logp.rows(); ++b) dlogits(b, actions(b)) += c_logp(b);
 }
 
 #define COSEARCH_INSTANTIATE(T)                                                              \

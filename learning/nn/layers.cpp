@@ -38,6 +38,11 @@ void Linear<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
 
 // ---- Conv2d ------------------------------------------------------------------------------
 
+#ifndef COSEARCH_CONV_CHUNK_BYTES
+#define COSEARCH_CONV_CHUNK_BYTES (1 << 20)
+#endif
+constexpr Eigen::Index kConvChunkBytes = COSEARCH_CONV_CHUNK_BYTES;
+
 template <class T>
 Conv2d<T>::Conv2d(int in_channels, int out_channels, int height, int width)
     : cin_{in_channels}, cout_{out_channels}, h_{height}, w_{width} {
@@ -48,9 +53,10 @@ Conv2d<T>::Conv2d(int in_channels, int out_channels, int height, int width)
 
 template <class T>
 Eigen::Index Conv2d<T>::chunk_samples() const {
-  // Keep the im2col block near 1 MB so that it stays in L2 while the GEMM reads it.
+  // im2col blocks of about kConvChunkBytes: large enough for efficient GEMMs, small enough
+  // to stay in the last-level cache.
   const Eigen::Index per_sample = Eigen::Index{h_} * w_ * 9 * cin_ * Eigen::Index{sizeof(T)};
-  return std::max<Eigen::Index>(1, (Eigen::Index{1} << 20) / per_sample);
+  return std::max<Eigen::Index>(1, kConvChunkBytes / per_sample);
 }
 
 template <class T>
