@@ -85,7 +85,10 @@ struct JammerLayout {
 /// sub-interval (SINR at the GCS, paper Eq. 11; rate, Eq. 16), weights the rates by length,
 /// sets the jammed / collided / switched flags, computes the RSSI each UAV observes next slot
 /// (Eq. 38) and adds the slot to the open upload window. Jammer -> GCS fading is Exp(1), drawn
-/// from stream "radio.fading" once per jammer, channel and slot.
+/// from stream "radio.fading" once per jammer, channel and slot (only for the channels the
+/// jammers occupy, so the stream does not depend on the policy). With rssi_model = uav the
+/// jammer -> UAV link is the mean air-to-ground loss without fading, and UAV -> UAV is free
+/// space over the 3-D distance.
 ///
 /// Event order at one instant: SlotEnd (priority 2), jammer hops (4), SlotStart (6).
 /// Per-UAV gains are computed when positions change; nothing allocates per slot.
