@@ -12,6 +12,7 @@ set(COSEARCH_SCENARIO_SOURCES
   cmd_sweep.cpp
   options.cpp
   scenario.cpp
+  tasks.cpp
   world.cpp
   cmd_query.cpp
   progress.cpp

@@ -1,0 +1,210 @@
+#include "scenarios/tasks.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "des/random.h"
+
+namespace cosearch::scenarios {
+
+void ExternalChannelPolicy::choose(const radio::SlotContext& ctx, std::span<int> out) {
+  for (int i = 0; i < ctx.uav_count; ++i) {
+    out[static_cast<std::size_t>(i)] =
+        static_cast<std::size_t>(i) < channels_.size() ? channels_[static_cast<std::size_t>(i)]
+                                                       : radio::kNoChannel;
+  }
+}
+
+// ---- SpectrumTask ---------------------------------------------------------------------------
+
+SpectrumTask::SpectrumTask(const Scenario& scenario, int slots)
+    : scenario_{scenario},
+      n_{scenario.mission.uav.count},
+      m_{scenario.radio.channels},
+      slots_{slots} {
+  rssi_.assign(static_cast<std::size_t>(n_ * m_), 0.0f);
+  reset(scenario_.run.seed);
+}
+
+learning::TaskSpec SpectrumTask::spec() const {
+  learning::TaskSpec s;
+  s.num_agents = n_;
+  s.obs_dim = m_;
+  s.state_dim = n_ * m_;
+  s.num_actions = m_;
+  s.max_steps = slots_;
+  return s;
+}
+
+void SpectrumTask::reset(std::uint64_t seed) {
+  // A fresh kernel and engine per episode: every random stream of the episode (fading,
+  // jammer hops, positions, phases) then derives from `seed` alone.
+  const des::SeedTree seeds(seed);
+  engine_.reset();
+  kernel_ = std::make_unique<des::Kernel>(256);
+  engine_ = std::make_unique<radio::SlotEngine>(*kernel_, scenario_.radio,
+                                                static_cast<std::size_t>(n_), seeds);
+  engine_->set_policy(policy_);
+  des::Rng pos = seeds.stream("task.spectrum.positions");
+  std::vector<radio::UavPosition> p(static_cast<std::size_t>(n_));
+  for (auto& u : p) {
+    u = radio::UavPosition{pos.uniform(0, scenario_.mission.area.width_m),
+                           pos.uniform(0, scenario_.mission.area.height_m),
+                           scenario_.mission.uav.altitude_m};
+  }
+  engine_->set_uav_positions(p);
+  des::Rng phase_rng = seeds.stream("radio.jammer_phases");
+  const std::vector<int> phases = radio::jammer_start_channels(scenario_.radio, phase_rng);
+  engine_->start_jammers(kernel_->now(), phases);
+  const radio::SlotResult& idle = engine_->step_idle_slot();
+  for (std::size_t k = 0; k < rssi_.size(); ++k) {
+    rssi_[k] = static_cast<float>((idle.rssi_dbm[k] + 100.0) / 100.0);
+  }
+  step_ = 0;
+  rate_sum_ = free_sum_ = 0;
+  jammed_ = collided_ = switches_ = 0;
+}
+
+learning::StepOutcome SpectrumTask::step(std::span<const int> actions, std::span<float> rewards) {
+  policy_.set(actions);
+  const radio::SlotResult& r = engine_->step_slot();
+  const auto free = engine_->free_rate_bps();
+  const double penalty = scenario_.radio.switch_penalty;
+  for (std::size_t i = 0; i < r.uavs.size(); ++i) {
+    const radio::UavSlotResult& u = r.uavs[i];
+    const double rel = free[i] > 0 ? u.rate_bps / free[i] : 0.0;
+    // SPEC §5: r_i = (1 - varsigma_i) R_i; the first slot of an episode has no previous channel.
+    rewards[i] = static_cast<float>((u.switched && step_ > 0 ? 1.0 - penalty : 1.0) * rel);
+    rate_sum_ += u.rate_bps;
+    free_sum_ += free[i];
+    jammed_ += u.jammed;
+    collided_ += u.collided;
+    switches_ += (u.switched && step_ > 0);
+  }
+  for (std::size_t k = 0; k < rssi_.size(); ++k) {
+    rssi_[k] = static_cast<float>((r.rssi_dbm[k] + 100.0) / 100.0);
+  }
+  ++step_;
+  return learning::StepOutcome{false, step_ >= slots_};
+}
+
+void SpectrumTask::observation(int agent, std::span<float> out) const {
+  const auto row = rssi_.begin() + static_cast<std::ptrdiff_t>(agent * m_);
+  std::copy(row, row + m_, out.begin());
+}
+
+void SpectrumTask::action_mask(int /*agent*/, std::span<std::uint8_t> out) const {
+  std::fill(out.begin(), out.end(), std::uint8_t{1});
+}
+
+void SpectrumTask::state(std::span<float> out) const {
+  std::copy(rssi_.begin(), rssi_.end(), out.begin());
+}
+
+void SpectrumTask::episode_metrics(std::vector<learning::Metric>& out) const {
+  const double uav_slots = double(step_) * n_;
+  out = {{"genie_fraction", free_sum_ > 0 ? rate_sum_ / free_sum_ : 0.0},
+         {"mean_sum_rate_mbps", step_ > 0 ? rate_sum_ / step_ / 1e6 : 0.0},
+         {"jammed_fraction", uav_slots > 0 ? double(jammed_) / uav_slots : 0.0},
+         {"collided_fraction", uav_slots > 0 ? double(collided_) / uav_slots : 0.0},
+         {"switches_per_slot", step_ > 0 ? double(switches_) / step_ : 0.0}};
+}
+
+// ---- SearchTask -----------------------------------------------------------------------------
+
+SearchTask::SearchTask(const Scenario& scenario, double time_cost)
+    : scenario_{scenario}, time_cost_{time_cost}, reward_scale_{1.0}, kernel_{1024} {
+  mission_ = std::make_unique<mission::SearchMission>(kernel_, scenario_.mission, link_, policy_);
+  // A UAV's footprint holds |footprint| cells, each worth at most 1 of uncertainty: scale the
+  // team's drop so one full footprint of fresh information is worth about 1.
+  reward_scale_ = 1.0 / (double(scenario_.mission.uav.count) *
+                         double(std::max<std::size_t>(1, mission_->footprint().offsets.size())));
+  actions_.resize(static_cast<std::size_t>(scenario_.mission.uav.count));
+  reset(scenario_.run.seed);
+}
+
+int SearchTask::observation_size(const mission::SearchMission& m) {
+  return m.grid().cells() + 2 + mission::kHeadingCount;
+}
+
+learning::TaskSpec SearchTask::spec() const {
+  const mission::Grid& g = mission_->grid();
+  const int n = scenario_.mission.uav.count;
+  learning::TaskSpec s;
+  s.num_agents = n;
+  s.obs_dim = observation_size(*mission_);
+  s.state_dim = g.cells() + n * (2 + mission::kHeadingCount);
+  s.num_actions = mission::kActionCount;
+  s.obs_map = learning::MapShape{g.ny, g.nx, 1};
+  s.state_map = learning::MapShape{g.ny, g.nx, 1};
+  s.max_steps = scenario_.mission.max_cycles;
+  return s;
+}
+
+void SearchTask::reset(std::uint64_t seed) {
+  mission_->start_episode(des::SeedTree(seed));
+  mission_->run_cycle();  // cycle 0 sensed: the first decision's view
+}
+
+learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<float> rewards) {
+  for (std::size_t i = 0; i < actions_.size(); ++i) {
+    actions_[i] = static_cast<mission::Action>(actions[i]);
+  }
+  policy_.set_actions(actions_);
+  mission_->run_cycle();
+  const mission::CycleResult& r = mission_->last_result();
+  const auto reward = static_cast<float>(r.uncertainty_drop * reward_scale_ - time_cost_);
+  std::fill(rewards.begin(), rewards.end(), reward);
+  return learning::StepOutcome{r.terminated, r.truncated && !r.terminated};
+}
+
+void SearchTask::write_observation(const mission::SearchMission& m, int agent,
+                                   std::span<float> out) {
+  const mission::Tpm& ltpm = m.ltpms()[static_cast<std::size_t>(agent)];
+  const std::size_t cells = ltpm.q.size();
+  for (std::size_t k = 0; k < cells; ++k) {
+    out[k] = static_cast<float>(mission::probability_from_log_odds(ltpm.q[k]));
+  }
+  const mission::UavState& u = m.uavs()[static_cast<std::size_t>(agent)];
+  out[cells] = static_cast<float>(u.cell.x) / static_cast<float>(m.grid().nx);
+  out[cells + 1] = static_cast<float>(u.cell.y) / static_cast<float>(m.grid().ny);
+  for (int d = 0; d < mission::kHeadingCount; ++d) {
+    out[cells + 2 + static_cast<std::size_t>(d)] = d == u.last_heading ? 1.0f : 0.0f;
+  }
+}
+
+void SearchTask::observation(int agent, std::span<float> out) const {
+  write_observation(*mission_, agent, out);
+}
+
+void SearchTask::action_mask(int agent, std::span<std::uint8_t> out) const {
+  const mission::ActionMask mask = mission_->masks()[static_cast<std::size_t>(agent)];
+  for (int a = 0; a < mission::kActionCount; ++a) {
+    out[static_cast<std::size_t>(a)] = (mask.bits >> a) & 1u;
+  }
+}
+
+void SearchTask::state(std::span<float> out) const {
+  const mission::Tpm& g = mission_->gtpm();
+  const std::size_t cells = g.q.size();
+  for (std::size_t k = 0; k < cells; ++k) {
+    out[k] = static_cast<float>(mission::probability_from_log_odds(g.q[k]));
+  }
+  std::size_t o = cells;
+  for (const mission::UavState& u : mission_->uavs()) {
+    out[o++] = static_cast<float>(u.cell.x) / static_cast<float>(mission_->grid().nx);
+    out[o++] = static_cast<float>(u.cell.y) / static_cast<float>(mission_->grid().ny);
+    for (int d = 0; d < mission::kHeadingCount; ++d) out[o++] = d == u.last_heading ? 1.0f : 0.0f;
+  }
+}
+
+void SearchTask::episode_metrics(std::vector<learning::Metric>& out) const {
+  const mission::EpisodeSummary s = mission_->summary();
+  out = {{"cycles", double(s.cycles)},
+         {"coverage", s.final_coverage},
+         {"completed", s.cycles_to_completion ? 1.0 : 0.0},
+         {"targets_found", double(s.targets_found)},
+         {"wrongly_cleared", double(s.targets_wrongly_cleared)}};
+}
+
+}  // namespace cosearch::scenarios

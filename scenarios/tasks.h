@@ -1,0 +1,98 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "des/kernel.h"
+#include "learning/task.h"
+#include "mission/policy.h"
+#include "mission/search_mission.h"
+#include "mission/upload_link.h"
+#include "radio/channel_policy.h"
+#include "radio/slot_engine.h"
+#include "scenarios/scenario.h"
+
+/// The learning tasks of SPEC §5 as learning::Task adapters over the same co-simulation
+/// components that `cosearch run` uses (the kernel, the radio slot engine, the search mission).
+namespace cosearch::scenarios {
+
+/// A channel policy whose choices are set from outside (the RL step).
+class ExternalChannelPolicy final : public radio::ChannelPolicy {
+ public:
+  void set(std::span<const int> channels) { channels_.assign(channels.begin(), channels.end()); }
+  void choose(const radio::SlotContext& ctx, std::span<int> out) override;
+  std::string_view name() const override { return "external"; }
+
+ private:
+  std::vector<int> channels_;
+};
+
+/// Spectrum collaboration (problem P2): one agent per UAV, one decision per slot.
+/// Observation: the RSSI of all M channels the UAV saw in the previous slot, (dBm + 100) / 100.
+/// State: every agent's observation, concatenated (paper Eq. 39). Action: a channel.
+/// Reward r_i = (1 - varsigma_i) R_i / R_free,i: the slot's rate as a fraction of the UAV's
+/// interference-free rate, less the switch penalty when it changed channel.
+/// Episode: `slots` slots (SPEC: 1000) with UAV positions drawn uniformly over the area at
+/// reset and held, jammer phases drawn per episode; the first observation is the RSSI of a
+/// slot in which no UAV transmitted. Episodes are truncated, never terminated.
+class SpectrumTask final : public learning::Task {
+ public:
+  SpectrumTask(const Scenario& scenario, int slots);
+  learning::TaskSpec spec() const override;
+  void reset(std::uint64_t seed) override;
+  learning::StepOutcome step(std::span<const int> actions, std::span<float> rewards) override;
+  void observation(int agent, std::span<float> out) const override;
+  void action_mask(int agent, std::span<std::uint8_t> out) const override;
+  void state(std::span<float> out) const override;
+  void episode_metrics(std::vector<learning::Metric>& out) const override;
+
+  radio::SlotEngine& engine() { return *engine_; }
+
+ private:
+  Scenario scenario_;
+  int n_, m_, slots_;
+  std::unique_ptr<des::Kernel> kernel_;
+  std::unique_ptr<radio::SlotEngine> engine_;
+  ExternalChannelPolicy policy_;
+  std::vector<float> rssi_;  // N x M, normalised
+  int step_ = 0;
+  double rate_sum_ = 0, free_sum_ = 0;
+  std::uint64_t jammed_ = 0, collided_ = 0, switches_ = 0;
+};
+
+/// Search collaboration (problem P3): one agent per UAV, one decision per search cycle, with
+/// perfect spectrum collaboration (the paper's training setting).
+/// Observation: the UAV's LTPM as a map of p (N_y x N_x x 1), then its cell (x / N_x, y / N_y)
+/// and its last heading one-hot (8). State: the GTPM map, then every UAV's cell and last
+/// heading. Action: 8 headings and hover under the SPEC §3 mask. Reward (shared): the drop in
+/// total uncertainty, scaled by 1 / (number of UAVs x cells per footprint), minus
+/// `time_cost` per cycle. Terminated when every cell is resolved, truncated at the cycle limit.
+class SearchTask final : public learning::Task {
+ public:
+  SearchTask(const Scenario& scenario, double time_cost = 0.0);
+  learning::TaskSpec spec() const override;
+  void reset(std::uint64_t seed) override;
+  learning::StepOutcome step(std::span<const int> actions, std::span<float> rewards) override;
+  void observation(int agent, std::span<float> out) const override;
+  void action_mask(int agent, std::span<std::uint8_t> out) const override;
+  void state(std::span<float> out) const override;
+  void episode_metrics(std::vector<learning::Metric>& out) const override;
+
+  mission::SearchMission& mission() { return *mission_; }
+  /// Search observation features for agent `agent` of `mission` (as observation()).
+  static void write_observation(const mission::SearchMission& m, int agent, std::span<float> out);
+  static int observation_size(const mission::SearchMission& m);
+
+ private:
+  Scenario scenario_;
+  double time_cost_, reward_scale_;
+  des::Kernel kernel_;
+  mission::PerfectUploadLink link_;
+  mission::ExternalSearchPolicy policy_;
+  std::unique_ptr<mission::SearchMission> mission_;
+  std::vector<mission::Action> actions_;
+};
+
+}  // namespace cosearch::scenarios

@@ -1,0 +1,171 @@
+#include "scenarios/tasks.h"
+
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "des/random.h"
+
+namespace cosearch::scenarios {
+namespace {
+
+TEST(SpectrumTask, ShapesFollowTheScenario) {
+  SpectrumTask t(Scenario::defaults(), 1000);
+  const learning::TaskSpec s = t.spec();
+  EXPECT_EQ(s.num_agents, 3);
+  EXPECT_EQ(s.obs_dim, 16);    // RSSI of M channels
+  EXPECT_EQ(s.state_dim, 48);  // every agent's observation (paper Eq. 39)
+  EXPECT_EQ(s.num_actions, 16);
+  EXPECT_EQ(s.max_steps, 1000);
+}
+
+TEST(SpectrumTask, FirstObservationIsAnIdleSlot) {
+  // Nobody transmitted: only the three jammers stand above the noise floor, (dBm+100)/100 = 0
+  // at the noise floor and > 0.3 (30 dB) on a jammed channel (SPEC §4).
+  SpectrumTask t(Scenario::defaults(), 1000);
+  t.reset(42);
+  std::vector<float> obs(16);
+  for (int a = 0; a < 3; ++a) {
+    t.observation(a, obs);
+    int hot = 0;
+    for (float v : obs) {
+      if (v > 0.3f) {
+        ++hot;
+      } else {
+        EXPECT_NEAR(v, 0.0f, 1e-3f);
+      }
+    }
+    EXPECT_GE(hot, 1);
+    EXPECT_LE(hot, 3);  // jammers may share a channel
+  }
+}
+
+TEST(SpectrumTask, RewardIsRelativeRateLessTheSwitchPenalty) {
+  SpectrumTask t(Scenario::defaults(), 1000);
+  t.reset(7);
+  std::vector<float> r(3);
+  std::vector<int> a = {0, 5, 10};
+  t.step(a, r);
+  const auto& slot = t.engine().last_slot();
+  for (std::size_t i = 0; i < 3; ++i) {
+    // A UAV alone on an unjammed channel gets exactly its interference-free rate: reward 1.
+    // The first slot has no previous channel, so no penalty.
+    if (slot.uavs[i].jammed) {
+      EXPECT_LT(r[i], 1e-3f);
+    } else {
+      EXPECT_FLOAT_EQ(r[i], 1.0f);
+    }
+  }
+  a = {1, 5, 10};  // UAV 0 switches: (1 - 0.1) x its relative rate
+  t.step(a, r);
+  const auto& s2 = t.engine().last_slot();
+  EXPECT_TRUE(s2.uavs[0].switched);
+  if (!s2.uavs[0].jammed) {
+    EXPECT_FLOAT_EQ(r[0], 0.9f);
+  }
+  if (!s2.uavs[1].jammed) {
+    EXPECT_FLOAT_EQ(r[1], 1.0f);
+  }
+  // Two UAVs on one channel at different distances: both below 1.
+  a = {3, 3, 12};
+  t.step(a, r);
+  const auto& s3 = t.engine().last_slot();
+  if (!s3.uavs[0].jammed && !s3.uavs[1].jammed) {
+    EXPECT_TRUE(s3.uavs[0].collided);
+    EXPECT_LT(r[0] + r[1], 2.0f * 0.9f);
+  }
+}
+
+TEST(SpectrumTask, TruncatesAfterTheSlotBudgetAndReportsTheGenieFraction) {
+  SpectrumTask t(Scenario::defaults(), 20);
+  t.reset(3);
+  std::vector<float> r(3);
+  std::vector<int> a = {0, 1, 2};
+  learning::StepOutcome o;
+  for (int k = 0; k < 20; ++k) {
+    o = t.step(a, r);
+    EXPECT_FALSE(o.terminated);
+    EXPECT_EQ(o.truncated, k == 19);
+  }
+  std::vector<learning::Metric> m;
+  t.episode_metrics(m);
+  ASSERT_FALSE(m.empty());
+  EXPECT_EQ(m[0].name, "genie_fraction");
+  // Fixed channels against 3 jammers sweeping 16 channels: each UAV is jammed in about
+  // 3/16 of the slots, so the fraction is near 1 - 3/16 = 0.81.
+  EXPECT_GT(m[0].value, 0.6);
+  EXPECT_LT(m[0].value, 0.95);
+}
+
+TEST(SpectrumTask, ResetWithTheSameSeedReplaysTheEpisode) {
+  SpectrumTask t(Scenario::defaults(), 50);
+  auto roll = [&](std::uint64_t seed) {
+    t.reset(seed);
+    std::vector<float> r(3), all;
+    des::Rng rng(1);
+    for (int k = 0; k < 50; ++k) {
+      std::vector<int> a = {int(rng.uniform_int(16)), int(rng.uniform_int(16)), int(rng.uniform_int(16))};
+      t.step(a, r);
+      all.insert(all.end(), r.begin(), r.end());
+    }
+    return all;
+  };
+  EXPECT_EQ(roll(9), roll(9));
+  EXPECT_NE(roll(9), roll(10));
+}
+
+TEST(SearchTask, ShapesMasksAndSharedReward) {
+  SearchTask t(Scenario::defaults());
+  const learning::TaskSpec s = t.spec();
+  EXPECT_EQ(s.num_agents, 3);
+  EXPECT_EQ(s.obs_dim, 625 + 2 + 8);
+  EXPECT_EQ(s.state_dim, 625 + 3 * 10);
+  EXPECT_EQ(s.num_actions, 9);
+  EXPECT_EQ(s.obs_map, (learning::MapShape{25, 25, 1}));
+  t.reset(5);
+  // At the start every in-grid heading is allowed: from (0,0) that is E, NE, N; hover is not.
+  std::vector<std::uint8_t> mask(9);
+  t.action_mask(0, mask);
+  EXPECT_EQ(mask, (std::vector<std::uint8_t>{1, 1, 1, 0, 0, 0, 0, 0, 0}));
+  std::vector<float> obs(static_cast<std::size_t>(s.obs_dim));
+  t.observation(1, obs);
+  EXPECT_FLOAT_EQ(obs[625], 12.0f / 25.0f);  // UAV 1 starts at (12, 0)
+  EXPECT_FLOAT_EQ(obs[626], 0.0f);
+  EXPECT_FLOAT_EQ(obs[627 + 2], 1.0f);  // heading north
+}
+
+TEST(SearchTask, RandomMaskedActionsEndTheEpisodeWithTheRightFlag) {
+  Scenario sc = Scenario::defaults({{"run.max_cycles", "40"}});
+  SearchTask t(sc);
+  t.reset(11);
+  des::Rng rng(2);
+  std::vector<std::uint8_t> mask(9);
+  std::vector<float> r(3);
+  std::vector<int> a(3);
+  learning::StepOutcome o;
+  int steps = 0;
+  double total = 0;
+  do {
+    for (int i = 0; i < 3; ++i) {
+      t.action_mask(i, mask);
+      std::vector<int> allowed;
+      for (int k = 0; k < 9; ++k) if (mask[static_cast<std::size_t>(k)]) allowed.push_back(k);
+      a[static_cast<std::size_t>(i)] = allowed[rng.uniform_int(allowed.size())];
+    }
+    o = t.step(a, r);
+    EXPECT_EQ(r[0], r[1]);  // the reward is shared
+    total += r[0];
+    ++steps;
+  } while (!o.done() && steps < 100);
+  // A random walk does not finish the paper's search in 40 cycles (SPEC §6: ~290).
+  EXPECT_TRUE(o.truncated);
+  EXPECT_FALSE(o.terminated);
+  EXPECT_GT(total, 0.0);
+  std::vector<learning::Metric> m;
+  t.episode_metrics(m);
+  EXPECT_EQ(m[0].name, "cycles");
+  EXPECT_EQ(m[0].value, 40.0);
+}
+
+}  // namespace
+}  // namespace cosearch::scenarios
