@@ -299,6 +299,45 @@ TEST(RunWriter, SlotChoicesNumberSlotsAcrossCycles) {
   EXPECT_DOUBLE_EQ(real(j.rows[0][2]), 1.0);
 }
 
+// 70 rows = two multi-row batches of 32 plus 6 single-row inserts: every field of every row
+// must come back as written.
+TEST(RunWriter, BatchedInsertsKeepEveryRowExactly) {
+  TempDir dir;
+  Store store(dir.file("a.db"));
+  RunWriter w(paper_info(TraceLevel::kFull));
+  for (int i = 0; i < 70; ++i) {
+    w.add_slot({.episode = i / 30, .cycle = 1 + i / 10, .slot = i % 10, .uav = 0,
+                .channel = i % 16, .time_s = 0.1 * i, .sinr_db = -3.5 + i,
+                .rate_bps = 1000.0 * i + 0.25, .jammed = i % 2 == 0, .collided = i % 3 == 0,
+                .switched = i % 5 == 0});
+    w.add_event({.episode = 0, .seq = static_cast<std::uint64_t>(i), .time_ns = 7 * i,
+                 .type = i % 4, .priority = i % 16});
+  }
+  w.commit(store);
+  const ResultTable t = store.query(
+      "SELECT episode, cycle, slot, channel, time_s, sinr_db, rate_bps, jammed, collided, "
+      "switched FROM slots ORDER BY episode, cycle, slot");
+  ASSERT_EQ(t.rows.size(), 70u);
+  for (int i = 0; i < 70; ++i) {
+    const auto& r = t.rows[static_cast<std::size_t>(i)];
+    EXPECT_EQ(integer(r[0]), i / 30);
+    EXPECT_EQ(integer(r[1]), 1 + i / 10);
+    EXPECT_EQ(integer(r[2]), i % 10);
+    EXPECT_EQ(integer(r[3]), i % 16);
+    EXPECT_EQ(real(r[4]), 0.1 * i);
+    EXPECT_EQ(real(r[5]), -3.5 + i);
+    EXPECT_EQ(real(r[6]), 1000.0 * i + 0.25);
+    EXPECT_EQ(integer(r[7]), i % 2 == 0 ? 1 : 0);
+    EXPECT_EQ(integer(r[8]), i % 3 == 0 ? 1 : 0);
+    EXPECT_EQ(integer(r[9]), i % 5 == 0 ? 1 : 0);
+  }
+  const ResultTable e =
+      store.query("SELECT seq, time_ns, type, priority FROM events ORDER BY seq");
+  ASSERT_EQ(e.rows.size(), 70u);
+  EXPECT_EQ(integer(e.rows[69][1]), 7 * 69);
+  EXPECT_EQ(integer(e.rows[69][3]), 69 % 16);
+}
+
 TEST(RunWriter, SweepSummaryGroupsRunsOfOneCell) {
   TempDir dir;
   Store store(dir.file("a.db"));
