@@ -176,6 +176,23 @@ TEST(Store, ReadOnlyStoreRejectsWrites) {
                StoreError);
 }
 
+// WAL: a reader opened while a writer holds its transaction neither blocks nor sees the
+// uncommitted run.
+TEST(Store, ReadersSeeOnlyCommittedRunsAndDoNotBlock) {
+  TempDir dir;
+  const std::string path = dir.file("a.db");
+  Store writer(path);
+  std::int64_t seen_during = -1;
+  writer.write_transaction([&](Connection& c) {
+    c.exec("INSERT INTO runs(status, trace_level) VALUES ('done', 'cycles')");
+    Store reader(path, {.read_only = true, .busy_timeout_ms = 0});
+    seen_during = int_at(reader, "SELECT count(*) FROM runs");
+  });
+  EXPECT_EQ(seen_during, 0);
+  Store reader(path, {.read_only = true});
+  EXPECT_EQ(int_at(reader, "SELECT count(*) FROM runs"), 1);
+}
+
 TEST(Store, QueryRejectsTwoStatements) {
   TempDir dir;
   Store s(dir.file("a.db"));
