@@ -3,10 +3,12 @@
 // RSSI included), and the share of that time spent in the kernel. The kernel share comes from a
 // twin run with the same events (SlotStart, SlotEnd, one hop per jammer per slot, at the same
 // priorities) whose handlers do nothing.
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <time.h>
 #include <vector>
 
 #include <fmt/format.h>
@@ -29,6 +31,33 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// CPU time of this thread: the per-core figure, unaffected by waiting for a busy core.
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+struct Rate {
+  double wall = 0.0;  // slots per wall-clock second
+  double cpu = 0.0;   // slots per CPU second of this thread
+  void keep_best(const Rate& o) {
+    wall = std::max(wall, o.wall);
+    cpu = std::max(cpu, o.cpu);
+  }
+};
+
+// Times `body`, which runs `slots` slots.
+template <class F>
+Rate timed(std::uint64_t slots, F&& body) {
+  const auto t0 = Clock::now();
+  const double c0 = thread_cpu_s();
+  body();
+  const double cpu = thread_cpu_s() - c0;
+  const double wall = seconds_since(t0);
+  return Rate{static_cast<double>(slots) / wall, static_cast<double>(slots) / cpu};
+}
+
 struct Case {
   std::string name;
   std::string policy;
@@ -36,7 +65,7 @@ struct Case {
 };
 
 // Slots per second of one engine run (after a warm-up of 1% of the slots).
-double run_engine(const Case& c, std::uint64_t slots) {
+Rate run_engine(const Case& c, std::uint64_t slots) {
   des::Kernel kernel;
   const des::SeedTree seeds(2025);
   radio::SlotEngine engine(kernel, c.cfg, 3, seeds);
@@ -52,13 +81,11 @@ double run_engine(const Case& c, std::uint64_t slots) {
   engine.start_jammers(des::Time::zero());
   engine.step_idle_slot();
   engine.run_slots(kernel.now(), slots / 100 + 1);
-  const auto t0 = Clock::now();
-  engine.run_slots(kernel.now(), slots);
-  return static_cast<double>(slots) / seconds_since(t0);
+  return timed(slots, [&] { engine.run_slots(kernel.now(), slots); });
 }
 
 // Slots per second of the RL stepping path: one step_slot() per slot.
-double run_stepping(const Case& c, std::uint64_t slots) {
+Rate run_stepping(const Case& c, std::uint64_t slots) {
   des::Kernel kernel;
   const des::SeedTree seeds(2025);
   radio::SlotEngine engine(kernel, c.cfg, 3, seeds);
@@ -68,15 +95,15 @@ double run_stepping(const Case& c, std::uint64_t slots) {
       std::vector<radio::UavPosition>{{800, 900, 100}, {4100, 2000, 100}, {2600, 4400, 100}});
   engine.start_jammers(des::Time::zero());
   const std::vector<int> actions = {1, 6, 11};
-  const auto t0 = Clock::now();
   double sink = 0.0;
-  for (std::uint64_t s = 0; s < slots; ++s) {
-    policy.set_channels(actions);
-    sink += engine.step_slot().uavs[0].rate_bps;
-  }
-  const double dt = seconds_since(t0);
+  const Rate r = timed(slots, [&] {
+    for (std::uint64_t s = 0; s < slots; ++s) {
+      policy.set_channels(actions);
+      sink += engine.step_slot().uavs[0].rate_bps;
+    }
+  });
   if (sink < 0) fmt::print(stderr, "impossible\n");
-  return static_cast<double>(slots) / dt;
+  return r;
 }
 
 // The same event pattern with empty handlers: what the kernel alone costs per slot.
@@ -105,7 +132,7 @@ struct EmptySlots {
   void on_tick(std::uint64_t) {}
 };
 
-double run_empty(int jammers, std::uint64_t slots) {
+Rate run_empty(int jammers, std::uint64_t slots) {
   des::Kernel kernel;
   EmptySlots h;
   h.kernel = &kernel;
@@ -122,9 +149,7 @@ double run_empty(int jammers, std::uint64_t slots) {
   for (auto& c : clocks) c->start(des::Time::from_ms(100), des::Time::from_ms(100));
   kernel.schedule_at(des::Time::zero(), h.start, EmptySlots::Start{slots},
                      radio::kSlotStartPriority);
-  const auto t0 = Clock::now();
-  kernel.run();
-  return static_cast<double>(slots) / seconds_since(t0);
+  return timed(slots, [&] { kernel.run(); });
 }
 
 }  // namespace
@@ -147,23 +172,27 @@ int bench_radio(const BenchOptions& options) {
     split.jammer.hop_offset_slots = 0.5;
     cases.push_back({"dwell-1.3/sense-avoid", "sense-avoid", split});
   }
-  double empty = 0.0;
-  for (int rep = 0; rep < reps; ++rep) empty = std::max(empty, run_empty(3, slots));
+  Rate empty;
+  for (int rep = 0; rep < reps; ++rep) empty.keep_best(run_empty(3, slots));
   for (const Case& c : cases) {
-    // Best of `reps`, interleaved with nothing else: a busy neighbour core only lowers numbers.
-    double best = 0.0;
-    for (int rep = 0; rep < reps; ++rep) best = std::max(best, run_engine(c, slots));
-    report.add(c.name, "slots_per_s", best, "1/s");
-    report.add(c.name, "kernel_share", best / empty, "fraction");
+    // Best of `reps`: a busy neighbour core only lowers the numbers.
+    Rate best;
+    for (int rep = 0; rep < reps; ++rep) best.keep_best(run_engine(c, slots));
+    report.add(c.name, "slots_per_s", best.wall, "1/s");
+    report.add(c.name, "slots_per_cpu_s", best.cpu, "1/s");
+    report.add(c.name, "kernel_share", best.cpu / empty.cpu, "fraction");
   }
-  double step = 0.0;
-  for (int rep = 0; rep < reps; ++rep) step = std::max(step, run_stepping(cases[0], slots / 4));
-  report.add("paper/step_slot", "slots_per_s", step, "1/s");
-  report.add("kernel-only", "slots_per_s", empty, "1/s");
+  Rate step;
+  for (int rep = 0; rep < reps; ++rep) step.keep_best(run_stepping(cases[0], slots / 4));
+  report.add("paper/step_slot", "slots_per_s", step.wall, "1/s");
+  report.add("paper/step_slot", "slots_per_cpu_s", step.cpu, "1/s");
+  report.add("kernel-only", "slots_per_s", empty.wall, "1/s");
+  report.add("kernel-only", "slots_per_cpu_s", empty.cpu, "1/s");
   report.note(
       fmt::format("1 thread; {} slots per run, best of {}; 5 kernel events per slot "
-                  "(start, end, 3 hops); kernel_share = time per slot of the empty-handler "
-                  "twin (kernel-only) / time per slot of the case",
+                  "(start, end, 3 hops); kernel_share = CPU time per slot of the "
+                  "empty-handler twin (kernel-only) / CPU time per slot of the case; "
+                  "slots_per_cpu_s counts this thread's CPU time only",
                   slots, reps));
   return 0;
 }
