@@ -18,6 +18,14 @@ if(COSEARCH_SANITIZE)
   target_link_options(cosearch_options INTERFACE -fsanitize=address,undefined)
   target_compile_definitions(cosearch_options INTERFACE COSEARCH_ENABLE_ASSERTS=1)
 endif()
+if(COSEARCH_FUZZ)
+  # Every library is instrumented for coverage-guided fuzzing and checked by ASan/UBSan;
+  # only the fuzz executables link libFuzzer's main.
+  target_compile_options(cosearch_options INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  target_link_options(cosearch_options INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(cosearch_options INTERFACE COSEARCH_ENABLE_ASSERTS=1)
+endif()
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   target_compile_definitions(cosearch_options INTERFACE COSEARCH_ENABLE_ASSERTS=1)
 endif()

@@ -6,6 +6,10 @@ foreach(module des radio mission learning analysis scenarios)
   endif()
 endforeach()
 
+if(COSEARCH_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 # Layering: a source file may include only its own layer and the layers below it.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
   -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
