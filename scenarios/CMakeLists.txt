@@ -2,6 +2,7 @@
 # Each module's benchmark lives here as bench_<module>.cpp, registered in bench.cpp.
 set(COSEARCH_SCENARIO_SOURCES
   bench.cpp
+  bench_cosim.cpp
   bench_des.cpp
   bench_learner.cpp
   bench_mission.cpp
@@ -15,6 +16,7 @@ set(COSEARCH_SCENARIO_SOURCES
   tasks.cpp
   world.cpp
   cmd_query.cpp
+  cmd_report.cpp
   progress.cpp
 )
 set(COSEARCH_SCENARIO_DEPS des mission radio analysis learning)
@@ -28,3 +30,7 @@ add_executable(cosearch main.cpp)
 target_link_libraries(cosearch PRIVATE cosearch::scenarios cosearch_warnings)
 target_compile_definitions(cosearch PRIVATE COSEARCH_VERSION="${PROJECT_VERSION}"
   COSEARCH_GIT_REVISION="${COSEARCH_GIT_REVISION}")
+
+# `cosearch report` runs the source tree's analysis/report.py (Python + matplotlib).
+set_source_files_properties(cmd_report.cpp PROPERTIES COMPILE_DEFINITIONS
+  COSEARCH_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/analysis/report.py")

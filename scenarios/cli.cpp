@@ -21,6 +21,8 @@ const std::vector<Command>& commands() {
       {"bench", "run a benchmark: cosearch bench NAME [--json]", &cmd_bench},
       {"query", "print a view of a results database: cosearch query DB NAME [--csv|--json]",
        &cmd_query},
+      {"report", "draw the paper's figures from a results database: cosearch report DB --out DIR",
+       &cmd_report},
   };
   return table;
 }
