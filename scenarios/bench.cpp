@@ -13,6 +13,8 @@ const std::vector<BenchEntry>& benchmarks() {
       {"mission", "search cycles/s (greedy, 3 UAVs, 25x25); `mission policies`: cycles vs bounds",
        &bench_mission},
       {"radio", "spectrum slots/s (paper scenario, sense-avoid, RSSI) and kernel share", &bench_radio},
+      {"learner", "PPO step latency and update throughput, paper network shapes, 1 and 2 threads",
+       &bench_learner},
   };
   return entries;
 }

@@ -53,5 +53,6 @@ int bench_des(const BenchOptions& options);
 int bench_store(const BenchOptions& options);
 int bench_mission(const BenchOptions& options);
 int bench_radio(const BenchOptions& options);
+int bench_learner(const BenchOptions& options);
 
 }  // namespace cosearch::scenarios
