@@ -213,7 +213,8 @@ class Report:
                 ep = ep[w - 1:]
             seeds = max(r["runs"] for r in a)
             colour = f"C{i}"
-            ax.plot(ep, mean, color=colour, lw=1.6, label=f"{algo.upper()} (mean of {seeds} seed"
+            ax.plot(ep, mean, color=colour, lw=1.6,
+                    label=f"{algo.upper()} ({'mean of ' if seeds > 1 else ''}{seeds} seed"
                     f"{'s' if seeds != 1 else ''})")
             if seeds > 1:
                 ax.fill_between(ep, lo, hi, color=colour, alpha=0.2, lw=0)
@@ -742,13 +743,13 @@ class Report:
         steps = [
             lambda: self.training("fig7", "spectrum",
                                   "Fig. 7 — spectrum reward per training episode",
-                                  "episode return (spectrum reward, sum over slots)",
+                                  "episode return: Σ over slots of (1 − ς) R / R_free (–)",
                                   "fig07_spectrum_training.png"),
             self.channel_grid,
             self.channel_choices,
             lambda: self.training("fig10", "search",
                                   "Fig. 10 — search reward per training episode",
-                                  "episode return (search reward, sum over cycles)",
+                                  "episode return: drop in total uncertainty (–)",
                                   "fig10_search_training.png"),
             self.targets_and_prior,
             self.trajectories,

@@ -40,3 +40,9 @@ foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sw
     $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS cli)
 endforeach()
+
+# `cosearch report`: every figure from a small database (runs, a tiny sweep and fake training
+# rows from a fixture), --run, a database missing data, and foreign files exiting 2.
+add_test(NAME report_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_test.sh
+  $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
+set_tests_properties(report_figures PROPERTIES LABELS report TIMEOUT 120)
