@@ -68,6 +68,8 @@ SlotEngine::SlotEngine(des::Kernel& kernel, const RadioConfig& cfg, std::size_t 
   uav_pos_.assign(n_, UavPosition{gcs_.x_m, gcs_.y_m, 100.0});
   signal_w_.assign(n_, 0.0);
   free_rate_bps_.assign(n_, 0.0);
+  free_sinr_db_.assign(n_, 0.0);
+  alone_rssi_dbm_.assign(n_, 0.0);
   jam_gcs_w_.assign(j, 0.0);
   for (std::size_t k = 0; k < j; ++k) {
     // SPEC §4, jammer -> GCS: P_J 10^(-FSPL(d_JG)/10), times the per-slot fading.
@@ -119,7 +121,11 @@ void SlotEngine::set_uav_positions(std::span<const UavPosition> positions) {
     const double g_db =
         air_to_ground_loss_db(r, p.altitude_m, cfg_.carrier_hz, a2g_, cfg_.loss_average);
     signal_w_[i] = tx_w_ * loss_db_to_gain(g_db);
+    // The common case of a slot, a UAV alone on a free channel, precomputed with the very same
+    // expressions the slot would evaluate (bit-identical results, no log per slot).
     free_rate_bps_[i] = shannon_rate_bps(signal_w_[i] / noise_w_, bandwidth_hz_);
+    free_sinr_db_[i] = linear_to_db(signal_w_[i] / noise_w_);
+    alone_rssi_dbm_[i] = w_to_dbm(noise_w_ + signal_w_[i]);
     for (std::size_t k = 0; k < jammers_.count(); ++k) {
       const double rj = dist(Point{p.x_m, p.y_m}, jammer_pos_[k]);
       jam_uav_w_[k * n_ + i] =
@@ -304,6 +310,11 @@ void SlotEngine::close_sub_interval(des::Time t) {
       continue;
     }
     const auto uc = static_cast<std::size_t>(c);
+    if (uav_on_[uc] == 1 && jam_now_w_[uc] == 0.0) {  // alone, unjammed: SINR = S_i / (B sigma^2)
+      rate_acc_[i] += share * free_rate_bps_[i];
+      sub_sinr_db_.push_back(free_sinr_db_[i]);
+      continue;
+    }
     double interference = noise_w_ + jam_now_w_[uc];
     if (uav_on_[uc] > 1) {
       for (std::size_t k = 0; k < n_; ++k) {
@@ -341,12 +352,17 @@ void SlotEngine::compute_rssi() {
       const auto uc = static_cast<std::size_t>(c);
       const double base = noise_w_ + jam_avg_w_[uc];
       double uav_sum = 0.0;
+      std::size_t last_on = 0;
       if (uav_on_[uc] > 0) {
         for (std::size_t k = 0; k < n_; ++k) {
-          if (channels_[k] == c) uav_sum += signal_w_[k];
+          if (channels_[k] == c) {
+            uav_sum += signal_w_[k];
+            last_on = k;
+          }
         }
       }
-      const double common_dbm = w_to_dbm(base + uav_sum);
+      const bool alone = uav_on_[uc] == 1 && jam_avg_w_[uc] == 0.0;
+      const double common_dbm = alone ? alone_rssi_dbm_[last_on] : w_to_dbm(base + uav_sum);
       for (std::size_t i = 0; i < n_; ++i) {
         double dbm = common_dbm;
         if (channels_[i] == c) {

@@ -215,9 +215,11 @@ class SlotEngine {
   // Geometry-derived (set_uav_positions).
   std::vector<UavPosition> uav_pos_;
   std::vector<double> signal_w_, free_rate_bps_;
-  std::vector<double> jam_gcs_w_;  // J: P_J x ground-link gain at the GCS, before fading
-  std::vector<double> jam_uav_w_;  // J x N: P_J x air-to-ground gain at UAV i (rssi_model uav)
-  std::vector<double> aa_w_;       // N x N: P_u x air-to-air gain, what UAV i hears from n
+  std::vector<double> free_sinr_db_;    // N: 10 lg(S_i / (B sigma^2))
+  std::vector<double> alone_rssi_dbm_;  // N: what the others see when UAV i is alone, unjammed
+  std::vector<double> jam_gcs_w_;       // J: P_J x ground-link gain at the GCS, before fading
+  std::vector<double> jam_uav_w_;       // J x N: P_J x air-to-ground gain at UAV i (rssi_model uav)
+  std::vector<double> aa_w_;            // N x N: P_u x air-to-air gain, what UAV i hears from n
 
   // Slot state.
   bool in_slot_ = false;
