@@ -192,15 +192,16 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   ppo.values(envs.batch(), cur_values);
   TrainResult res;
   std::int64_t next_save = cfg.save_every;
+  std::vector<int> ended;
+  ended.reserve(static_cast<std::size_t>(envs.count()));
   while (res.episodes < cfg.episodes) {
     for (int t = 0; t < steps; ++t) {
       const std::size_t base = r.agent_index(t, 0, 0);
       for (int e = 0; e < envs.count(); ++e) record_inputs(r, envs, t, e);
       std::span<std::int32_t> acts(r.action.data() + base, ei);
-      std::vector<float> dummy(ei);
-      ppo.act(envs.batch(), acts, std::span<float>(r.log_prob.data() + base, ei), dummy);
+      ppo.act(envs.batch(), acts, std::span<float>(r.log_prob.data() + base, ei), {});
       std::copy(cur_values.begin(), cur_values.end(), r.value.begin() + static_cast<std::ptrdiff_t>(base));
-      std::vector<int> ended;
+      ended.clear();
       for (int e = 0; e < envs.count(); ++e) {
         const std::size_t eb = r.agent_index(t, e, 0);
         const StepOutcome o = envs.step(e, std::span<const std::int32_t>(r.action.data() + eb, static_cast<std::size_t>(n)), rewards);

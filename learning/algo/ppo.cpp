@@ -158,7 +158,7 @@ namespace {
 constexpr std::int64_t kParallelMacs = 1 << 20;
 }  // namespace
 
-void Ppo::forward_all(const StepBatch& in, bool with_actors) {
+void Ppo::forward_all(const StepBatch& in, bool with_actors, bool with_critics) {
   const int nets = num_networks();
   ain_.resize(static_cast<std::size_t>(nets));
   cin_.resize(static_cast<std::size_t>(nets));
@@ -167,12 +167,14 @@ void Ppo::forward_all(const StepBatch& in, bool with_actors) {
   const int threads = num_threads();
   const bool par = threads > 1 && nets > 1 &&
                    critics_[0].forward_macs() * in.envs * static_cast<std::int64_t>(samples_per_row()) >= kParallelMacs;
-  const int tasks = with_actors ? 2 * nets : nets;
+  // Tasks: (actor k, critic k) pairs, or only one side.
+  const int per = (with_actors ? 1 : 0) + (with_critics ? 1 : 0);
+  const int tasks = per * nets;
 #pragma omp parallel for num_threads(threads) schedule(static) if (par)
   for (int task = 0; task < tasks; ++task) {
-    const int k = with_actors ? task / 2 : task;
+    const int k = task / per;
     const auto uk = static_cast<std::size_t>(k);
-    if (with_actors && task % 2 == 0) {
+    if (with_actors && (!with_critics || task % 2 == 0)) {
       actor_input(k, in.obs.data(), in.envs, ain_[uk]);
       actors_[uk].forward(ain_[uk], acache_[uk]);
     } else {
@@ -184,7 +186,8 @@ void Ppo::forward_all(const StepBatch& in, bool with_actors) {
 
 void Ppo::act(const StepBatch& in, std::span<std::int32_t> actions, std::span<float> log_probs,
               std::span<float> values_out) {
-  forward_all(in, /*with_actors=*/true);
+  const bool with_values = !values_out.empty();
+  forward_all(in, /*with_actors=*/true, with_values);
   mask_.resize(actors_.size());
   for (int k = 0; k < num_networks(); ++k) {
     const auto uk = static_cast<std::size_t>(k);
@@ -195,7 +198,7 @@ void Ppo::act(const StepBatch& in, std::span<std::int32_t> actions, std::span<fl
       const int a = sample_masked<float>(logp_, mask_[uk], j, act_rng_);
       actions[s] = a;
       log_probs[s] = logp_(j, a);
-      values_out[s] = ccache_[uk].out(j, 0);
+      if (with_values) values_out[s] = ccache_[uk].out(j, 0);
     }
   }
 }
@@ -225,7 +228,7 @@ int Ppo::greedy_action(int agent, std::span<const float> obs,
 }
 
 void Ppo::values(const StepBatch& in, std::span<float> out) {
-  forward_all(in, /*with_actors=*/false);
+  forward_all(in, /*with_actors=*/false, /*with_critics=*/true);
   for (int k = 0; k < num_networks(); ++k) {
     const auto& o = ccache_[static_cast<std::size_t>(k)].out;
     for (Eigen::Index j = 0; j < o.rows(); ++j) {

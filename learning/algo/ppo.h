@@ -82,7 +82,8 @@ class Ppo {
   std::int64_t updates() const { return updates_; }
 
   /// Samples one action per agent and environment among the allowed ones; writes the
-  /// actions, their log-probabilities and the critics' (normalised) values, [e][i].
+  /// actions, their log-probabilities and the critics' (normalised) values, [e][i]. An empty
+  /// `values` span skips the critics (the trainer evaluates them after the step instead).
   void act(const StepBatch& in, std::span<std::int32_t> actions, std::span<float> log_probs,
            std::span<float> values);
   /// The most probable allowed action per agent and environment (evaluation).
@@ -131,7 +132,7 @@ class Ppo {
   std::int64_t updates_ = 0;
 
   // Forward passes of all actors and critics (side by side on several threads).
-  void forward_all(const StepBatch& in, bool actors);
+  void forward_all(const StepBatch& in, bool with_actors, bool with_critics);
   // One network's share of an update (k = network, actor or critic side).
   struct Batch;
   void update_actor(int k, const Batch& b, PpoStats& s);
