@@ -50,6 +50,7 @@ struct BenchEntry {
 const std::vector<BenchEntry>& benchmarks();
 
 int bench_des(const BenchOptions& options);
+int bench_cosim(const BenchOptions& options);
 int bench_store(const BenchOptions& options);
 int bench_mission(const BenchOptions& options);
 int bench_radio(const BenchOptions& options);
