@@ -261,6 +261,8 @@ class Report:
         channels = max(int(r["channels"] or 0) for r in chosen)
         fig, axes, leg = grid_with_legend(n, 1, (8, 0.45 + 1.6 * n + 0.4))
         c_free, c_jam, c_uav, c_uav_jam = "#f2f2f2", "#f4a3a3", "#5b9bd5", "#8b1a1a"
+        c_coll = "#d9861c"
+        collided_any = False
         for ax, r in zip(axes[:, 0], chosen):
             rows = [s for s in by_run[r["run_id"]] if s["slot"] < 4]
             jam = {(s["slot"], s["channel"]): s["who"] for s in rows if s["kind"] == "jammer"}
@@ -272,8 +274,9 @@ class Report:
                 for ch in range(channels):
                     jammed = (slot, ch) in jam
                     users = uav.get((slot, ch), [])
-                    colour = (c_uav_jam if users and jammed else c_uav if users
-                              else c_jam if jammed else c_free)
+                    colour = (c_uav_jam if users and jammed else c_coll if len(users) > 1
+                              else c_uav if users else c_jam if jammed else c_free)
+                    collided_any = collided_any or (len(users) > 1 and not jammed)
                     ax.add_patch(Rectangle((ch - 0.5, slot - 0.5), 1, 1, facecolor=colour,
                                            edgecolor="white", lw=1.5))
                     if users:
@@ -294,7 +297,10 @@ class Report:
         handles = [Patch(facecolor=c_free, label="free"), Patch(facecolor=c_jam, label="jammed"),
                    Patch(facecolor=c_uav, label="chosen by UAV Ui, free"),
                    Patch(facecolor=c_uav_jam, label="chosen by UAV Ui, jammed")]
-        leg.legend(handles=handles, loc="center", ncols=4, fontsize=9, frameon=False)
+        if collided_any:
+            handles.append(Patch(facecolor=c_coll, label="two UAVs (collision)"))
+        leg.legend(handles=handles, loc="center", ncols=len(handles), fontsize=8.5,
+                   frameon=False, columnspacing=1.2, handlelength=1.5)
         f.file = self.save(fig, "fig08_channel_grid.png")
         f.runs = [r["run_id"] for r in chosen]
         f.caption = ("The first four 100 ms slots of the first episode: each channel free, "
@@ -350,6 +356,7 @@ class Report:
         fig, axes, leg = grid_with_legend(n, 1, (8, 0.4 + 3.0 * n), legend_in=0.4, sharex=True)
         markers = ["o", "s", "^", "D", "v", "P", "X"]
         uavs_seen = 0
+        choices = []
         for ax, r in zip(axes[:, 0], chosen):
             rows = by_run[r["run_id"]]
             for s in rows:
@@ -359,6 +366,8 @@ class Report:
             uavs = sorted({s["who"] for s in rows if s["kind"] == "uav"})
             uavs_seen = max(uavs_seen, len(uavs))
             switches = 0
+            choices.append(sorted((s["slot"], s["who"], s["channel"]) for s in rows
+                                  if s["kind"] == "uav"))
             for u in uavs:
                 pts = sorted((s["slot"], s["channel"], s["switched"]) for s in rows
                              if s["kind"] == "uav" and s["who"] == u)
@@ -385,6 +394,10 @@ class Report:
         f.caption = ("Each UAV's channel in the first 18 slots of episode 0, over the jammed "
                      "channels, for runs of the same policies that differ only in the channel "
                      "switch penalty ς₀ (`radio.switch_penalty`); the title counts the switches.")
+        if n == 2 and choices[0] == choices[1]:
+            f.caption += (f" Both runs chose the same channels: spectrum policy "
+                          f"`{chosen[0]['spectrum_policy']}` does not use the switch penalty "
+                          "(only a learned policy is rewarded by it).")
         if n < 2:
             f.caption += (" Only one switch-penalty value is in the database: the second panel "
                           "needs another full-trace run of the same policies with a different "
@@ -479,6 +492,7 @@ class Report:
             fig, axes, leg = grid_with_legend(nrows, ncols, (8, size * nrows + 0.6), legend_in=0.6)
         im = None
         runs = []
+        cleared_any = False
         for idx, pol in enumerate(policies):
             ax = axes[idx // ncols, idx % ncols]
             rows = [t for t in traj if t["search_policy"] == pol]
@@ -509,9 +523,15 @@ class Report:
                                     fontsize=6 if n > 1 else 7, color=f"C{u}",
                                     fontweight="bold")
                         ax.plot(x, y, marker="o", ms=2.5, color=f"C{u}")
-            if tg:
-                ax.scatter([t["x"] for t in tg], [t["y"] for t in tg], marker="X", s=45,
+            ok = [t for t in tg if t["found"] != 0]
+            bad = [t for t in tg if t["found"] == 0]
+            cleared_any = cleared_any or bool(bad)
+            if ok:
+                ax.scatter([t["x"] for t in ok], [t["y"] for t in ok], marker="X", s=45,
                            c="#d62728", edgecolors="white", linewidths=0.6, zorder=4)
+            if bad:
+                ax.scatter([t["x"] for t in bad], [t["y"] for t in bad], marker="o", s=40,
+                           facecolors="none", edgecolors="#d62728", linewidths=1.4, zorder=4)
             ax.set_xlim(-0.5, gx - 0.5)
             ax.set_ylim(-0.5, gy - 0.5)
             ax.set_aspect("equal")
@@ -526,11 +546,14 @@ class Report:
                    Line2D([], [], ls="", marker="o", ms=3, color="C0",
                           label="every 4th cycle (number)"),
                    Line2D([], [], ls="", marker="X", ms=8, color="#d62728", label="target")]
+        if cleared_any:
+            handles.append(Line2D([], [], ls="", marker="o", ms=7, mfc="none", mec="#d62728",
+                                  mew=1.4, label="target wrongly cleared"))
         if spare:
             leg.legend(handles=handles, loc="upper center", ncols=1, fontsize=9, frameon=False)
             cax = leg.inset_axes([0.1, 0.25, 0.8, 0.07])
         else:
-            leg.legend(handles=handles, loc="center left", ncols=2, fontsize=8.5, frameon=False)
+            leg.legend(handles=handles, loc="center left", ncols=2, fontsize=8, frameon=False)
             cax = leg.inset_axes([0.62, 0.45, 0.36, 0.22])
         if im is not None:
             cb = fig.colorbar(im, cax=cax, orientation="horizontal")
@@ -577,7 +600,7 @@ class Report:
             c = np.array([r["cycle"] for r in s])
             mean = np.array([r["mean_coverage"] for r in s])
             eps = max(r["episodes"] for r in s)
-            label = k[0] if perfect else f"{k[0]} + {k[1]}"
+            label = k[0] if perfect else f"{k[1]} / {k[0]}"
             if many_jammers:
                 label += f", {k[2]} jammers"
             label += f" ({eps} ep.)"
@@ -589,7 +612,10 @@ class Report:
             else:
                 colour = f"C{spectra.index(k[1]) % 10}"
             ls = "-" if perfect else styles[searches.index(k[0]) % len(styles)]
-            ax.plot(c, mean, color=colour, ls=ls, lw=1.6, label=label)
+            lw, z = 1.6, 2
+            if k[1] == "genie" and not perfect and not many_jammers:
+                colour, lw, z = "black", 1.0, 3  # the upper bound, thin and on top
+            ax.plot(c, mean, color=colour, ls=ls, lw=lw, label=label, zorder=z)
             if eps > 1:
                 ax.fill_between(c, [r["min_coverage"] for r in s], [r["max_coverage"] for r in s],
                                 color=colour, alpha=0.10, lw=0)
@@ -598,7 +624,8 @@ class Report:
         ax.set_ylim(max(0.0, math.floor((lowest - 0.02) * 20) / 20), 1.01)
         ax.set_xlim(left=0)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8.5, loc="lower right", ncols=1 if len(keys) <= 6 else 2)
+        ax.legend(fontsize=8.5, loc="lower right", ncols=1 if len(keys) <= 6 else 2,
+                  title=None if perfect else "spectrum / search policy", title_fontsize=8.5)
         f.file = self.save(fig, "fig13_coverage_perfect.png" if perfect
                            else "fig14_coverage_spectrum.png")
         f.runs = sorted({r["run_id"] for r in query(self.con, "coverage_runs")
@@ -620,7 +647,8 @@ class Report:
         series: dict[str, dict] = {}
         for c in cells:
             other = ",".join(kv for kv in (c["label"] or "").split(",")
-                             if kv and not kv.startswith("jammer.count="))
+                             if kv and not kv.startswith(("jammer.count=", "run.spectrum=",
+                                                          "run.search=")))
             name = f"{c['spectrum_policy']} spectrum / {c['search_policy']} search"
             if other:
                 name += f" ({other})"
@@ -656,6 +684,7 @@ class Report:
             ax, ax2 = axes[0, 0], axes[0, 1]
         runs = set()
         cut_any = False
+        genie = (np.array([]), np.array([]))
         for i, name in enumerate(names):
             cells = sorted(series[name]["cells"], key=lambda c: c["jammers"])
             j = np.array([c["jammers"] for c in cells], dtype=float)
@@ -669,11 +698,13 @@ class Report:
             if not cycles:
                 m = np.array([c["mean_sum_rate_mbps"] for c in cells], dtype=float)
                 ax.plot(j, m, color=colour, marker="o", lw=1.6, label=f"{name}, {seeds} seeds")
-                ax.fill_between(j, [c["min_sum_rate_mbps"] for c in cells],
-                                [c["max_sum_rate_mbps"] for c in cells], color=colour,
-                                alpha=0.10, lw=0)
+                if len(names) == 1:  # with several series the episode bands hide the lines
+                    ax.fill_between(j, [c["min_sum_rate_mbps"] for c in cells],
+                                    [c["max_sum_rate_mbps"] for c in cells], color=colour,
+                                    alpha=0.12, lw=0)
                 g = np.array([c["genie_sum_rate_mbps"] or np.nan for c in cells], dtype=float)
-                ax.plot(j, g, color=colour, ls="--", lw=1.0, alpha=0.8)
+                if len(cells) > len(genie[1]):
+                    genie = (j, g)
                 gf = np.array([np.nan if c["genie_fraction"] is None else c["genie_fraction"]
                                for c in cells], dtype=float)
                 ax2.plot(j, gf, color=colour, marker="o", lw=1.6)
@@ -695,13 +726,16 @@ class Report:
                     for x, y, c in zip(j[partial], mc[partial],
                                        [c for c in cells if c["completion_rate"] < 1]):
                         ax.annotate(f"{c['completed_episodes'] or 0}/{c['episodes']}",
-                                    (x, y), xytext=(5, -3), textcoords="offset points",
+                                    (x, y), xytext=(6, -4 - 9 * i), textcoords="offset points",
                                     fontsize=7.5, color=colour)
         ax.set_xlabel("jammers (count)")
         ax.set_xticks(sorted({c["jammers"] for s in series.values() for c in s["cells"]}))
         ax.grid(alpha=0.3)
         handles, labels = ax.get_legend_handles_labels()
         if not cycles:
+            single = len(names) == 1  # the genie's rate differs per series (other paths)
+            if single:
+                ax.plot(genie[0], genie[1], color="grey", ls="--", lw=1.2, zorder=1)
             ax.set_ylabel("mean sum rate over UAVs (Mbit/s)")
             ax.set_ylim(bottom=0)
             ax.set_title("sum rate", fontsize=10)
@@ -711,12 +745,17 @@ class Report:
             ax2.set_ylim(0, 1.02)
             ax2.grid(alpha=0.3)
             ax2.set_title("sum rate / genie sum rate", fontsize=10)
-            handles.append(Line2D([], [], color="grey", ls="--", lw=1.0))
-            labels.append("genie (interference-free) rate")
-            caption = ("Mean sum rate over the UAVs of every slot (Mbit/s, slot-weighted over "
-                       "the seeds of each grid cell) against the number of jammers, with the band "
-                       "from the worst to the best episode; dashed: the genie's rate on the same "
-                       "episodes. Right: the same as a fraction of the genie's rate.")
+            if single:
+                handles.append(Line2D([], [], color="grey", ls="--", lw=1.0))
+                labels.append("genie (interference-free) rate")
+            caption = ("Left: mean sum rate over the UAVs in every slot (Mbit/s, slot-weighted "
+                       "over the seeds of each grid cell) against the number of jammers"
+                       + (", with the band from the worst to the best episode" if len(names) == 1
+                          else "")
+                       + ("; dashed: the genie's rate (every UAV on an interference-free "
+                          "channel) on the same episodes" if len(names) == 1 else "") +
+                       ". Right: the sum rate as a fraction of the genie's rate on the same "
+                       "episodes (the genie puts every UAV on an interference-free channel).")
         else:
             ax.set_ylabel("cycles to completion (count)")
             ax.set_ylim(bottom=0)
