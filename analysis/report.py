@@ -318,15 +318,22 @@ class Report:
         if r["switch_penalty"] is not None:
             return str(r["switch_penalty"]), "set for the run"
         path = r["scenario_path"]
-        if path and os.path.isfile(path):
+        # The scenario file as given, or relative to the database or to the source tree.
+        candidates = [] if not path else [path] if os.path.isabs(path) else [
+            path, os.path.join(os.path.dirname(os.path.abspath(self.db_path)), path),
+            os.path.join(HERE, "..", path)]
+        for c in candidates:
+            if not os.path.isfile(c):
+                continue
             cp = configparser.ConfigParser(inline_comment_prefixes=("#", ";"))
             try:
-                cp.read(path, encoding="utf-8")
+                cp.read(c, encoding="utf-8")
                 if cp.has_option("radio", "switch_penalty"):
                     return cp.get("radio", "switch_penalty").strip(), f"from {path}"
+                return "0.1", f"SPEC default; {path} does not set it"
             except configparser.Error:
-                pass
-        return "0.1", "SPEC default"
+                break
+        return "0.1", "SPEC default; scenario file not found"
 
     def channel_choices(self) -> Figure:
         import matplotlib.pyplot as plt
@@ -843,6 +850,7 @@ class Report:
             if prov:
                 lines += ["", f"Data: {prov}."]
             lines.append("")
+        lines += self.tables()
         lines += ["## Not drawn", ""]
         partial = [f for f in drawn if getattr(f, "missing_partial", False)]
         if not missing and not partial:
@@ -858,6 +866,33 @@ class Report:
         with open(os.path.join(self.out, "report.md"), "w", encoding="utf-8") as fh:
             fh.write(text)
         return text
+
+    TABLES = [
+        ("throughput_by_policy", "Throughput by spectrum policy",
+         "Every finished single run (not sweeps), per spectrum policy and jammer count: mean sum "
+         "rate (Mbit/s, slot-weighted), fraction of the genie's rate, upload success, switches "
+         "per slot."),
+        ("sweep_table", "The latest sweep",
+         "One row per grid cell and policy pair of the latest sweep batch, over its seeds."),
+    ]
+
+    def tables(self) -> list[str]:
+        """The README tables (analysis/queries/throughput_by_policy.sql, sweep_table.sql) as
+        Markdown, when they have rows."""
+        out = []
+        for name, title, caption in self.TABLES:
+            rows = query(self.con, name)
+            if not rows:
+                continue
+            if not out:
+                out += ["## Tables", ""]
+            cols = list(rows[0])
+            out += [f"### {title}", "", f"{caption} (`analysis/queries/{name}.sql`)", "",
+                    "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+            for r in rows:
+                out.append("| " + " | ".join(fmt_cell(r[c]) for c in cols) + " |")
+            out.append("")
+        return out
 
     def runs_table(self) -> list[str]:
         """One line per single run and one per sweep batch."""
@@ -891,6 +926,15 @@ class Report:
                            f"{r['spectrum_policy']} / {r['search_policy']} | "
                            f"{r['trace_level']} | {r['status']} |")
         return out
+
+
+def fmt_cell(v) -> str:
+    """A table cell: NULL as an empty cell, reals to 4 significant digits."""
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v).replace("|", "\\|")
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:

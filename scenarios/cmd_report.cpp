@@ -2,14 +2,13 @@
 // analysis/report.py (Python 3 with matplotlib) with the same arguments. The C++ side never
 // links a plotting library; it finds the script and an interpreter and passes its exit status
 // through (0 written, 1 plotting failed, 2 bad input such as a foreign database file).
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <sys/wait.h>
 #include <system_error>
+#include <unistd.h>
 #include <vector>
 
 #include <fmt/format.h>
@@ -33,7 +32,8 @@ std::string find_report_script() {
   if (!built_in.empty() && fs::is_regular_file(built_in, ec)) return built_in.string();
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path installed = self.parent_path().parent_path() / "share" / "cosearch" / "report.py";
+    const fs::path installed =
+        self.parent_path().parent_path() / "share" / "cosearch" / "report.py";
     if (fs::is_regular_file(installed, ec)) return installed.string();
   }
   return {};

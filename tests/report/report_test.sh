@@ -59,9 +59,13 @@ for t in "${titles[@]}"; do
 done
 grep -q "scenario \`scenarios/paper.ini\` · seed 1 · revision" "$out/report.md"
 grep -q "^Every figure was drawn." "$out/report.md"
+grep -q "^### Throughput by spectrum policy" "$out/report.md"   # the README tables
+grep -q "^### The latest sweep" "$out/report.md"
 grep -q "fixture" "$out/report.md"   # the fake training runs are visible as such
 # Fig. 9 found the two runs that differ in the switch penalty.
 grep -A6 "^### Fig. 9 " "$out/report.md" | grep -q "Data: runs [0-9]*, [0-9]* "
+
+"$bin" report --help | grep -q -- "--out DIR"
 
 # 2. --run: only the perfect-spectrum lawnmower run (run 4): Fig. 11-13 but no channel grid.
 out=$tmp/one
