@@ -3,16 +3,18 @@
 namespace cosearch::analysis {
 namespace {
 
+// Every statement is IF NOT EXISTS: a later build may add tables (never change existing ones)
+// within a schema version, and opening an older file of the same version adds them.
 // Every child table is WITHOUT ROWID with the natural key as primary key, so the rows of a
 // run (written in key order) append to the end of one B-tree and a run's rows are contiguous.
 // STRICT makes SQLite check the column types. Columns are documented in analysis/SCHEMA.md.
 constexpr std::string_view kTables = R"sql(
-CREATE TABLE meta(
+CREATE TABLE IF NOT EXISTS meta(
   key   TEXT PRIMARY KEY,
   value TEXT NOT NULL
 ) STRICT;
 
-CREATE TABLE runs(
+CREATE TABLE IF NOT EXISTS runs(
   run_id          INTEGER PRIMARY KEY,
   kind            TEXT NOT NULL DEFAULT 'run',
   status          TEXT NOT NULL CHECK (status IN ('done', 'failed', 'interrupted')),
@@ -41,17 +43,17 @@ CREATE TABLE runs(
   slots_per_cycle INTEGER,
   cycle_limit     INTEGER
 ) STRICT;
-CREATE INDEX runs_by_batch ON runs(batch, label);
+CREATE INDEX IF NOT EXISTS runs_by_batch ON runs(batch, label);
 
-CREATE TABLE run_params(
+CREATE TABLE IF NOT EXISTS run_params(
   run_id INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   key    TEXT NOT NULL,
   value  TEXT NOT NULL,
   PRIMARY KEY (run_id, key)
 ) STRICT, WITHOUT ROWID;
-CREATE INDEX run_params_by_key ON run_params(key, value);
+CREATE INDEX IF NOT EXISTS run_params_by_key ON run_params(key, value);
 
-CREATE TABLE episodes(
+CREATE TABLE IF NOT EXISTS episodes(
   run_id               INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode              INTEGER NOT NULL,
   seed                 INTEGER,
@@ -75,7 +77,7 @@ CREATE TABLE episodes(
   PRIMARY KEY (run_id, episode)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE cycles(
+CREATE TABLE IF NOT EXISTS cycles(
   run_id      INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode     INTEGER NOT NULL,
   cycle       INTEGER NOT NULL,
@@ -87,7 +89,7 @@ CREATE TABLE cycles(
   PRIMARY KEY (run_id, episode, cycle)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE uav_cycles(
+CREATE TABLE IF NOT EXISTS uav_cycles(
   run_id     INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode    INTEGER NOT NULL,
   cycle      INTEGER NOT NULL,
@@ -101,7 +103,7 @@ CREATE TABLE uav_cycles(
   PRIMARY KEY (run_id, episode, cycle, uav)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE targets(
+CREATE TABLE IF NOT EXISTS targets(
   run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode INTEGER NOT NULL,
   target  INTEGER NOT NULL,
@@ -111,7 +113,7 @@ CREATE TABLE targets(
   PRIMARY KEY (run_id, episode, target)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE tpm(
+CREATE TABLE IF NOT EXISTS tpm(
   run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode INTEGER NOT NULL,
   stage   TEXT NOT NULL CHECK (stage IN ('initial', 'final')),
@@ -121,7 +123,7 @@ CREATE TABLE tpm(
   PRIMARY KEY (run_id, episode, stage, x, y)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE slots(
+CREATE TABLE IF NOT EXISTS slots(
   run_id   INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode  INTEGER NOT NULL,
   cycle    INTEGER NOT NULL,
@@ -137,7 +139,7 @@ CREATE TABLE slots(
   PRIMARY KEY (run_id, episode, cycle, slot, uav)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE jammer_slots(
+CREATE TABLE IF NOT EXISTS jammer_slots(
   run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode INTEGER NOT NULL,
   cycle   INTEGER NOT NULL,
@@ -148,7 +150,7 @@ CREATE TABLE jammer_slots(
   PRIMARY KEY (run_id, episode, cycle, slot, jammer, channel)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE events(
+CREATE TABLE IF NOT EXISTS events(
   run_id   INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode  INTEGER NOT NULL,
   seq      INTEGER NOT NULL,
@@ -158,14 +160,14 @@ CREATE TABLE events(
   PRIMARY KEY (run_id, episode, seq)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE event_types(
+CREATE TABLE IF NOT EXISTS event_types(
   run_id INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   type   INTEGER NOT NULL,
   name   TEXT NOT NULL,
   PRIMARY KEY (run_id, type)
 ) STRICT, WITHOUT ROWID;
 
-CREATE TABLE train_episodes(
+CREATE TABLE IF NOT EXISTS train_episodes(
   run_id         INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   task           TEXT NOT NULL,
   algo           TEXT NOT NULL,

@@ -7,8 +7,8 @@
 namespace cosearch::analysis {
 
 /// Version of the tables written by this build (meta.schema_version and PRAGMA user_version).
-/// A database with a higher version is refused; views may change within a version (they are
-/// recreated on open), tables may not.
+/// A database with a higher version is refused. Within a version, views may change (they are
+/// recreated on open) and tables may be added (created on open), but no table may change.
 inline constexpr int kSchemaVersion = 1;
 /// PRAGMA application_id of every cosearch results database: 'CoSR'.
 inline constexpr std::int32_t kApplicationId = 0x436F5352;

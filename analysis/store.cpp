@@ -22,6 +22,7 @@ Connection open_connection(const std::string& path, bool read_only) {
 }
 
 std::string views_digest() { return fmt::format("{:016x}", des::fnv1a64(schema_views_sql())); }
+std::string tables_digest() { return fmt::format("{:016x}", des::fnv1a64(schema_tables_sql())); }
 
 Value read_value(const Statement& st, int col) {
   switch (st.column_type(col)) {
@@ -58,7 +59,7 @@ Store::Store(std::string path, StoreOptions options)
   if (contents == Contents::kEmpty) {
     create_schema();
   } else {
-    refresh_views();
+    refresh_derived();
   }
 }
 
@@ -130,6 +131,7 @@ void Store::create_schema() {
     const std::pair<std::string, std::string> meta[] = {
         {"schema_version", std::to_string(kSchemaVersion)},
         {"views_digest", views_digest()},
+        {"tables_digest", tables_digest()},
         {"created_at", utc_now_iso()},
         {"created_by", "cosearch analysis::Store"},
     };
@@ -140,31 +142,44 @@ void Store::create_schema() {
     }
     created = true;
   });
-  if (!created) refresh_views();
+  if (!created) refresh_derived();
 }
 
-void Store::refresh_views() {
-  const std::string digest = views_digest();
-  auto stored = [&] {
-    return conn_.query_text("SELECT value FROM meta WHERE key = 'views_digest'");
+void Store::refresh_derived() {
+  const std::string views = views_digest();
+  const std::string tables = tables_digest();
+  auto stored = [&](const char* key) {
+    return conn_.query_text(fmt::format("SELECT value FROM meta WHERE key = '{}'", key));
   };
   {
     std::lock_guard lock(mutex_);
-    if (stored() == digest) return;
+    if (stored("views_digest") == views && stored("tables_digest") == tables) return;
   }
-  // Views are derived from the tables of this schema version: this build's definitions win.
   write_transaction([&](Connection& c) {
-    if (stored() == digest) return;
-    std::vector<std::string> names;
-    {
-      Statement st(c.raw(), "SELECT name FROM sqlite_master WHERE type = 'view'");
-      while (st.step()) names.push_back(st.column_text(0));
+    Statement up(c.raw(), "INSERT OR REPLACE INTO meta(key, value) VALUES (?, ?)");
+    // Tables added to this schema version since the file was made (all IF NOT EXISTS); the
+    // views are then recreated too, as they may read the new tables.
+    bool views_stale = stored("views_digest") != views;
+    if (stored("tables_digest") != tables) {
+      views_stale = true;
+      c.exec(schema_tables_sql());
+      up.bind_text(1, "tables_digest");
+      up.bind_text(2, tables);
+      up.run();
     }
-    for (const auto& n : names) c.exec(fmt::format("DROP VIEW \"{}\"", n));
-    c.exec(schema_views_sql());
-    Statement up(c.raw(), "INSERT OR REPLACE INTO meta(key, value) VALUES ('views_digest', ?)");
-    up.bind_text(1, digest);
-    up.run();
+    // Views are derived from the tables of this schema version: this build's definitions win.
+    if (views_stale) {
+      std::vector<std::string> names;
+      {
+        Statement st(c.raw(), "SELECT name FROM sqlite_master WHERE type = 'view'");
+        while (st.step()) names.push_back(st.column_text(0));
+      }
+      for (const auto& n : names) c.exec(fmt::format("DROP VIEW \"{}\"", n));
+      c.exec(schema_views_sql());
+      up.bind_text(1, "views_digest");
+      up.bind_text(2, views);
+      up.run();
+    }
   });
   conn_.clear_cache();
 }

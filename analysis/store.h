@@ -79,7 +79,7 @@ class Store {
   enum class Contents { kEmpty, kOurs };
   Contents inspect();
   void create_schema();
-  void refresh_views();
+  void refresh_derived();
   void rollback_noexcept() noexcept;
 
   std::string path_;

@@ -1,6 +1,8 @@
 #include "analysis/query.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <iterator>
 
 #include <gtest/gtest.h>
 
@@ -129,15 +131,35 @@ TEST(QueryFiles, EveryShippedQueryRuns) {
 
   const std::filesystem::path queries =
       std::filesystem::path(COSEARCH_SOURCE_DIR) / "analysis" / "queries";
-  int files = 0;
+  constexpr std::string_view kStoreQueries[] = {"channel_choices",
+                                                "channel_grid",
+                                                "coverage_curves",
+                                                "cycles_vs_jammers",
+                                                "final_tpm",
+                                                "initial_tpm",
+                                                "run_table",
+                                                "sweep_table",
+                                                "target_layout",
+                                                "throughput_by_policy",
+                                                "throughput_vs_jammers",
+                                                "training_curves",
+                                                "trajectories"};
+  std::size_t files = 0, own = 0;
   for (const auto& entry : std::filesystem::directory_iterator(queries)) {
     if (entry.path().extension() != ".sql") continue;
     ++files;
     ResultTable t;
     EXPECT_NO_THROW(t = read_query_file(store, entry.path().string())) << entry.path();
-    EXPECT_FALSE(t.rows.empty()) << entry.path() << " gave no rows";
+    // The files of this store's own figures must find their rows in this database.
+    const std::string stem = entry.path().stem().string();
+    if (std::find(std::begin(kStoreQueries), std::end(kStoreQueries), stem) !=
+        std::end(kStoreQueries)) {
+      ++own;
+      EXPECT_FALSE(t.rows.empty()) << entry.path() << " gave no rows";
+    }
   }
-  EXPECT_GE(files, 5);
+  EXPECT_EQ(own, std::size(kStoreQueries));
+  EXPECT_GE(files, own);
 }
 
 TEST(QueryFiles, MissingFileIsInputError) {

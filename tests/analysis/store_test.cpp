@@ -109,6 +109,19 @@ TEST(Store, ChangedViewsAreRecreatedOnOpen) {
   EXPECT_EQ(t.columns[0], "run_id");
 }
 
+TEST(Store, TablesAddedWithinTheVersionAreCreatedOnOpen) {
+  TempDir dir;
+  const std::string path = dir.file("a.db");
+  { Store s(path); }
+  // A file made before train_episodes existed (same schema version).
+  raw_exec(path,
+           "DROP VIEW training_curve; DROP TABLE train_episodes; "
+           "UPDATE meta SET value = 'old' WHERE key = 'tables_digest';");
+  Store s(path);
+  EXPECT_EQ(int_at(s, "SELECT count(*) FROM sqlite_master WHERE name = 'train_episodes'"), 1);
+  EXPECT_NO_THROW(s.query("SELECT * FROM training_curve"));
+}
+
 TEST(Store, TextFileIsRefusedNamingTheFile) {
   TempDir dir;
   const std::string path = dir.file("notes.txt");
