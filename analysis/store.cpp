@@ -169,12 +169,10 @@ void Store::refresh_derived() {
     }
     // Views are derived from the tables of this schema version: this build's definitions win.
     if (views_stale) {
-      std::vector<std::string> names;
-      {
-        Statement st(c.raw(), "SELECT name FROM sqlite_master WHERE type = 'view'");
-        while (st.step()) names.push_back(st.column_text(0));
+      // Only our own views: other tools' views in the same file stay.
+      for (const ViewInfo& v : documented_views()) {
+        c.exec(fmt::format("DROP VIEW IF EXISTS \"{}\"", v.name));
       }
-      for (const auto& n : names) c.exec(fmt::format("DROP VIEW \"{}\"", n));
       c.exec(schema_views_sql());
       up.bind_text(1, "views_digest");
       up.bind_text(2, views);

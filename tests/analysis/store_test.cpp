@@ -102,8 +102,10 @@ TEST(Store, ChangedViewsAreRecreatedOnOpen) {
   // An older build of the same schema version left a different view definition behind.
   raw_exec(path,
            "DROP VIEW search_steps; CREATE VIEW search_steps AS SELECT 1 AS stale; "
+           "CREATE VIEW someone_elses AS SELECT 2 AS kept; "
            "UPDATE meta SET value = 'old' WHERE key = 'views_digest';");
   Store s(path);
+  EXPECT_EQ(int_at(s, "SELECT kept FROM someone_elses"), 2);
   const ResultTable t = s.query("SELECT * FROM search_steps");
   ASSERT_FALSE(t.columns.empty());
   EXPECT_EQ(t.columns[0], "run_id");
