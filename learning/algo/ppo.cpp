@@ -237,14 +237,6 @@ void Ppo::values(const StepBatch& in, std::span<float> out) {
   }
 }
 
-struct Ppo::Batch {
-  MatrixF x, cx;
-  MaskMatrix m;
-  Eigen::VectorXi act;
-  Eigen::VectorXf old_logp, old_v, adv, ret;
-  std::vector<std::vector<Eigen::Index>> perm;  // per epoch
-};
-
 namespace {
 // Minibatch `mbi` of `minibatches` over an order of `samples` indices.
 std::vector<Eigen::Index> minibatch(const std::vector<Eigen::Index>& perm, int mbi,
@@ -257,13 +249,15 @@ std::vector<Eigen::Index> minibatch(const std::vector<Eigen::Index>& perm, int m
 }
 }  // namespace
 
-void Ppo::update_actor(int k, const Batch& b, PpoStats& st) {
+void Ppo::update_actor(int k, const Batch& b, ActorWork& w, PpoStats& st) {
   // L = -mean(min(rho A, clip(rho) A)) - c_ent mean(H), one Adam step per minibatch.
   auto& actor = actors_[static_cast<std::size_t>(k)];
   const ParamList<float> ap = actor.params();
-  MatrixF xb, logp, dlogits;
-  MaskMatrix mb;
-  Net<float>::Cache ac;
+  MatrixF& xb = w.xb;
+  MatrixF& logp = w.logp;
+  MatrixF& dlogits = w.dlogits;
+  MaskMatrix& mb = w.mb;
+  Net<float>::Cache& ac = w.cache;
   const bool whole = cfg_.minibatches == 1;
   for (int epoch = 0; epoch < cfg_.epochs; ++epoch) {
     for (int mbi = 0; mbi < cfg_.minibatches; ++mbi) {
@@ -280,11 +274,13 @@ void Ppo::update_actor(int k, const Batch& b, PpoStats& st) {
       actor.forward(X, ac);
       masked_log_softmax<float>(ac.out, M, logp);
       const double inv = 1.0 / static_cast<double>(bsz);
-      Eigen::VectorXf c_logp(bsz);
-      const Eigen::VectorXf c_ent =
-          Eigen::VectorXf::Constant(bsz, static_cast<float>(-cfg_.entropy_coef * inv));
-      Eigen::VectorXi ab(bsz);
-      Eigen::VectorXf h;
+      Eigen::VectorXf& c_logp = w.c_logp;
+      c_logp.resize(bsz);
+      Eigen::VectorXf& c_ent = w.c_ent;
+      c_ent.setConstant(bsz, static_cast<float>(-cfg_.entropy_coef * inv));
+      Eigen::VectorXi& ab = w.ab;
+      ab.resize(bsz);
+      Eigen::VectorXf& h = w.h;
       double pl = 0, ent = 0, kl = 0, clipped = 0;
       for (Eigen::Index j = 0; j < bsz; ++j) {
         const Eigen::Index s = idx[static_cast<std::size_t>(j)];
@@ -310,16 +306,17 @@ void Ppo::update_actor(int k, const Batch& b, PpoStats& st) {
   }
 }
 
-void Ppo::update_critic(int k, const Batch& b, PpoStats& st) {
+void Ppo::update_critic(int k, const Batch& b, CriticWork& w, PpoStats& st) {
   // L = c_v mean(max(huber(R - V), huber(R - V_clipped))) in normalised units; the value
   // normaliser folds in each minibatch's returns first (official MAPPO).
   auto& critic = critics_[static_cast<std::size_t>(k)];
   auto& vn = value_norm_[static_cast<std::size_t>(k)];
   const ParamList<float> cp = critic.params();
-  MatrixF cxb, dv;
-  Net<float>::Cache cc;
+  MatrixF& cxb = w.cxb;
+  MatrixF& dv = w.dv;
+  Net<float>::Cache& cc = w.cache;
   const bool whole = cfg_.minibatches == 1;
-  std::vector<float> gb;
+  std::vector<float>& gb = w.returns;
   for (int epoch = 0; epoch < cfg_.epochs; ++epoch) {
     for (int mbi = 0; mbi < cfg_.minibatches; ++mbi) {
       const std::vector<Eigen::Index> idx =
@@ -392,9 +389,11 @@ PpoStats Ppo::update(const Rollout& r) {
   // Per network: its inputs, and a minibatch order per epoch drawn up front, so that the
   // networks can update side by side without sharing the random stream.
   const int nets = num_networks();
-  std::vector<Batch> batches(static_cast<std::size_t>(nets));
+  batches_.resize(static_cast<std::size_t>(nets));
+  actor_work_.resize(static_cast<std::size_t>(nets));
+  critic_work_.resize(static_cast<std::size_t>(nets));
   for (int k = 0; k < nets; ++k) {
-    Batch& b = batches[static_cast<std::size_t>(k)];
+    Batch& b = batches_[static_cast<std::size_t>(k)];
     actor_input(k, r.obs.data(), rows, b.x);
     critic_input(k, r.obs.data(), r.state.data(), rows, b.cx);
     mask_input(k, r.mask.data(), rows, b.m);
@@ -435,11 +434,11 @@ PpoStats Ppo::update(const Rollout& r) {
   const int threads = num_threads();
 #pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1 && nets > 1)
   for (int task = 0; task < 2 * nets; ++task) {
-    const int k = task / 2;
+    const auto k = static_cast<std::size_t>(task / 2);
     if (task % 2 == 0) {
-      update_actor(k, batches[static_cast<std::size_t>(k)], part[static_cast<std::size_t>(task)]);
+      update_actor(task / 2, batches_[k], actor_work_[k], part[static_cast<std::size_t>(task)]);
     } else {
-      update_critic(k, batches[static_cast<std::size_t>(k)], part[static_cast<std::size_t>(task)]);
+      update_critic(task / 2, batches_[k], critic_work_[k], part[static_cast<std::size_t>(task)]);
     }
   }
   PpoStats stats;

@@ -133,10 +133,32 @@ class Ppo {
 
   // Forward passes of all actors and critics (side by side on several threads).
   void forward_all(const StepBatch& in, bool with_actors, bool with_critics);
-  // One network's share of an update (k = network, actor or critic side).
-  struct Batch;
-  void update_actor(int k, const Batch& b, PpoStats& s);
-  void update_critic(int k, const Batch& b, PpoStats& s);
+  // One network's update data, and the workspaces of its actor and critic sides (kept
+  // between updates, so that an update allocates nothing once the sizes are known).
+  struct Batch {
+    MatrixF x, cx;
+    MaskMatrix m;
+    Eigen::VectorXi act;
+    Eigen::VectorXf old_logp, old_v, adv, ret;
+    std::vector<std::vector<Eigen::Index>> perm;  // per epoch
+  };
+  struct ActorWork {
+    MatrixF xb, logp, dlogits;
+    MaskMatrix mb;
+    Net<float>::Cache cache;
+    Eigen::VectorXf c_logp, c_ent, h;
+    Eigen::VectorXi ab;
+  };
+  struct CriticWork {
+    MatrixF cxb, dv;
+    Net<float>::Cache cache;
+    std::vector<float> returns;
+  };
+  void update_actor(int k, const Batch& b, ActorWork& w, PpoStats& s);
+  void update_critic(int k, const Batch& b, CriticWork& w, PpoStats& s);
+  std::vector<Batch> batches_;
+  std::vector<ActorWork> actor_work_;
+  std::vector<CriticWork> critic_work_;
 
   // Workspaces per network (reused, so rollouts at a fixed batch allocate nothing).
   std::vector<MatrixF> ain_, cin_;

@@ -11,24 +11,23 @@ template <class T>
 void masked_log_softmax(CRef<T> logits, const MaskMatrix& mask, Matrix<T>& logp) {
   COSEARCH_LEARNING_ASSERT(logits.rows() == mask.rows() && logits.cols() == mask.cols(),
                            "masked_log_softmax: mask shape");
-  // Row-wise and vectorised: z = logits where allowed, else -inf; logp = z - max - log sum
-  // exp(z - max). exp(-inf) contributes nothing to the sum.
-  const T neg_inf = -std::numeric_limits<T>::infinity();
-  logp = (mask.array() != 0).select(logits.array(), neg_inf);
-  const Eigen::Matrix<T, Eigen::Dynamic, 1> mx = logp.rowwise().maxCoeff();
-  COSEARCH_LEARNING_ASSERT((mx.array() > neg_inf).all(),
+  COSEARCH_LEARNING_ASSERT((mask.array() != 0).rowwise().any().all(),
                            "masked_log_softmax: row without allowed action");
+  // Branch-free, so that Eigen vectorises it: z = logits + (mask - 1) * 1e30 is the logit
+  // where allowed and about -1e30 where masked; logp = z - max - log sum exp(z - max), with
+  // exp(masked) = 0 exactly.
+  logp = logits.array() + (mask.template cast<T>().array() - T{1}) * -kMaskedLogit<T>;
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> mx = logp.rowwise().maxCoeff();
   logp.colwise() -= mx;
-  const Eigen::Matrix<T, Eigen::Dynamic, 1> lse =
-      (mask.array() != 0).select(logp.array().exp(), T{0}).rowwise().sum().log();
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> lse = logp.array().exp().rowwise().sum().log();
   logp.colwise() -= lse;
-  logp = (mask.array() != 0).select(logp.array(), neg_inf);
 }
 
 template <class T>
 void masked_entropy(CRef<T> logp, const MaskMatrix& mask,
                     Eigen::Matrix<T, Eigen::Dynamic, 1>& h) {
-  h = -(mask.array() != 0).select(logp.array().exp() * logp.array(), T{0}).rowwise().sum();
+  (void)mask;  // masked entries have p = 0 exactly, so they add 0 * (-1e30) = 0
+  h = -(logp.array().exp() * logp.array()).rowwise().sum();
 }
 
 template <class T>
@@ -64,14 +63,16 @@ void masked_categorical_backward(CRef<T> logp, const MaskMatrix& mask,
                                  const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& c_ent,
                                  Matrix<T>& dlogits) {
   // log p_j = z_j - lse(z): d log p_a / dz_j = 1[j=a] - p_j.
-  // H = -sum p log p: dH/dz_j = -p_j (log p_j + H).
-  const auto allowed = (mask.array() != 0);
-  const Matrix<T> p = allowed.select(logp.array().exp(), T{0});
-  const Matrix<T> safe_logp = allowed.select(logp.array(), T{0});
-  const Eigen::Matrix<T, Eigen::Dynamic, 1> h = -(p.array() * safe_logp.array()).rowwise().sum();
-  // dlogits = -c_logp p - c_ent p (log p + H), then + c_logp at the taken action.
-  dlogits = -(p.array().colwise() * c_logp.array()) -
-            (p.array() * (safe_logp.array().colwise() + h.array())).colwise() * c_ent.array();
+  // H = -sum p log p: dH/dz_j = -p_j (log p_j + H). Masked entries have p = 0: gradient 0.
+  (void)mask;
+  dlogits = logp.array().exp();  // p
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> h =
+      -(dlogits.array() * logp.array()).rowwise().sum();
+  // dlogits = -p (c_logp + c_ent (log p + H)), then + c_logp at the taken action.
+  Matrix<T> g = logp.array().colwise() + h.array();
+  g.array().colwise() *= c_ent.array();
+  g.array().colwise() += c_logp.array();
+  dlogits.array() *= -g.array();
   for (Eigen::Index b = 0; b < logp.rows(); ++b) dlogits(b, actions(b)) += c_logp(b);
 }
 

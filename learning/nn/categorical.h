@@ -8,10 +8,15 @@
 namespace cosearch::learning {
 
 /// Masked categorical distribution over the logits of each row (the masked softmax of
-/// MAPPO's action head). Forbidden actions get probability 0 and log-probability -inf; a row
-/// needs at least one allowed action.
+/// MAPPO's action head). Forbidden actions get probability exactly 0 and log-probability
+/// about kMaskedLogit (finite, so that 0 * log p stays 0); a row needs at least one allowed
+/// action.
 
-/// logp (B, A) = log softmax of the allowed logits; -inf where mask is 0.
+/// The logit offset of a forbidden action (official MAPPO uses -1e10).
+template <class T>
+inline constexpr T kMaskedLogit = T(-1e30);
+
+/// logp (B, A) = log softmax of the allowed logits; about -1e30 where mask is 0.
 template <class T>
 void masked_log_softmax(CRef<T> logits, const MaskMatrix& mask, Matrix<T>& logp);
 

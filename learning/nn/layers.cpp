@@ -20,9 +20,9 @@ Linear<T>::Linear(int in_features, int out_features) : in_{in_features}, out_{ou
 template <class T>
 void Linear<T>::forward(CRef<T> x, Matrix<T>& y) const {
   COSEARCH_LEARNING_ASSERT(x.cols() == in_, "Linear::forward: input width");
-  y.resize(x.rows(), out_);
-  y.noalias() = x * weight.value.transpose();
-  y.rowwise() += bias.value.row(0);
+  // Start from the bias and accumulate: saves the zero fill of `y = x W^T`.
+  broadcast_rows(bias.value, x.rows(), y);
+  y.noalias() += x * weight.value.transpose();
 }
 
 template <class T>
@@ -98,8 +98,8 @@ void Conv2d<T>::forward(CRef<T> x, Matrix<T>& y) const {
     im2col(x, b0, n, cols_);
     // The rows b0..b0+n of y, seen as (n*H*W, Cout): the same memory, since y is row-major.
     Eigen::Map<Matrix<T>> out(y.row(b0).data(), n * hw, cout_);
-    out.noalias() = cols_ * weight.value.transpose();
-    out.rowwise() += bias.value.row(0);
+    for (Eigen::Index r = 0; r < n * hw; ++r) out.row(r) = bias.value.row(0);
+    out.noalias() += cols_ * weight.value.transpose();
   }
 }
 

@@ -115,6 +115,13 @@ class LayerNorm {
   double eps_ = 1e-5;
 };
 
+/// y (rows, b.cols()) = b repeated in every row (the bias start of a layer's output).
+template <class T>
+void broadcast_rows(const Matrix<T>& b, Eigen::Index rows, Matrix<T>& y) {
+  y.resize(rows, b.cols());
+  for (Eigen::Index r = 0; r < rows; ++r) y.row(r) = b.row(0);
+}
+
 /// Concatenates the columns of a and b: out = [a | b] (Concat; the inverse is a column block).
 template <class T>
 void concat_columns(CRef<T> a, CRef<T> b, Matrix<T>& out);

@@ -118,10 +118,9 @@ void Net<T>::forward(CRef<T> x, Cache& c) const {
       }
       // Flatten is free (HWC rows); the join [conv | flat] is two GEMMs into one output.
       const auto& w = fcs_[0].weight.value;
-      y.resize(x.rows(), w.rows());
-      y.noalias() = c.conv.back() * w.leftCols(conv_out_dim_).transpose();
+      broadcast_rows(fcs_[0].bias.value, x.rows(), y);
+      y.noalias() += c.conv.back() * w.leftCols(conv_out_dim_).transpose();
       if (flat_dim_ > 0) y.noalias() += x.rightCols(flat_dim_) * w.rightCols(flat_dim_).transpose();
-      y.rowwise() += fcs_[0].bias.value.row(0);
     } else if (l == 0) {
       fcs_[0].forward(x, y);
     } else {

@@ -23,7 +23,8 @@ TEST(MaskedCategorical, LogSoftmaxRenormalisesOverAllowedActions) {
   masked_log_softmax<double>(logits, mask, logp);
   EXPECT_NEAR(std::exp(logp(0, 0)), 0.25, 1e-15);
   EXPECT_NEAR(std::exp(logp(0, 1)), 0.75, 1e-15);
-  EXPECT_TRUE(std::isinf(logp(0, 2)) && logp(0, 2) < 0);
+  EXPECT_LT(logp(0, 2), -1e29);  // kMaskedLogit: p = exp(logp) is exactly 0
+  EXPECT_EQ(std::exp(logp(0, 2)), 0.0);
   Eigen::VectorXd h;
   masked_entropy<double>(logp, mask, h);
   EXPECT_NEAR(h(0), -(0.25 * std::log(0.25) + 0.75 * std::log(0.75)), 1e-15);
@@ -65,7 +66,7 @@ TEST(MaskedCategorical, LogProbAndEntropyGradientsMatchFiniteDifferences) {
   MaskMatrix mask = MaskMatrix::Ones(4, 5);
   for (int b = 0; b < 4; ++b) mask(b, (b + 1) % 5) = 0;
   Eigen::VectorXi actions(4);
-  actions << 0, 3, 2, 4;
+  actions << 0, 3, 2, 1;  // each allowed (row b masks action (b + 1) % 5)
   const Eigen::VectorXd c_logp = random_matrix(4, 1, rng);
   const Eigen::VectorXd c_ent = random_matrix(4, 1, rng);
   auto loss = [&] {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 
 #include "learning/nn/tensor.h"
 #include "learning/rng.h"
@@ -31,6 +32,7 @@ inline double max_grad_error(MatrixD& x, const MatrixD& analytic,
     x.data()[i] = keep;
     const double numeric = (up - down) / (2 * h);
     const double a = analytic.data()[i];
+    if (!std::isfinite(numeric) || !std::isfinite(a)) return std::numeric_limits<double>::infinity();
     worst = std::max(worst, std::abs(a - numeric) / std::max({1.0, std::abs(a), std::abs(numeric)}));
   }
   return worst;
