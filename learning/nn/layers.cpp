@@ -87,8 +87,78 @@ void Conv2d<T>::im2col(CRef<T> x, Eigen::Index b0, Eigen::Index n, Matrix<T>& co
 }
 
 template <class T>
+void Conv2d<T>::forward_direct(CRef<T> x, Matrix<T>& y) const {
+  // y[p, :] = b + sum over in-map taps k of x[p + off_k] * W[:, k]; the inner loops run over
+  // Cout contiguous outputs (vectorised by the compiler).
+  const Eigen::Index hw = Eigen::Index{h_} * w_;
+  const int co = cout_;
+  y.resize(x.rows(), hw * co);
+  wt_ = weight.value.transpose();  // (9, Cout): one row per tap
+  const T* wt = wt_.data();
+  const T* bias_p = bias.value.data();
+  for (Eigen::Index b = 0; b < x.rows(); ++b) {
+    const T* src = x.row(b).data();
+    T* dst = y.row(b).data();
+    for (int yy = 0; yy < h_; ++yy) {
+      for (int xx = 0; xx < w_; ++xx) {
+        T* out = dst + (Eigen::Index{yy} * w_ + xx) * co;
+        for (int c = 0; c < co; ++c) out[c] = bias_p[c];
+        for (int ky = 0; ky < 3; ++ky) {
+          const int sy = yy + ky - 1;
+          if (sy < 0 || sy >= h_) continue;
+          for (int kx = 0; kx < 3; ++kx) {
+            const int sx = xx + kx - 1;
+            if (sx < 0 || sx >= w_) continue;
+            const T v = src[Eigen::Index{sy} * w_ + sx];
+            const T* wk = wt + (ky * 3 + kx) * co;
+            for (int c = 0; c < co; ++c) out[c] += v * wk[c];
+          }
+        }
+      }
+    }
+  }
+}
+
+template <class T>
+void Conv2d<T>::weight_grad_direct(CRef<T> x, CRef<T> dy) {
+  // dW[:, k] = sum_p dy[p, :] x[p + off_k]; db = sum_p dy[p, :].
+  const int co = cout_;
+  Matrix<T> gt = Matrix<T>::Zero(9, co);  // (9, Cout)
+  Matrix<T> db = Matrix<T>::Zero(1, co);
+  T* gtp = gt.data();
+  T* dbp = db.data();
+  for (Eigen::Index b = 0; b < x.rows(); ++b) {
+    const T* src = x.row(b).data();
+    const T* g = dy.row(b).data();
+    for (int yy = 0; yy < h_; ++yy) {
+      for (int xx = 0; xx < w_; ++xx) {
+        const T* gp = g + (Eigen::Index{yy} * w_ + xx) * co;
+        for (int c = 0; c < co; ++c) dbp[c] += gp[c];
+        for (int ky = 0; ky < 3; ++ky) {
+          const int sy = yy + ky - 1;
+          if (sy < 0 || sy >= h_) continue;
+          for (int kx = 0; kx < 3; ++kx) {
+            const int sx = xx + kx - 1;
+            if (sx < 0 || sx >= w_) continue;
+            const T v = src[Eigen::Index{sy} * w_ + sx];
+            T* gk = gtp + (ky * 3 + kx) * co;
+            for (int c = 0; c < co; ++c) gk[c] += v * gp[c];
+          }
+        }
+      }
+    }
+  }
+  weight.grad = gt.transpose();
+  bias.grad = db;
+}
+
+template <class T>
 void Conv2d<T>::forward(CRef<T> x, Matrix<T>& y) const {
   COSEARCH_LEARNING_ASSERT(x.cols() == Eigen::Index{h_} * w_ * cin_, "Conv2d: input width");
+  if (cin_ == 1) {
+    forward_direct(x, y);
+    return;
+  }
   const Eigen::Index batch = x.rows();
   const Eigen::Index hw = Eigen::Index{h_} * w_;
   y.resize(batch, hw * cout_);
@@ -110,6 +180,10 @@ void Conv2d<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
   const Eigen::Index batch = x.rows();
   const Eigen::Index hw = Eigen::Index{h_} * w_;
   COSEARCH_LEARNING_ASSERT(dy.outerStride() == hw * cout_, "Conv2d: dy must be contiguous");
+  if (cin_ == 1 && dx == nullptr) {
+    weight_grad_direct(x, dy);
+    return;
+  }
   weight.grad.setZero();
   bias.grad.setZero();
   if (dx != nullptr) dx->setZero(batch, hw * cin_);

@@ -61,6 +61,10 @@ class Conv2d {
   Param<T> bias;
 
  private:
+  /// Direct (loop) convolution for a single input channel, where im2col would copy single
+  /// floats and the GEMM would have K = 9.
+  void forward_direct(CRef<T> x, Matrix<T>& y) const;
+  void weight_grad_direct(CRef<T> x, CRef<T> dy);
   /// Fills cols (n*H*W, 9*Cin) for samples [b0, b0+n) of x.
   void im2col(CRef<T> x, Eigen::Index b0, Eigen::Index n, Matrix<T>& cols) const;
   Eigen::Index chunk_samples() const;
@@ -71,6 +75,7 @@ class Conv2d {
   int w_ = 0;
   mutable Matrix<T> cols_;   // workspace, reused between calls
   Matrix<T> dcols_;
+  mutable Matrix<T> wt_;     // (9, Cout) transposed weight for the direct path
 };
 
 /// ReLU in place: y = max(y, 0).

@@ -185,3 +185,35 @@ TEST(ConcatColumns, JoinsSideBySide) {
 
 }  // namespace
 }  // namespace cosearch::learning
+
+namespace cosearch::learning {
+namespace {
+
+TEST(Conv2d, SingleChannelDirectPathMatchesTheIm2colPath) {
+  // One input channel takes the direct loop in forward and in the weight gradient; the
+  // same layer with a second, all-zero input channel takes im2col + GEMM: same numbers.
+  Rng rng{8};
+  Conv2d<double> direct(1, 5, 6, 7), gemm(2, 5, 6, 7);
+  direct.weight.value = testing::random_matrix(5, 9, rng);
+  direct.bias.value = testing::random_matrix(1, 5, rng);
+  gemm.weight.value.setZero();
+  for (int k = 0; k < 9; ++k) gemm.weight.value.col(2 * k) = direct.weight.value.col(k);
+  gemm.bias.value = direct.bias.value;
+  const MatrixD x1 = testing::random_matrix(3, 42, rng);
+  MatrixD x2 = MatrixD::Zero(3, 84);
+  for (int c = 0; c < 42; ++c) x2.col(2 * c) = x1.col(c);
+  MatrixD y1, y2;
+  direct.forward(x1, y1);
+  gemm.forward(x2, y2);
+  EXPECT_LT((y1 - y2).cwiseAbs().maxCoeff(), 1e-12);
+  const MatrixD dy = testing::random_matrix(3, 42 * 5, rng);
+  direct.backward(x1, dy, nullptr);
+  gemm.backward(x2, dy, nullptr);
+  for (int k = 0; k < 9; ++k) {
+    EXPECT_LT((direct.weight.grad.col(k) - gemm.weight.grad.col(2 * k)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  EXPECT_LT((direct.bias.grad - gemm.bias.grad).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+}  // namespace
+}  // namespace cosearch::learning
