@@ -18,14 +18,17 @@ out=$src/analysis/example_report
 mkdir -p "$(dirname "$db")"
 rm -f "$db" "$db-wal" "$db-shm"
 cd "$src"
-run() { echo "+ cosearch run scenarios/paper.ini $*"; "$bin" run scenarios/paper.ini --db "$db" --quiet "$@" > /dev/null; }
+run() {
+  echo "+ cosearch run scenarios/paper.ini $*"
+  "$bin" run scenarios/paper.ini --db "$db" --quiet "$@" > /dev/null
+}
 
 # Throughput and cycles to completion vs. jammer count: 0..6 jammers x 4 spectrum policies x 3
 # seeds, greedy search (sweeps first, so the single runs below are the latest of each policy).
-echo "+ cosearch sweep scenarios/paper.ini --grid jammer.count=0,1,2,3,4,5,6 --grid run.spectrum=random,sense-avoid,sweep-predict,genie --seeds 3 --jobs 2"
-"$bin" sweep scenarios/paper.ini --grid jammer.count=0,1,2,3,4,5,6 \
-  --grid run.spectrum=random,sense-avoid,sweep-predict,genie --seeds 3 --jobs 2 \
-  --db "$db" --quiet > /dev/null
+sweep=(--grid jammer.count=0,1,2,3,4,5,6 --grid run.spectrum=random,sense-avoid,sweep-predict,genie
+       --seeds 3 --jobs 2)
+echo "+ cosearch sweep scenarios/paper.ini ${sweep[*]}"
+"$bin" sweep scenarios/paper.ini "${sweep[@]}" --db "$db" --quiet > /dev/null
 
 # Coverage vs. cycle with perfect spectrum collaboration (Fig. 13), each search policy.
 for search in lawnmower spiral greedy; do

@@ -190,7 +190,7 @@ class Report:
 
     def training(self, key: str, task: str, title: str, ylabel: str, file: str) -> Figure:
         import numpy as np
-        import matplotlib.pyplot as plt
+        from matplotlib.ticker import MaxNLocator
         f = Figure(key, title)
         rows = [r for r in query(self.con, "training_curves") if r["task"] == task]
         if not rows:
@@ -198,7 +198,8 @@ class Report:
             return f
         runs = [r for r in query(self.con, "training_runs") if r["task"] == task]
         algos = sorted({r["algo"] for r in rows})
-        fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
+        fig, axes, leg = grid_with_legend(1, 1, (8, 4.6), legend_in=0.4)
+        ax = axes[0, 0]
         notes = []
         for i, algo in enumerate(algos):
             a = [r for r in rows if r["algo"] == algo]
@@ -221,9 +222,11 @@ class Report:
             if w > 1:
                 notes.append(f"{algo}: moving average over {w} episodes")
         ax.set_xlabel("training episode")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-        ax.legend(loc="best", fontsize=9)
+        leg.legend(*ax.get_legend_handles_labels(), loc="center", ncols=min(4, len(algos)),
+                   fontsize=9, frameon=False)
         ax.set_title(title, fontsize=11)
         f.file = self.save(fig, file)
         f.runs = sorted({r["run_id"] for r in runs})
@@ -400,7 +403,8 @@ class Report:
         f.runs = [r["run_id"] for r in chosen]
         f.caption = ("Each UAV's channel in the first 18 slots of episode 0, over the jammed "
                      "channels, for runs of the same policies that differ only in the channel "
-                     "switch penalty ς₀ (`radio.switch_penalty`); the title counts the switches.")
+                     "switch penalty ς₀ (`radio.switch_penalty`); the title counts the "
+                     "switches.")
         if n == 2 and choices[0] == choices[1]:
             f.caption += (f" Both runs chose the same channels: spectrum policy "
                           f"`{chosen[0]['spectrum_policy']}` does not use the switch penalty "
@@ -593,7 +597,8 @@ class Report:
             return f
         series: dict[tuple, list[dict]] = {}
         for r in rows:
-            series.setdefault((r["search_policy"], r["spectrum_policy"], r["jammers"]), []).append(r)
+            key = (r["search_policy"], r["spectrum_policy"], r["jammers"])
+            series.setdefault(key, []).append(r)
         many_jammers = len({k[2] for k in series}) > 1
         keys = sorted(series, key=lambda k: (policy_rank(k[0], SEARCH_ORDER),
                                              policy_rank(k[1], SPECTRUM_ORDER), k[2] or 0))

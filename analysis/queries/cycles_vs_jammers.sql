@@ -4,7 +4,7 @@
 -- how many completed; mean_cycles counts every episode (cut ones at the cycle limit).
 -- sqlite3 -header -column DB < analysis/queries/cycles_vs_jammers.sql
 WITH latest AS (
-  SELECT batch FROM run_list WHERE batch IS NOT NULL AND status = 'done'
+  SELECT batch FROM run_list WHERE kind <> 'train' AND batch IS NOT NULL AND status = 'done'
   ORDER BY run_id DESC LIMIT 1),
 other_keys AS (
   SELECT run_id, group_concat(key || '=' || value, ',') AS params

@@ -9,6 +9,7 @@ SELECT label, spectrum_policy, search_policy, jammers, runs, episodes,
        round(mean_cycles_to_completion, 2) AS mean_cycles_to_completion,
        round(mean_final_coverage, 4) AS mean_final_coverage
 FROM sweep_summary
-WHERE batch = (SELECT batch FROM run_list WHERE batch IS NOT NULL AND status = 'done'
+WHERE batch = (SELECT batch FROM run_list
+               WHERE kind <> 'train' AND batch IS NOT NULL AND status = 'done'
                ORDER BY run_id DESC LIMIT 1)
 ORDER BY spectrum_policy, search_policy, jammers, label;

@@ -3,7 +3,7 @@
 -- over the seeds (runs) of the cell, with the spread of the per-run means.
 -- sqlite3 -header -column DB < analysis/queries/throughput_vs_jammers.sql
 WITH latest AS (
-  SELECT batch FROM run_list WHERE batch IS NOT NULL AND status = 'done'
+  SELECT batch FROM run_list WHERE kind <> 'train' AND batch IS NOT NULL AND status = 'done'
   ORDER BY run_id DESC LIMIT 1),
 other_keys AS (
   SELECT run_id, group_concat(key || '=' || value, ',') AS params

@@ -25,6 +25,13 @@ run --spectrum perfect --search lawnmower
 "$bin" sweep scenarios/paper.ini --grid jammer.count=0,3 --seeds 1 --jobs 2 --spectrum random \
   --run.max_cycles=60 --db "$db" --quiet > /dev/null
 "$py" tests/report/training_fixture.py "$db" --episodes 40 > /dev/null
+# A real, short `cosearch train` too, once the command exists (IQL: an algorithm the fixture
+# does not fake, so its curve is its own).
+if "$bin" train --help > /dev/null 2>&1; then
+  "$bin" train spectrum scenarios/paper.ini --algo iql --episodes 3 --slots 50 --db "$db" \
+    --out "$tmp/spectrum.ckpt" --quiet > /dev/null
+  test "$(sqlite3 "$db" "SELECT count(*) FROM training_curve WHERE algo = 'iql'")" = 3
+fi
 
 figures="fig07_spectrum_training fig08_channel_grid fig09_channel_choices fig10_search_training
 fig11_targets_initial_tpm fig12_trajectories fig13_coverage_perfect fig14_coverage_spectrum
@@ -84,7 +91,8 @@ sdb=$tmp/summary.db out=$tmp/summary
 test -f "$out/report.md"
 test -z "$(ls "$out"/*.png 2>/dev/null)"
 for t in "${titles[@]}"; do
-  grep -q "^- \*\*$t" "$out/report.md" || { echo "'Not drawn' lacks '$t'"; cat "$out/report.md"; exit 1; }
+  grep -q "^- \*\*$t" "$out/report.md" ||
+    { echo "'Not drawn' lacks '$t'"; cat "$out/report.md"; exit 1; }
 done
 grep -q "no \`cosearch train\` run" "$out/report.md"
 
@@ -104,7 +112,8 @@ for f in text.db plain.db newer.db missing.db; do
     rc=$?
     set -e
     test $rc -eq 2 || { echo "$how on $f: exit $rc, want 2"; cat "$tmp/err"; exit 1; }
-    test "$(wc -l < "$tmp/err")" -eq 1 || { echo "$how on $f: not one line"; cat "$tmp/err"; exit 1; }
+    test "$(wc -l < "$tmp/err")" -eq 1 ||
+      { echo "$how on $f: not one line"; cat "$tmp/err"; exit 1; }
     grep -q "^error: cosearch report: $tmp/$f: " "$tmp/err"
     test ! -e "$tmp/no-$f"
   done
