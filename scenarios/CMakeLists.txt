@@ -11,6 +11,8 @@ set(COSEARCH_SCENARIO_SOURCES
   cli.cpp
   cmd_run.cpp
   cmd_sweep.cpp
+  cmd_train.cpp
+  learned_policies.cpp
   options.cpp
   scenario.cpp
   tasks.cpp
@@ -18,6 +20,12 @@ set(COSEARCH_SCENARIO_SOURCES
   cmd_query.cpp
   cmd_report.cpp
   progress.cpp
+  cmd_serve.cpp
+  server/bench_server.cpp
+  server/json.cpp
+  server/protocol.cpp
+  server/server.cpp
+  server/session.cpp
 )
 set(COSEARCH_SCENARIO_DEPS des mission radio analysis learning)
 

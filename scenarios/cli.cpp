@@ -17,12 +17,14 @@ const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       {"run", "run episodes of a scenario into a results database", &cmd_run},
       {"sweep", "run a grid of scenario values x seeds in parallel", &cmd_sweep},
+      {"train", "train MAPPO/IPPO/QMIX/IQL on the spectrum or search task", &cmd_train},
       {"keys", "list every scenario key with its default", &cmd_keys},
       {"bench", "run a benchmark: cosearch bench NAME [--json]", &cmd_bench},
       {"query", "print a view of a results database: cosearch query DB NAME [--csv|--json]",
        &cmd_query},
       {"report", "draw the paper's figures from a results database: cosearch report DB --out DIR",
        &cmd_report},
+      {"serve", "serve the learning tasks to external agents over TCP (PROTOCOL.md)", &cmd_serve},
   };
   return table;
 }

@@ -4,6 +4,10 @@
 
 #include "analysis/event_recorder.h"
 #include "des/error.h"
+#include "scenarios/learned_policies.h"
+#include "scenarios/tasks.h"
+
+#include <filesystem>
 
 #ifndef COSEARCH_GIT_REVISION
 #define COSEARCH_GIT_REVISION "unknown"
@@ -185,8 +189,14 @@ World::World(const Scenario& scenario, std::string spectrum, std::string search)
     opt.channel_count = scenario_.radio.channels;
     opt.rng = seeds.stream("radio.policy");
     try {
-      channel_policy_ = radio::make_channel_policy(spectrum, opt);
+      if (std::filesystem::is_regular_file(spectrum)) {
+        channel_policy_ = std::make_unique<LearnedChannelPolicy>(spectrum, mc.uav.count,
+                                                                 scenario_.radio.channels);
+      } else {
+        channel_policy_ = radio::make_channel_policy(spectrum, opt);
+      }
     } catch (const InputError&) {
+      if (std::filesystem::is_regular_file(spectrum)) throw;
       std::string names = "perfect";
       for (auto nm : radio::channel_policy_names()) names += fmt::format(", {}", nm);
       throw InputError("", "--spectrum", spectrum, "unknown channel policy (one of " + names + ")");
@@ -194,8 +204,15 @@ World::World(const Scenario& scenario, std::string spectrum, std::string search)
     slots_->set_policy(*channel_policy_);
   }
   try {
-    search_policy_ = mission::make_search_policy(search);
+    if (std::filesystem::is_regular_file(search)) {
+      const mission::Grid g = mission::make_grid(mc.area);
+      search_policy_ = std::make_unique<LearnedSearchPolicy>(
+          search, mc.uav.count, g.cells() + 2 + mission::kHeadingCount);
+    } else {
+      search_policy_ = mission::make_search_policy(search);
+    }
   } catch (const InputError&) {
+    if (std::filesystem::is_regular_file(search)) throw;
     std::string names;
     for (auto nm : mission::search_policy_names()) names += fmt::format("{}{}", names.empty() ? "" : ", ", nm);
     throw InputError("", "--search", search, "unknown search policy (one of " + names + ")");

@@ -1,6 +1,6 @@
 # One test binary per unit file: tests/<module>/<unit>_test.cpp (see cmake/CosearchHelpers.cmake).
 # Each module's tests are listed in tests/<module>/CMakeLists.txt.
-foreach(module des radio mission learning analysis scenarios)
+foreach(module des radio mission learning analysis scenarios server)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
@@ -35,7 +35,7 @@ endforeach()
 
 # The command line end to end: views agree with the printed table, runs are reproducible,
 # bad input exits 2 and writes nothing, a killed run leaves no partial rows.
-foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep)
+foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep cli_train)
   add_test(NAME ${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${script}.sh
     $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS cli)

@@ -16,3 +16,4 @@ if(TARGET cosearch)
   set_tests_properties(analysis_query_cli_text_file_exits_2 analysis_query_cli_missing_file_exits_2
     analysis_query_cli_help_exits_0 PROPERTIES LABELS unit)
 endif()
+cosearch_add_test(analysis sqlite_trace_store)

@@ -1,0 +1,245 @@
+#include "analysis/sqlite_trace_store.h"
+
+#include <cstring>
+
+#include <sqlite3.h>
+
+#include "learning/error.h"
+
+namespace cosearch::analysis {
+namespace {
+
+constexpr const char* kTraceSchema = R"sql(
+CREATE TABLE IF NOT EXISTS trace_rollouts(
+  trace TEXT NOT NULL, rollout INTEGER NOT NULL, created_at TEXT NOT NULL,
+  steps INTEGER NOT NULL, envs INTEGER NOT NULL, agents INTEGER NOT NULL,
+  obs_dim INTEGER NOT NULL, state_dim INTEGER NOT NULL, actions INTEGER NOT NULL,
+  obs_map_h INTEGER, obs_map_w INTEGER, obs_map_c INTEGER,
+  state_map_h INTEGER, state_map_w INTEGER, state_map_c INTEGER, max_steps INTEGER,
+  last_obs BLOB, last_state BLOB, last_mask BLOB,
+  UNIQUE (trace, rollout));
+CREATE TABLE IF NOT EXISTS trace_steps(
+  trace TEXT NOT NULL, rollout INTEGER NOT NULL, t INTEGER NOT NULL, env INTEGER NOT NULL,
+  obs BLOB, state BLOB, mask BLOB, action BLOB, log_prob BLOB, value BLOB, reward BLOB,
+  next_value BLOB, reward_mean REAL, terminated INTEGER NOT NULL, truncated INTEGER NOT NULL,
+  PRIMARY KEY (trace, rollout, t, env)) WITHOUT ROWID;
+)sql";
+
+/// Delta blob: [u32 n][i32 index x n][f32 value x n].
+void encode(const learning::Delta& d, std::string& out) {
+  const auto n = static_cast<std::uint32_t>(d.index.size());
+  out.resize(4 + 8 * static_cast<std::size_t>(n));
+  std::memcpy(out.data(), &n, 4);
+  std::memcpy(out.data() + 4, d.index.data(), 4 * static_cast<std::size_t>(n));
+  std::memcpy(out.data() + 4 + 4 * static_cast<std::size_t>(n), d.value.data(), 4 * static_cast<std::size_t>(n));
+}
+
+void decode(const void* blob, int bytes, learning::Delta& d) {
+  std::uint32_t n = 0;
+  if (bytes < 4) throw learning::Error("trace store: corrupt delta blob");
+  std::memcpy(&n, blob, 4);
+  if (static_cast<std::size_t>(bytes) != 4 + 8 * static_cast<std::size_t>(n)) {
+    throw learning::Error("trace store: corrupt delta blob");
+  }
+  d.index.resize(n);
+  d.value.resize(n);
+  const auto* p = static_cast<const char*>(blob) + 4;
+  std::memcpy(d.index.data(), p, 4 * static_cast<std::size_t>(n));
+  std::memcpy(d.value.data(), p + 4 * static_cast<std::size_t>(n), 4 * static_cast<std::size_t>(n));
+}
+
+template <class T>
+void bind_array(Statement& st, int col, const T* data, std::size_t count) {
+  sqlite3_bind_blob(st.raw(), col, data, static_cast<int>(count * sizeof(T)), SQLITE_TRANSIENT);
+}
+
+template <class T>
+void read_array(Statement& st, int col, T* data, std::size_t count) {
+  const int bytes = sqlite3_column_bytes(st.raw(), col);
+  if (static_cast<std::size_t>(bytes) != count * sizeof(T)) {
+    throw learning::Error("trace store: array of unexpected size");
+  }
+  if (count > 0) std::memcpy(data, sqlite3_column_blob(st.raw(), col), count * sizeof(T));
+}
+
+}  // namespace
+
+SqliteTraceStore::SqliteTraceStore(const std::string& path, std::string trace)
+    : conn_(path, /*read_only=*/false), trace_{std::move(trace)} {
+  conn_.exec("PRAGMA journal_mode = WAL");
+  conn_.exec("PRAGMA synchronous = NORMAL");
+  conn_.exec("PRAGMA busy_timeout = 60000");
+  conn_.exec(kTraceSchema);
+  Statement& st = conn_.cached("SELECT count(*) FROM trace_rollouts WHERE trace = ?1");
+  st.reset();
+  st.bind_text(1, trace_);
+  count_ = st.step() ? st.column_int(0) : 0;
+  st.reset();
+}
+
+std::optional<std::string> SqliteTraceStore::latest_trace(const std::string& path) {
+  Connection c(path, /*read_only=*/true);
+  if (!c.query_int("SELECT count(*) FROM sqlite_master WHERE name = 'trace_rollouts'").value_or(0)) {
+    return std::nullopt;
+  }
+  return c.query_text("SELECT trace FROM trace_rollouts ORDER BY rowid DESC LIMIT 1");
+}
+
+std::int64_t SqliteTraceStore::write_rollout(const learning::Rollout& r) {
+  const std::int64_t id = count_;
+  const learning::TaskSpec& s = r.spec;
+  const std::size_t n = static_cast<std::size_t>(s.num_agents);
+  const std::size_t obs_w = n * static_cast<std::size_t>(s.obs_dim);
+  const std::size_t state_w = static_cast<std::size_t>(s.state_dim);
+  const std::size_t mask_w = n * static_cast<std::size_t>(s.num_actions);
+  conn_.exec("BEGIN IMMEDIATE");
+  try {
+    Statement& ro = conn_.cached(
+        "INSERT INTO trace_rollouts VALUES (?1, ?2, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?3, ?4, "
+        "?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18)");
+    ro.reset();
+    ro.bind_text(1, trace_);
+    ro.bind_int(2, id);
+    ro.bind_int(3, r.steps);
+    ro.bind_int(4, r.envs);
+    ro.bind_int(5, s.num_agents);
+    ro.bind_int(6, s.obs_dim);
+    ro.bind_int(7, s.state_dim);
+    ro.bind_int(8, s.num_actions);
+    ro.bind_int(9, s.obs_map.height);
+    ro.bind_int(10, s.obs_map.width);
+    ro.bind_int(11, s.obs_map.channels);
+    ro.bind_int(12, s.state_map.height);
+    ro.bind_int(13, s.state_map.width);
+    ro.bind_int(14, s.state_map.channels);
+    ro.bind_int(15, s.max_steps);
+    bind_array(ro, 16, r.last_obs.data(), r.last_obs.size());
+    bind_array(ro, 17, r.last_state.data(), r.last_state.size());
+    bind_array(ro, 18, r.last_mask.data(), r.last_mask.size());
+    ro.run();
+
+    Statement& st = conn_.cached(
+        "INSERT INTO trace_steps VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)");
+    std::vector<float> zero_obs(obs_w, 0.0f), zero_state(state_w, 0.0f);
+    learning::Delta d;
+    std::string blob;
+    for (int t = 0; t < r.steps; ++t) {
+      for (int e = 0; e < r.envs; ++e) {
+        const std::size_t ei = r.env_index(t, e);
+        const std::size_t ai = r.agent_index(t, e, 0);
+        st.reset();
+        st.bind_text(1, trace_);
+        st.bind_int(2, id);
+        st.bind_int(3, t);
+        st.bind_int(4, e);
+        const float* obs = r.obs.data() + ai * static_cast<std::size_t>(s.obs_dim);
+        const float* prev_obs = t == 0 ? zero_obs.data()
+                                       : r.obs.data() + r.agent_index(t - 1, e, 0) * static_cast<std::size_t>(s.obs_dim);
+        learning::encode_delta({prev_obs, obs_w}, {obs, obs_w}, d);
+        encode(d, blob);
+        sqlite3_bind_blob(st.raw(), 5, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+        const float* state = r.state.data() + ei * state_w;
+        const float* prev_state = t == 0 ? zero_state.data() : r.state.data() + r.env_index(t - 1, e) * state_w;
+        learning::encode_delta({prev_state, state_w}, {state, state_w}, d);
+        encode(d, blob);
+        sqlite3_bind_blob(st.raw(), 6, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+        bind_array(st, 7, r.mask.data() + ai * static_cast<std::size_t>(s.num_actions), mask_w);
+        bind_array(st, 8, r.action.data() + ai, n);
+        bind_array(st, 9, r.log_prob.data() + ai, n);
+        bind_array(st, 10, r.value.data() + ai, n);
+        bind_array(st, 11, r.reward.data() + ai, n);
+        bind_array(st, 12, r.next_value.data() + ai, n);
+        double mean = 0;
+        for (std::size_t i = 0; i < n; ++i) mean += r.reward[ai + i];
+        st.bind_double(13, n ? mean / double(n) : 0.0);
+        st.bind_int(14, r.terminated[ei]);
+        st.bind_int(15, r.truncated[ei]);
+        st.run();
+      }
+    }
+    conn_.exec("COMMIT");
+  } catch (...) {
+    try {
+      conn_.exec("ROLLBACK");
+    } catch (...) {
+    }
+    throw;
+  }
+  ++count_;
+  return id;
+}
+
+void SqliteTraceStore::read_rollout(std::int64_t id, learning::Rollout& out) const {
+  Statement& ro = conn_.cached(
+      "SELECT steps, envs, agents, obs_dim, state_dim, actions, obs_map_h, obs_map_w, obs_map_c, "
+      "state_map_h, state_map_w, state_map_c, max_steps, last_obs, last_state, last_mask "
+      "FROM trace_rollouts WHERE trace = ?1 AND rollout = ?2");
+  ro.reset();
+  ro.bind_text(1, trace_);
+  ro.bind_int(2, id);
+  if (!ro.step()) {
+    ro.reset();
+    throw learning::Error("trace store: no rollout " + std::to_string(id) + " in trace " + trace_);
+  }
+  learning::TaskSpec s;
+  const int steps = static_cast<int>(ro.column_int(0));
+  const int envs = static_cast<int>(ro.column_int(1));
+  s.num_agents = static_cast<int>(ro.column_int(2));
+  s.obs_dim = static_cast<int>(ro.column_int(3));
+  s.state_dim = static_cast<int>(ro.column_int(4));
+  s.num_actions = static_cast<int>(ro.column_int(5));
+  s.obs_map = {static_cast<int>(ro.column_int(6)), static_cast<int>(ro.column_int(7)), static_cast<int>(ro.column_int(8))};
+  s.state_map = {static_cast<int>(ro.column_int(9)), static_cast<int>(ro.column_int(10)), static_cast<int>(ro.column_int(11))};
+  s.max_steps = static_cast<int>(ro.column_int(12));
+  out.resize(steps, envs, s);
+  out.last_obs.resize(static_cast<std::size_t>(sqlite3_column_bytes(ro.raw(), 13)) / sizeof(float));
+  read_array(ro, 13, out.last_obs.data(), out.last_obs.size());
+  out.last_state.resize(static_cast<std::size_t>(sqlite3_column_bytes(ro.raw(), 14)) / sizeof(float));
+  read_array(ro, 14, out.last_state.data(), out.last_state.size());
+  out.last_mask.resize(static_cast<std::size_t>(sqlite3_column_bytes(ro.raw(), 15)));
+  read_array(ro, 15, out.last_mask.data(), out.last_mask.size());
+  ro.reset();
+
+  const std::size_t n = static_cast<std::size_t>(s.num_agents);
+  const std::size_t obs_w = n * static_cast<std::size_t>(s.obs_dim);
+  const std::size_t state_w = static_cast<std::size_t>(s.state_dim);
+  const std::size_t mask_w = n * static_cast<std::size_t>(s.num_actions);
+  Statement& st = conn_.cached(
+      "SELECT t, env, obs, state, mask, action, log_prob, value, reward, next_value, terminated, "
+      "truncated FROM trace_steps WHERE trace = ?1 AND rollout = ?2 ORDER BY t, env");
+  st.reset();
+  st.bind_text(1, trace_);
+  st.bind_int(2, id);
+  learning::Delta d;
+  int rows = 0;
+  while (st.step()) {
+    const int t = static_cast<int>(st.column_int(0));
+    const int e = static_cast<int>(st.column_int(1));
+    if (t < 0 || t >= steps || e < 0 || e >= envs) throw learning::Error("trace store: step out of range");
+    const std::size_t ei = out.env_index(t, e);
+    const std::size_t ai = out.agent_index(t, e, 0);
+    float* obs = out.obs.data() + ai * static_cast<std::size_t>(s.obs_dim);
+    if (t > 0) std::memcpy(obs, out.obs.data() + out.agent_index(t - 1, e, 0) * static_cast<std::size_t>(s.obs_dim), obs_w * sizeof(float));
+    decode(sqlite3_column_blob(st.raw(), 2), sqlite3_column_bytes(st.raw(), 2), d);
+    learning::apply_delta(d, {obs, obs_w});
+    float* state = out.state.data() + ei * state_w;
+    if (t > 0) std::memcpy(state, out.state.data() + out.env_index(t - 1, e) * state_w, state_w * sizeof(float));
+    decode(sqlite3_column_blob(st.raw(), 3), sqlite3_column_bytes(st.raw(), 3), d);
+    learning::apply_delta(d, {state, state_w});
+    read_array(st, 4, out.mask.data() + ai * static_cast<std::size_t>(s.num_actions), mask_w);
+    read_array(st, 5, out.action.data() + ai, n);
+    read_array(st, 6, out.log_prob.data() + ai, n);
+    read_array(st, 7, out.value.data() + ai, n);
+    read_array(st, 8, out.reward.data() + ai, n);
+    read_array(st, 9, out.next_value.data() + ai, n);
+    out.terminated[ei] = static_cast<std::uint8_t>(st.column_int(10));
+    out.truncated[ei] = static_cast<std::uint8_t>(st.column_int(11));
+    ++rows;
+  }
+  st.reset();
+  if (rows != steps * envs) throw learning::Error("trace store: rollout " + std::to_string(id) + " is incomplete");
+}
+
+std::int64_t SqliteTraceStore::rollout_count() const { return count_; }
+
+}  // namespace cosearch::analysis

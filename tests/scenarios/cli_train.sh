@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# `cosearch train` end to end on a tiny budget: one JSON object per episode with the required
+# keys, the curve in training_curve, the rollouts in the trace tables, a checkpoint that
+# `cosearch run --spectrum FILE` plays, and `--replay` reproducing the weights bit for bit.
+set -euo pipefail
+bin=$1 src=$2
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+cd "$tmp"
+"$bin" train spectrum "$src/scenarios/paper.ini" --algo mappo --episodes 4 --slots 100 \
+  --db t.db --out a.ckpt --json --quiet > curve.json
+test "$(wc -l < curve.json)" = 4
+/usr/bin/env python3 - <<'PY'
+import json
+rows = [json.loads(l) for l in open("curve.json")]
+for r in rows:
+    for k in ("episode", "reward", "steps", "wall_s", "genie_fraction"):
+        assert k in r, (k, r)
+    assert r["steps"] == 100 and 0 < r["genie_fraction"] <= 1.0 + 1e-9
+PY
+test "$(sqlite3 t.db 'select count(*) from training_curve')" = 4
+test "$(sqlite3 t.db 'select count(*) from trace_steps')" = 400
+"$bin" train spectrum "$src/scenarios/paper.ini" --algo mappo --episodes 4 --slots 100 \
+  --replay t.db --out b.ckpt --quiet
+# The weights, optimiser moments and normaliser must be equal bit for bit. Only the learner's
+# RNG state (4 x 64 bits near the end of the file) may differ: training drew actions from it,
+# the replay does not.
+size=$(stat -c %s a.ckpt)
+test "$size" = "$(stat -c %s b.ckpt)"
+diffs=$( (cmp -l a.ckpt b.ckpt || true) | awk -v s="$size" '{ if ($1 < s - 128) bad++; n++ } END { print n + 0, bad + 0 }')
+set -- $diffs
+test "$1" -le 32 && test "$2" = 0
+echo "replayed updates give the same weights bit for bit ($1 RNG-state bytes differ)"
+"$bin" run "$src/scenarios/paper.ini" --spectrum a.ckpt --episodes 1 --db t.db --quiet > run.txt
+grep -Eq '^ *0 ' run.txt
+"$bin" train search "$src/scenarios/paper.ini" --algo ippo --episodes 2 --run.max_cycles=15 \
+  --db t.db --out s.ckpt --json --quiet > search.json
+grep -q '"cycles": 15' search.json
+"$bin" run "$src/scenarios/paper.ini" --spectrum genie --search s.ckpt --episodes 1 \
+  --run.max_cycles=20 --db t.db --quiet > /dev/null
+set +e
+"$bin" run "$src/scenarios/paper.ini" --search a.ckpt --db t.db --quiet 2> err.txt; rc=$?
+set -e
+test $rc = 2 && grep -q 'checkpoint is for' err.txt
+echo "train, replay, play: ok"
