@@ -132,7 +132,8 @@ class Figure:
     file: str | None = None
     caption: str = ""
     runs: list[int] = field(default_factory=list)
-    missing: str = ""
+    missing: str = ""  # why it was not drawn (file is None)
+    partial: str = ""  # what a drawn figure lacks
 
 
 def grid_with_legend(nrows: int, ncols: int, figsize, legend_in: float = 0.45,
@@ -413,7 +414,8 @@ class Report:
             f.caption += (" Only one switch-penalty value is in the database: the second panel "
                           "needs another full-trace run of the same policies with a different "
                           "`--radio.switch_penalty=`.")
-            f.missing_partial = True  # type: ignore[attr-defined]
+            f.partial = ("only one switch-penalty value; needs a second full-trace run of the "
+                         "same policies that differs in `radio.switch_penalty`")
         return f
 
     # -- Fig. 11: target layout and initial TPM -------------------------------------------
@@ -857,14 +859,13 @@ class Report:
             lines.append("")
         lines += self.tables()
         lines += ["## Not drawn", ""]
-        partial = [f for f in drawn if getattr(f, "missing_partial", False)]
+        partial = [f for f in drawn if f.partial]
         if not missing and not partial:
             lines += ["Every figure was drawn.", ""]
         for f in missing:
             lines.append(f"- **{f.title}**: {f.missing}.")
         for f in partial:
-            lines.append(f"- **{f.title}** (drawn in part): only one switch-penalty value; "
-                         "needs a second full-trace run that differs in `radio.switch_penalty`.")
+            lines.append(f"- **{f.title}** (drawn in part): {f.partial}.")
         lines += ["", "## Runs", ""]
         lines += self.runs_table()
         text = "\n".join(lines) + "\n"

@@ -6,7 +6,7 @@
 #     fixture standing in for `cosearch train`), gives every figure: each PNG exists, is a
 #     PNG (magic bytes, IHDR) of sane size, and report.md names every figure with its runs'
 #     scenario, seed and revision;
-#  2. --run restricts the report to the given runs;
+#  2. --run restricts the report to the given runs (and a figure drawn in part says so);
 #  3. a database with only a summary-trace run gives a report listing what is missing;
 #  4. a text file, a SQLite file without the cosearch meta table, a newer schema version and
 #     a missing file exit 2 with one error line, through cosearch report and report.py alike.
@@ -74,15 +74,21 @@ grep -A6 "^### Fig. 9 " "$out/report.md" | grep -q "Data: runs [0-9]*, [0-9]* "
 
 "$bin" report --help | grep -q -- "--out DIR"
 
-# 2. --run: only the perfect-spectrum lawnmower run (run 4): Fig. 11-13 but no channel grid.
-out=$tmp/one
-"$py" analysis/report.py "$db" --out "$out" --run 4 > /dev/null
-for f in fig11_targets_initial_tpm fig12_trajectories fig13_coverage_perfect; do
+# 2. --run 1,4: the sweep-predict run (penalty 0.1 only) and the perfect-spectrum lawnmower run.
+# Fig. 8, 11-14 are drawn, Fig. 9 in part (one penalty value), the sweeps and training not.
+out=$tmp/two
+"$py" analysis/report.py "$db" --out "$out" --run 1,4 > /dev/null
+for f in fig08_channel_grid fig09_channel_choices fig11_targets_initial_tpm fig12_trajectories \
+         fig13_coverage_perfect fig14_coverage_spectrum; do
   check_png "$out/$f.png"
 done
-test ! -e "$out/fig08_channel_grid.png"
-grep -q "^- \*\*Fig. 8 .*trace = full" "$out/report.md"
-grep -q "restricted to runs 4" "$out/report.md"
+for f in fig07_spectrum_training fig10_search_training sweep_throughput_vs_jammers; do
+  test ! -e "$out/$f.png"
+done
+grep -q "^- \*\*Fig. 9 .*(drawn in part): only one switch-penalty value" "$out/report.md"
+grep -q "^- \*\*Throughput vs. jammer count\*\*: no sweep" "$out/report.md"
+grep -q "restricted to runs 1, 4" "$out/report.md"
+test "$(grep -c '^| [0-9]* | run |' "$out/report.md")" = 2   # the run table: runs 1 and 4
 
 # 3. Only a summary-trace run: nothing to draw but the report says what is missing.
 sdb=$tmp/summary.db out=$tmp/summary
