@@ -262,7 +262,8 @@ class Report:
         chosen = sorted(latest.values(), key=lambda r: policy_rank(r["spectrum_policy"],
                                                                   SPECTRUM_ORDER))[:3]
         n = len(chosen)
-        channels = max(int(r["channels"] or 0) for r in chosen)
+        channels = max([int(r["channels"] or 0) for r in chosen] +
+                       [s["channel"] + 1 for r in chosen for s in by_run[r["run_id"]]])
         fig, axes, leg = grid_with_legend(n, 1, (8, 0.45 + 1.6 * n + 0.4))
         c_free, c_jam, c_uav, c_uav_jam = "#f2f2f2", "#f4a3a3", "#5b9bd5", "#8b1a1a"
         c_coll = "#d9861c"
@@ -358,12 +359,18 @@ class Report:
             groups.setdefault((r["spectrum_policy"], r["search_policy"]), {})[r["penalty"]] = r
         best = max(groups.items(), key=lambda kv: (len(kv[1]), policy_rank(
             kv[0][0], SPECTRUM_ORDER)[0] == 0, max(x["run_id"] for x in kv[1].values())))
-        values = sorted(best[1], key=lambda v: float(v) if v.replace(".", "", 1).isdigit() else 0)
+        def as_number(v: str) -> float:
+            try:
+                return float(v)
+            except ValueError:
+                return math.inf
+        values = sorted(best[1], key=as_number)
         if len(values) > 2:
             values = [values[0], values[-1]]
         chosen = [best[1][v] for v in values]
         n = len(chosen)
-        channels = max(int(r["channels"] or 0) for r in chosen)
+        channels = max([int(r["channels"] or 0) for r in chosen] +
+                       [s["channel"] + 1 for r in chosen for s in by_run[r["run_id"]]])
         fig, axes, leg = grid_with_legend(n, 1, (8, 0.4 + 3.0 * n), legend_in=0.4, sharex=True)
         markers = ["o", "s", "^", "D", "v", "P", "X"]
         uavs_seen = 0
@@ -608,7 +615,7 @@ class Report:
         styles = ["-", "--", ":", "-."]
         spectra = sorted({k[1] for k in keys}, key=lambda p: policy_rank(p, SPECTRUM_ORDER))
         searches = sorted({k[0] for k in keys}, key=lambda p: policy_rank(p, SEARCH_ORDER))
-        lowest = min(r["min_coverage"] for r in rows)
+        lowest = min(r["min_coverage"] or 0.0 for r in rows)
         for i, k in enumerate(keys):
             s = sorted(series[k], key=lambda r: r["cycle"])
             c = np.array([r["cycle"] for r in s])
@@ -690,6 +697,13 @@ class Report:
             f.missing = ("no sweep over at least two jammer counts (`sweep_summary`); run "
                          "`cosearch sweep SCENARIO --grid jammer.count=0,1,2,3 --seeds 3`")
             return f
+        if not cycles:  # the `perfect` spectrum policy models no rates: nothing to draw
+            series = {k: v for k, v in series.items()
+                      if any(c["mean_sum_rate_mbps"] is not None for c in v["cells"])}
+            if not series:
+                f.missing = ("the sweeps hold no rates (spectrum policy `perfect` models none); "
+                             "sweep another spectrum policy")
+                return f
         names = sorted(series, key=lambda n: policy_rank(n.split(" ")[0], SPECTRUM_ORDER))
         if cycles:
             fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
@@ -713,9 +727,10 @@ class Report:
                 m = np.array([c["mean_sum_rate_mbps"] for c in cells], dtype=float)
                 ax.plot(j, m, color=colour, marker="o", lw=1.6, label=f"{name}, {seeds} seeds")
                 if len(names) == 1:  # with several series the episode bands hide the lines
-                    ax.fill_between(j, [c["min_sum_rate_mbps"] for c in cells],
-                                    [c["max_sum_rate_mbps"] for c in cells], color=colour,
-                                    alpha=0.12, lw=0)
+                    ax.fill_between(j, np.array([c["min_sum_rate_mbps"] for c in cells],
+                                                dtype=float),
+                                    np.array([c["max_sum_rate_mbps"] for c in cells], dtype=float),
+                                    color=colour, alpha=0.12, lw=0)
                 g = np.array([c["genie_sum_rate_mbps"] or np.nan for c in cells], dtype=float)
                 if len(cells) > len(genie[1]):
                     genie = (j, g)
@@ -988,7 +1003,8 @@ def main(argv: list[str]) -> int:
         import numpy  # noqa: F401
     except ImportError as e:
         print(f"error: {PROG}: {e.name} is missing: install python3-matplotlib and python3-numpy "
-              f"(this is {sys.executable})", file=sys.stderr)
+              f"for {sys.executable}, or run Debian's /usr/bin/python3 (`cosearch report` does)",
+              file=sys.stderr)
         return 1
     plt.rcParams.update({"font.size": 10, "axes.titlesize": 10.5, "axes.labelsize": 10,
                          "savefig.facecolor": "white", "figure.facecolor": "white"})
