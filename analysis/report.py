@@ -431,6 +431,7 @@ class Report:
         import numpy as np
         import matplotlib.pyplot as plt
         from matplotlib.lines import Line2D
+        from matplotlib.ticker import MaxNLocator
         f = Figure("fig11", "Fig. 11 — target layout and initial target probability map")
         targets = query(self.con, "target_layout")
         tpm = query(self.con, "initial_tpm")
@@ -468,12 +469,15 @@ class Report:
                    if any(t["found"] == found for t in targets)]
         a1.legend(handles=present, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=2,
                   fontsize=8, frameon=False)
-        im = a2.imshow(grid, origin="lower", cmap="viridis", vmin=0, vmax=max(0.5, grid.max()),
+        im = a2.imshow(grid, origin="lower", cmap="viridis", vmin=0,
+                       vmax=max(0.05, math.ceil(grid.max() * 20) / 20),
                        interpolation="nearest")
         a2.set_title("initial map (prior)", fontsize=10)
         a2.set_xlabel("x (cell index)")
         a2.set_ylabel("y (cell index)")
         cb = fig.colorbar(im, ax=a2, shrink=0.85)
+        cb.locator = MaxNLocator(5)
+        cb.update_ticks()
         cb.set_label("p (probability of a target in the cell)")
         f.file = self.save(fig, "fig11_targets_initial_tpm.png")
         f.runs = [run_id]
