@@ -247,7 +247,6 @@ class Report:
         return runs, by_run
 
     def channel_grid(self) -> Figure:
-        import matplotlib.pyplot as plt
         from matplotlib.patches import Patch, Rectangle
         f = Figure("fig8", "Fig. 8 — channel grid of four slots")
         runs, by_run = self.channel_data()
@@ -341,7 +340,6 @@ class Report:
         return "0.1", "SPEC default; scenario file not found"
 
     def channel_choices(self) -> Figure:
-        import matplotlib.pyplot as plt
         from matplotlib.patches import Patch, Rectangle
         from matplotlib.lines import Line2D
         f = Figure("fig9", "Fig. 9 — channel choices over 18 slots for two switch penalties")
