@@ -20,6 +20,12 @@ set(COSEARCH_SCENARIO_SOURCES
   cmd_query.cpp
   cmd_report.cpp
   progress.cpp
+  cmd_serve.cpp
+  server/bench_server.cpp
+  server/json.cpp
+  server/protocol.cpp
+  server/server.cpp
+  server/session.cpp
 )
 set(COSEARCH_SCENARIO_DEPS des mission radio analysis learning)
 

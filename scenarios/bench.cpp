@@ -16,6 +16,8 @@ const std::vector<BenchEntry>& benchmarks() {
       {"radio", "spectrum slots/s (paper scenario, sense-avoid, RSSI) and kernel share", &bench_radio},
       {"learner", "PPO step latency and update throughput, paper network shapes, 1 and 2 threads",
        &bench_learner},
+      {"server", "spectrum/search steps/s in-process, via the session dispatcher and over loopback TCP",
+       &bench_server},
   };
   return entries;
 }

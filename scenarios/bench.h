@@ -55,5 +55,6 @@ int bench_store(const BenchOptions& options);
 int bench_mission(const BenchOptions& options);
 int bench_radio(const BenchOptions& options);
 int bench_learner(const BenchOptions& options);
+int bench_server(const BenchOptions& options);
 
 }  // namespace cosearch::scenarios

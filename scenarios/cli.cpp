@@ -24,6 +24,7 @@ const std::vector<Command>& commands() {
        &cmd_query},
       {"report", "draw the paper's figures from a results database: cosearch report DB --out DIR",
        &cmd_report},
+      {"serve", "serve the learning tasks to external agents over TCP (PROTOCOL.md)", &cmd_serve},
   };
   return table;
 }

@@ -23,5 +23,6 @@ int cmd_sweep(const std::vector<std::string>& args);
 int cmd_train(const std::vector<std::string>& args);
 int cmd_keys(const std::vector<std::string>& args);
 int cmd_report(const std::vector<std::string>& args);
+int cmd_serve(const std::vector<std::string>& args);
 
 }  // namespace cosearch::scenarios

@@ -1,0 +1,271 @@
+"""Python client for `cosearch serve` (see PROTOCOL.md at the repository top level).
+
+Standard library and numpy only. A PettingZoo-style parallel environment:
+
+    from cosearch_client import CosearchEnv
+    env = CosearchEnv("127.0.0.1", 5555, task="spectrum", seed=1)
+    obs, infos = env.reset(seed=1)
+    while env.agents:
+        actions = {a: int(np.flatnonzero(infos[a]["action_mask"])[0]) for a in env.agents}
+        obs, rewards, terminations, truncations, infos = env.step(actions)
+    env.close()
+
+For speed there is also an array API without per-agent dicts: reset_arrays() and
+step_arrays(actions) return the decoded numpy arrays of the reply directly.
+"""
+
+import json
+import socket
+import struct
+
+import numpy as np
+
+PROTOCOL_VERSION = 1
+
+_DTYPES = {"f32": np.dtype("<f4"), "u8": np.dtype("u1"), "i32": np.dtype("<i4")}
+_U32 = struct.Struct("<I")
+_U32x2 = struct.Struct("<II")
+
+
+class CosearchError(RuntimeError):
+    """An error reply from the server (the message names the problem). `fatal` means the
+    server closed the connection after it."""
+
+    def __init__(self, message, fatal=False):
+        super().__init__(message)
+        self.fatal = fatal
+
+
+class Reply:
+    """One decoded reply: `header` (dict) and `arrays` (name -> numpy array, writable)."""
+
+    __slots__ = ("header", "arrays")
+
+    def __init__(self, header, arrays):
+        self.header = header
+        self.arrays = arrays
+
+
+class Connection:
+    """The framing layer: sends request headers, receives and decodes replies."""
+
+    def __init__(self, host="127.0.0.1", port=5555, timeout=60.0):
+        self.sock = socket.create_connection((host, port), timeout=timeout)
+        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        self._buf = bytearray(1 << 16)
+        self._view = memoryview(self._buf)
+        self._have = 0
+
+    def send_header(self, header_bytes):
+        """Sends one request whose header is the JSON text `header_bytes` (bytes)."""
+        n = len(header_bytes)
+        self.sock.sendall(_U32x2.pack(4 + n, n) + header_bytes)
+
+    def send_raw(self, data):
+        self.sock.sendall(data)
+
+    def _fill(self):
+        if self._have == len(self._buf):
+            self._grow(2 * len(self._buf))
+        got = self.sock.recv_into(self._view[self._have:])
+        if got == 0:
+            raise ConnectionError("cosearch server closed the connection")
+        self._have += got
+
+    def _grow(self, size):
+        new = bytearray(size)
+        new[: self._have] = self._view[: self._have]
+        self._view.release()
+        self._buf = new
+        self._view = memoryview(new)
+
+    def recv_payload(self):
+        """The next frame's payload as a bytearray (owned by the caller)."""
+        while self._have < 4:
+            self._fill()
+        total = 4 + _U32.unpack_from(self._buf, 0)[0]
+        if total > len(self._buf):
+            self._grow(total)
+        while self._have < total:
+            self._fill()
+        payload = bytearray(self._view[4:total])
+        rest = self._have - total
+        if rest:
+            self._buf[:rest] = self._view[total : self._have]
+        self._have = rest
+        return payload
+
+    def recv(self):
+        """The next reply, decoded; raises CosearchError for an error reply."""
+        payload = self.recv_payload()
+        hlen = _U32.unpack_from(payload, 0)[0]
+        header = json.loads(payload[4 : 4 + hlen])
+        if header.get("type") == "error":
+            fatal = bool(header.get("fatal"))
+            if fatal:
+                self.close()
+            raise CosearchError(header.get("error", "error"), fatal)
+        arrays = {}
+        base = 4 + hlen
+        for a in header.get("arrays", ()):
+            dt = _DTYPES[a["dtype"]]
+            shape = a["shape"]
+            count = 1
+            for s in shape:
+                count *= s
+            arrays[a["name"]] = np.frombuffer(
+                payload, dtype=dt, count=count, offset=base + a["offset"]
+            ).reshape(shape)
+        return Reply(header, arrays)
+
+    def request(self, header):
+        """Sends `header` (a dict) and returns the decoded reply."""
+        self.send_header(json.dumps(header, separators=(",", ":")).encode())
+        return self.recv()
+
+    def close(self):
+        if self.sock is not None:
+            try:
+                self.sock.close()
+            finally:
+                self.sock = None
+
+
+class CosearchEnv:
+    """One environment served by `cosearch serve` (a connection of its own).
+
+    task: "spectrum" or "search" (see `hello`'s task list). seed: the first reset's seed
+    (None: the scenario's run.seed + episode index). overrides: scenario overrides for this
+    environment, e.g. {"uav.count": 3, "run.max_cycles": 50}. slots: spectrum episode length;
+    time_cost: the search task's per-cycle cost.
+    """
+
+    metadata = {"name": "cosearch", "is_parallelizable": True}
+
+    def __init__(self, host="127.0.0.1", port=5555, task="spectrum", seed=None, overrides=None,
+                 slots=None, time_cost=None, timeout=60.0):
+        self.conn = Connection(host, port, timeout)
+        hello = self.conn.request({"type": "hello", "version": PROTOCOL_VERSION}).header
+        self.server_tasks = list(hello["tasks"])
+        self.max_message = hello.get("max_message")
+        if task not in self.server_tasks:
+            self.close()
+            raise ValueError("task %r is not served (served: %s)" % (task, self.server_tasks))
+        self.task = task
+        self.overrides = dict(overrides or {})
+        self.slots = slots
+        self.time_cost = time_cost
+        self._seed = seed
+        self.spec = None
+        self.possible_agents = []
+        self.agents = []
+        self._state = None
+        self._mask = None
+        self.last_header = None
+
+    # ---- array API ------------------------------------------------------------------------
+
+    def reset_arrays(self, seed=None):
+        """Resets; returns the Reply (arrays obs [n, obs_dim], mask [n, actions], state)."""
+        req = {"type": "reset", "task": self.task}
+        if seed is None:
+            seed, self._seed = self._seed, None
+        if seed is not None:
+            req["seed"] = int(seed)
+        if self.overrides:
+            req["overrides"] = self.overrides
+        if self.slots is not None:
+            req["slots"] = int(self.slots)
+        if self.time_cost is not None:
+            req["time_cost"] = float(self.time_cost)
+        rep = self.conn.request(req)
+        self.spec = rep.header["spec"]
+        n = self.spec["num_agents"]
+        self.possible_agents = ["uav_%d" % i for i in range(n)]
+        self.agents = list(self.possible_agents)
+        self._state = rep.arrays["state"]
+        self._mask = rep.arrays["mask"]
+        self.last_header = rep.header
+        return rep
+
+    def step_arrays(self, actions):
+        """Steps with one action per agent (a sequence of ints, in agent order); returns the
+        Reply (arrays reward [n], obs, mask, state; header terminated, truncated, info)."""
+        self.conn.send_header(b'{"type":"step","actions":[%s]}'
+                              % ",".join(str(int(a)) for a in actions).encode())
+        rep = self.conn.recv()
+        self._state = rep.arrays["state"]
+        self._mask = rep.arrays["mask"]
+        self.last_header = rep.header
+        if rep.header["terminated"] or rep.header["truncated"]:
+            self.agents = []
+        return rep
+
+    # ---- PettingZoo-style parallel API ------------------------------------------------------
+
+    def reset(self, seed=None, options=None):
+        """Returns (observations, infos): dicts keyed by agent name; infos[agent] holds the
+        "action_mask" (uint8, 1 = allowed)."""
+        rep = self.reset_arrays(seed)
+        obs = rep.arrays["obs"]
+        mask = rep.arrays["mask"]
+        observations = {a: obs[i] for i, a in enumerate(self.possible_agents)}
+        infos = {a: {"action_mask": mask[i]} for i, a in enumerate(self.possible_agents)}
+        return observations, infos
+
+    def step(self, actions):
+        """actions: dict agent -> int. Returns (observations, rewards, terminations,
+        truncations, infos). infos[agent] has "action_mask" and the task's figures so far
+        (spectrum: genie_fraction, mean_sum_rate_mbps, ...; search: coverage, cycles); at
+        the episode's end also "episode" with the episode metrics. After the last step
+        `agents` is empty."""
+        if not self.agents:
+            raise CosearchError("step after the episode ended: call reset()")
+        rep = self.step_arrays([actions[a] for a in self.possible_agents])
+        h = rep.header
+        obs = rep.arrays["obs"]
+        mask = rep.arrays["mask"]
+        reward = rep.arrays["reward"]
+        term, trunc = h["terminated"], h["truncated"]
+        info = h.get("info", {})
+        metrics = h.get("metrics")
+        observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
+        for i, a in enumerate(self.possible_agents):
+            observations[a] = obs[i]
+            rewards[a] = float(reward[i])
+            terminations[a] = term
+            truncations[a] = trunc
+            d = dict(info)
+            d["action_mask"] = mask[i]
+            if metrics is not None:
+                d["episode"] = metrics
+            infos[a] = d
+        return observations, rewards, terminations, truncations, infos
+
+    def state(self):
+        """The global state (float32 [state_dim]) after the last reset or step."""
+        return self._state
+
+    def action_mask(self, agent):
+        return self._mask[self.possible_agents.index(agent)]
+
+    def observation_shape(self):
+        return (self.spec["obs_dim"],)
+
+    def num_actions(self):
+        return self.spec["num_actions"]
+
+    def close(self):
+        """Sends `close` (best effort) and closes the connection."""
+        if self.conn.sock is not None:
+            try:
+                self.conn.request({"type": "close"})
+            except (OSError, CosearchError):
+                pass
+            self.conn.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,321 @@
+#include "scenarios/server/session.h"
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "des/error.h"
+#include "scenarios/tasks.h"
+
+namespace cosearch::scenarios::server {
+namespace {
+
+/// Per-reset options of a task beyond the scenario ("slots", "time_cost").
+struct TaskOptions {
+  int slots = 1000;
+  double time_cost = 0.0;
+};
+
+/// One servable task: how to build it and what its step info holds. A joint task is one
+/// more row here.
+struct TaskKind {
+  std::string_view name;
+  std::unique_ptr<learning::Task> (*make)(const Scenario&, const TaskOptions&);
+  /// Writes the step's "info" members (figures of the episode so far).
+  void (*info)(learning::Task&, JsonWriter&, std::vector<learning::Metric>& scratch);
+};
+
+void write_metrics(JsonWriter& w, const std::vector<learning::Metric>& metrics) {
+  for (const learning::Metric& m : metrics) w.key(m.name).value(m.value);
+}
+
+const std::array<TaskKind, 2> kTasks = {{
+    {"spectrum",
+     [](const Scenario& s, const TaskOptions& o) -> std::unique_ptr<learning::Task> {
+       return std::make_unique<SpectrumTask>(s, o.slots);
+     },
+     [](learning::Task& t, JsonWriter& w, std::vector<learning::Metric>& scratch) {
+       // The episode's figures so far: genie fraction (the mean of R_i / R_free,i, SPEC §5)
+       // and the mean sum rate.
+       t.episode_metrics(scratch);
+       write_metrics(w, scratch);
+     }},
+    {"search",
+     [](const Scenario& s, const TaskOptions& o) -> std::unique_ptr<learning::Task> {
+       return std::make_unique<SearchTask>(s, o.time_cost);
+     },
+     [](learning::Task& t, JsonWriter& w, std::vector<learning::Metric>&) {
+       const mission::EpisodeSummary s = static_cast<SearchTask&>(t).mission().summary();
+       w.key("coverage").value(s.final_coverage).key("cycles").value(s.cycles);
+       w.key("targets_found").value(s.targets_found);
+     }},
+}};
+
+constexpr std::array<std::string_view, kTasks.size()> kTaskNames = {"spectrum", "search"};
+
+void append_override_value(const JsonView& v, std::string_view key, std::string& out) {
+  if (v.is_string()) {
+    out.append(v.string());
+  } else if (v.is_bool()) {
+    out.append(v.boolean() ? "true" : "false");
+  } else if (v.is_number()) {
+    const double x = v.number();
+    if (x == std::floor(x) && std::fabs(x) < 1e15) {
+      fmt::format_to(std::back_inserter(out), "{}", static_cast<std::int64_t>(x));
+    } else {
+      fmt::format_to(std::back_inserter(out), "{}", x);
+    }
+  } else {
+    throw ProtocolError(fmt::format("override \"{}\": the value must be a string, number or bool",
+                                    key));
+  }
+}
+
+std::uint64_t parse_seed(const JsonView& v) {
+  if (v.is_string()) {
+    // Full 64-bit seeds travel as decimal text (JSON numbers are exact only up to 2^53).
+    const std::string_view s = v.string();
+    std::uint64_t x = 0;
+    if (s.empty() || s.size() > 20) throw ProtocolError("seed: expected decimal digits");
+    for (const char c : s) {
+      if (c < '0' || c > '9') throw ProtocolError("seed: expected decimal digits");
+      const auto d = static_cast<std::uint64_t>(c - '0');
+      if (x > (std::numeric_limits<std::uint64_t>::max() - d) / 10) {
+        throw ProtocolError("seed: larger than 2^64 - 1");
+      }
+      x = x * 10 + d;
+    }
+    return x;
+  }
+  return static_cast<std::uint64_t>(v.integer("seed", 0, std::int64_t{1} << 53));
+}
+
+}  // namespace
+
+std::span<const std::string_view> served_tasks() { return kTaskNames; }
+
+Session::Session(const ServeConfig& config) : config_{config} {}
+Session::~Session() = default;
+
+bool Session::handle(std::span<const std::uint8_t> payload, MessageWriter& out) {
+  try {
+    decode_message(payload, request_);
+    return dispatch(request_, out);
+  } catch (const ProtocolError& e) {
+    out.error(e.what(), /*fatal=*/false);
+  } catch (const InputError& e) {
+    out.error(e.what(), /*fatal=*/false);
+  } catch (const std::exception& e) {
+    // A task failing inside its step leaves its state unknown: end the episode.
+    running_ = ended_ = false;
+    out.error(fmt::format("internal error: {}", e.what()), /*fatal=*/false);
+  }
+  return true;
+}
+
+bool Session::dispatch(const Message& request, MessageWriter& out) {
+  const JsonView h = request.header();
+  switch (request.type) {
+    case MessageType::kHello: {
+      JsonView v = h;
+      if (h.find("version", v) && v.integer("version", 0, 1 << 30) != kProtocolVersion) {
+        throw ProtocolError(fmt::format("protocol version {} is not supported (this server "
+                                        "speaks version {})", v.number(), kProtocolVersion));
+      }
+      out.begin("hello");
+      out.header().key("version").value(kProtocolVersion).key("server").value("cosearch");
+      out.header().key("tasks").begin_array();
+      for (const std::string_view t : kTaskNames) out.header().value(t);
+      out.header().end_array();
+      out.header().key("max_message").value(static_cast<std::uint64_t>(config_.max_message));
+      out.finish();
+      return true;
+    }
+    case MessageType::kReset:
+      reset(request, out);
+      return true;
+    case MessageType::kStep:
+      step(request, out);
+      return true;
+    case MessageType::kClose:
+      running_ = ended_ = false;
+      out.begin("close");
+      out.finish();
+      return false;
+  }
+  return true;
+}
+
+void Session::reset(const Message& request, MessageWriter& out) {
+  const JsonView h = request.header();
+  JsonView v = h;
+  int kind = task_kind_;
+  if (h.find("task", v)) {
+    if (!v.is_string()) throw ProtocolError("reset: \"task\" must be a string");
+    kind = -1;
+    for (std::size_t k = 0; k < kTasks.size(); ++k) {
+      if (v.string() == kTasks[k].name) kind = static_cast<int>(k);
+    }
+    if (kind < 0) {
+      throw ProtocolError(fmt::format("reset: unknown task \"{}\" (served: {})", v.string(),
+                                      fmt::join(kTaskNames, ", ")));
+    }
+  } else if (kind < 0) {
+    throw ProtocolError("reset: the first reset must name a \"task\"");
+  }
+  TaskOptions opt;
+  opt.slots = config_.spectrum_slots;
+  if (h.find("slots", v)) opt.slots = static_cast<int>(v.integer("reset: slots", 1, 10'000'000));
+  if (h.find("time_cost", v)) {
+    if (!v.is_number()) throw ProtocolError("reset: \"time_cost\" must be a number");
+    opt.time_cost = v.number();
+  }
+  // The key that decides whether the current task instance can be reused.
+  key_scratch_.clear();
+  fmt::format_to(std::back_inserter(key_scratch_), "{}\n{}\n{}\n", kind, opt.slots, opt.time_cost);
+  JsonView ov = h;
+  const bool has_overrides = h.find("overrides", ov);
+  if (has_overrides) {
+    if (!ov.is_object()) throw ProtocolError("reset: \"overrides\" must be an object");
+    for (std::uint32_t i = 0; i < ov.size(); ++i) {
+      const std::string_view key = ov.key_at(i, v);
+      key_scratch_.append(key);
+      key_scratch_.push_back('=');
+      append_override_value(v, key, key_scratch_);
+      key_scratch_.push_back('\n');
+    }
+  }
+  // The seed is read before anything changes, so a bad seed leaves the session as it was.
+  std::uint64_t seed = 0;
+  const bool has_seed = h.find("seed", v);
+  if (has_seed) seed = parse_seed(v);
+
+  running_ = ended_ = false;
+  if (!task_ || key_scratch_ != task_key_) {
+    task_.reset();
+    task_key_.clear();
+    overrides_ = config_.overrides;
+    if (has_overrides) {
+      for (std::uint32_t i = 0; i < ov.size(); ++i) {
+        const std::string_view key = ov.key_at(i, v);
+        Override o{std::string(key), {}};
+        append_override_value(v, key, o.value);
+        overrides_.push_back(std::move(o));
+      }
+    }
+    const Scenario sc = config_.scenario_text.empty()
+                            ? Scenario::defaults(overrides_)
+                            : Scenario::parse(config_.scenario_text, config_.scenario_name, overrides_);
+    task_ = kTasks[static_cast<std::size_t>(kind)].make(sc, opt);
+    task_kind_ = kind;
+    task_key_ = key_scratch_;
+    base_seed_ = sc.run.seed;
+  }
+  // Without a seed, episode k of this session uses the scenario's run.seed + k.
+  if (!has_seed) seed = base_seed_ + episodes_;
+  task_->reset(seed);
+  spec_ = task_->spec();
+  const auto n = static_cast<std::size_t>(spec_.num_agents);
+  actions_.resize(n);
+  rewards_.resize(n);
+  mask_.resize(static_cast<std::size_t>(spec_.num_actions));
+  running_ = true;
+  step_ = 0;
+  ++episodes_;
+
+  out.begin("reset");
+  JsonWriter& w = out.header();
+  w.key("task").value(kTasks[static_cast<std::size_t>(kind)].name);
+  w.key("seed").value(seed).key("episode").value(episodes_ - 1);
+  w.key("spec").begin_object();
+  w.key("num_agents").value(spec_.num_agents).key("obs_dim").value(spec_.obs_dim);
+  w.key("state_dim").value(spec_.state_dim).key("num_actions").value(spec_.num_actions);
+  w.key("max_steps").value(spec_.max_steps);
+  w.key("obs_map").begin_array().value(spec_.obs_map.height).value(spec_.obs_map.width).value(spec_.obs_map.channels).end_array();
+  w.key("state_map").begin_array().value(spec_.state_map.height).value(spec_.state_map.width).value(spec_.state_map.channels).end_array();
+  w.end_object();
+  write_arrays(out);
+  out.finish();
+}
+
+void Session::step(const Message& request, MessageWriter& out) {
+  if (!task_ || (!running_ && !ended_)) {
+    throw ProtocolError("step before reset: send a reset first");
+  }
+  if (ended_) {
+    throw ProtocolError(fmt::format("step after the episode ended (at step {}): send a reset",
+                                    step_));
+  }
+  const JsonView h = request.header();
+  JsonView a = h;
+  if (!h.find("actions", a) || !a.is_array()) {
+    throw ProtocolError("step: \"actions\" must be a list with one action per agent");
+  }
+  if (a.size() != static_cast<std::uint32_t>(spec_.num_agents)) {
+    throw ProtocolError(fmt::format("step: wrong number of actions: got {}, the task has {} agents",
+                                    a.size(), spec_.num_agents));
+  }
+  // Validate every action before touching the task, so an invalid step changes nothing.
+  std::uint32_t i = 0;
+  for (JsonView e = a.at(0); i < a.size(); ++i) {
+    if (i > 0) e = a.at(i);
+    if (!e.is_number() || e.number() != std::floor(e.number())) {
+      throw ProtocolError(fmt::format("step: agent {}: the action must be an integer", i));
+    }
+    const double x = e.number();
+    if (x < 0 || x >= spec_.num_actions) {
+      throw ProtocolError(fmt::format("step: agent {}: action {} out of range [0, {})", i, x,
+                                      spec_.num_actions));
+    }
+    const int act = static_cast<int>(x);
+    task_->action_mask(static_cast<int>(i), mask_);
+    if (!mask_[static_cast<std::size_t>(act)]) {
+      throw ProtocolError(fmt::format("step: agent {}: action {} is masked (not allowed now)", i, act));
+    }
+    actions_[i] = act;
+  }
+  const learning::StepOutcome outcome = task_->step(actions_, rewards_);
+  ++step_;
+  if (outcome.done()) {
+    running_ = false;
+    ended_ = true;
+  }
+  out.begin("step");
+  JsonWriter& w = out.header();
+  w.key("step").value(step_).key("terminated").value(outcome.terminated);
+  w.key("truncated").value(outcome.truncated);
+  write_info(out);
+  if (outcome.done()) {
+    task_->episode_metrics(metrics_);
+    w.key("metrics").begin_object();
+    write_metrics(w, metrics_);
+    w.end_object();
+  }
+  const auto n = static_cast<std::uint32_t>(spec_.num_agents);
+  const auto r = out.add_f32("reward", {n});
+  std::copy(rewards_.begin(), rewards_.end(), r.begin());
+  write_arrays(out);
+  out.finish();
+}
+
+void Session::write_info(MessageWriter& out) {
+  out.header().key("info").begin_object();
+  kTasks[static_cast<std::size_t>(task_kind_)].info(*task_, out.header(), metrics_);
+  out.header().end_object();
+}
+
+void Session::write_arrays(MessageWriter& out) {
+  const auto n = static_cast<std::uint32_t>(spec_.num_agents);
+  const auto d = static_cast<std::uint32_t>(spec_.obs_dim);
+  const auto m = static_cast<std::uint32_t>(spec_.num_actions);
+  const auto obs = out.add_f32("obs", {n, d});
+  for (std::uint32_t i = 0; i < n; ++i) task_->observation(static_cast<int>(i), obs.subspan(i * d, d));
+  const auto mask = out.add_u8("mask", {n, m});
+  for (std::uint32_t i = 0; i < n; ++i) task_->action_mask(static_cast<int>(i), mask.subspan(i * m, m));
+  const auto st = out.add_f32("state", {static_cast<std::uint32_t>(spec_.state_dim)});
+  task_->state(st);
+}
+
+}  // namespace cosearch::scenarios::server

@@ -1,0 +1,20 @@
+# `cosearch serve` (scenarios/server): protocol, session state machine, the server over TCP
+# with a C++ client, and the Python client end to end and under load. Label: server.
+add_library(cosearch::server ALIAS cosearch_scenarios)
+cosearch_add_test(server protocol LABELS server)
+cosearch_add_test(server session LABELS server)
+cosearch_add_test(server tcp LABELS server)
+
+# The in-process side of the Python tests (same task construction and action rule).
+add_executable(server_reference reference_main.cpp)
+target_link_libraries(server_reference PRIVATE cosearch::scenarios cosearch_warnings)
+set_target_properties(server_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+# Python tests run with Debian's interpreter (it has numpy).
+set(COSEARCH_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy for the server tests")
+foreach(script python_e2e load)
+  add_test(NAME server_${script}
+    COMMAND ${COSEARCH_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script}_test.py
+      $<TARGET_FILE:cosearch> $<TARGET_FILE:server_reference> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(server_${script} PROPERTIES LABELS server TIMEOUT 60)
+endforeach()
