@@ -8,6 +8,8 @@
 // the bytes of all weights over that bandwidth.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <ctime>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -25,6 +27,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+// CPU seconds of this process (all threads): on a shared machine, the one-thread figures per
+// CPU second show the speed with the core to ourselves.
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // Best of `trials` read passes over a 256 MB array (well beyond the last-level cache), split
@@ -122,15 +131,18 @@ int bench_learner(const BenchOptions& options) {
       const bool big = !sh.task.obs_map.empty();
       const int reps = options.quick ? (big ? 5 : 2000) : (big ? 40 : 20000);
       for (int w = 0; w < std::max(2, reps / 10); ++w) ppo.act(batch, actions, logp, values);
-      double best = 1e30;
+      double best = 1e30, best_cpu = 1e30;
       for (int trial = 0; trial < trials; ++trial) {
         const auto t0 = Clock::now();
+        const double c0 = cpu_seconds();
         for (int r = 0; r < reps; ++r) ppo.act(batch, actions, logp, values);
         best = std::min(best, seconds_since(t0) / reps);
+        best_cpu = std::min(best_cpu, (cpu_seconds() - c0) / reps);
       }
       const double step_macs =
           static_cast<double>(n) * static_cast<double>(ppo.actor(0).forward_macs() + ppo.critic(0).forward_macs());
       report.add(sh.name + "/rollout" + suffix, "latency_us", best * 1e6, "us");
+      if (t == 1) report.add(sh.name + "/rollout" + suffix, "cpu_latency_us", best_cpu * 1e6, "CPU us");
       report.add(sh.name + "/rollout" + suffix, "gflops", 2 * step_macs / best / 1e9, "GFLOP/s");
       if (big) {
         const double bytes = 4.0 * n *
@@ -157,11 +169,13 @@ int bench_learner(const BenchOptions& options) {
       }
       learner.update(roll);  // warm-up: sizes every workspace
       const int ureps = big ? 1 : (options.quick ? 3 : 10);
-      double ubest = 1e30;
+      double ubest = 1e30, ubest_cpu = 1e30;
       for (int trial = 0; trial < (big ? std::min(trials, 3) : trials); ++trial) {
         const auto t0 = Clock::now();
+        const double c0 = cpu_seconds();
         for (int r = 0; r < ureps; ++r) learner.update(roll);
         ubest = std::min(ubest, seconds_since(t0) / ureps);
+        ubest_cpu = std::min(ubest_cpu, (cpu_seconds() - c0) / ureps);
       }
       const double sample_epochs = static_cast<double>(sh.update_steps) * n * cfg.epochs;
       const double per_sample_macs = static_cast<double>(
@@ -170,12 +184,17 @@ int bench_learner(const BenchOptions& options) {
       const double sps = sample_epochs / ubest;
       report.add(sh.name + "/update" + suffix, "samples_per_s", sps, "agent-sample-epochs/s");
       report.add(sh.name + "/update" + suffix, "gflops", 2 * per_sample_macs * sps / 1e9, "GFLOP/s");
+      if (t == 1) {
+        report.add(sh.name + "/update" + suffix, "samples_per_cpu_s", sample_epochs / ubest_cpu,
+                   "agent-sample-epochs/CPU-s");
+      }
     }
   }
   learning::set_num_threads(1);
   report.note("rollout = Ppo::act for 3 agents at batch 1; update = Ppo::update, 1 minibatch; "
               "search update batch = " + std::to_string(shapes(options.quick)[1].update_steps) +
-              " steps x 3 agents");
+              " steps x 3 agents; best of several trials, wall clock (cpu_*: per CPU second, "
+              "1 thread)");
   return 0;
 }
 
