@@ -49,12 +49,16 @@ class Reply:
 class Connection:
     """The framing layer: sends request headers, receives and decodes replies."""
 
-    def __init__(self, host="127.0.0.1", port=5555, timeout=60.0):
+    def __init__(self, host="127.0.0.1", port=5555, timeout=60.0, op_timeout=None):
         self.sock = socket.create_connection((host, port), timeout=timeout)
         self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        # Blocking mode after connecting: a socket with a timeout polls before every send and
+        # receive, two extra system calls per step. op_timeout (seconds) brings them back.
+        self.sock.settimeout(op_timeout)
         self._buf = bytearray(1 << 16)
         self._view = memoryview(self._buf)
         self._have = 0
+        self._layouts = {}
 
     def send_header(self, header_bytes):
         """Sends one request whose header is the JSON text `header_bytes` (bytes)."""
@@ -95,27 +99,44 @@ class Connection:
         self._have = rest
         return payload
 
+    def _layout(self, text):
+        """(name, dtype, count, offset, shape) per array of an "arrays" JSON list, cached: a
+        task's replies repeat the same layout every step."""
+        layout = self._layouts.get(text)
+        if layout is None:
+            layout = []
+            for a in json.loads(text):
+                count = 1
+                for s in a["shape"]:
+                    count *= s
+                layout.append((a["name"], _DTYPES[a["dtype"]], count, a["offset"], tuple(a["shape"])))
+            if len(self._layouts) < 64:
+                self._layouts[text] = layout
+        return layout
+
     def recv(self):
         """The next reply, decoded; raises CosearchError for an error reply."""
         payload = self.recv_payload()
         hlen = _U32.unpack_from(payload, 0)[0]
-        header = json.loads(payload[4 : 4 + hlen])
+        base = 4 + hlen
+        # The server writes "arrays" last: parse the rest, and the array list through the cache.
+        cut = payload.rfind(b',"arrays":[', 4, base)
+        if cut < 0:
+            header = json.loads(payload[4:base])
+            layout = self._layout(json.dumps(header.pop("arrays", [])).encode())
+        else:
+            header = json.loads(payload[4:cut] + b"}")
+            end = payload.rindex(b"]", cut, base) + 1
+            layout = self._layout(bytes(payload[cut + 10 : end]))
         if header.get("type") == "error":
             fatal = bool(header.get("fatal"))
             if fatal:
                 self.close()
             raise CosearchError(header.get("error", "error"), fatal)
         arrays = {}
-        base = 4 + hlen
-        for a in header.get("arrays", ()):
-            dt = _DTYPES[a["dtype"]]
-            shape = a["shape"]
-            count = 1
-            for s in shape:
-                count *= s
-            arrays[a["name"]] = np.frombuffer(
-                payload, dtype=dt, count=count, offset=base + a["offset"]
-            ).reshape(shape)
+        for name, dt, count, off, shape in layout:
+            a = np.frombuffer(payload, dtype=dt, count=count, offset=base + off)
+            arrays[name] = a.reshape(shape) if len(shape) != 1 else a
         return Reply(header, arrays)
 
     def request(self, header):
@@ -137,14 +158,15 @@ class CosearchEnv:
     task: "spectrum" or "search" (see `hello`'s task list). seed: the first reset's seed
     (None: the scenario's run.seed + episode index). overrides: scenario overrides for this
     environment, e.g. {"uav.count": 3, "run.max_cycles": 50}. slots: spectrum episode length;
-    time_cost: the search task's per-cycle cost.
+    time_cost: the search task's per-cycle cost. timeout: for connecting; op_timeout: for
+    each reply (None: wait as long as the server takes).
     """
 
     metadata = {"name": "cosearch", "is_parallelizable": True}
 
     def __init__(self, host="127.0.0.1", port=5555, task="spectrum", seed=None, overrides=None,
-                 slots=None, time_cost=None, timeout=60.0):
-        self.conn = Connection(host, port, timeout)
+                 slots=None, time_cost=None, timeout=60.0, op_timeout=None):
+        self.conn = Connection(host, port, timeout, op_timeout)
         hello = self.conn.request({"type": "hello", "version": PROTOCOL_VERSION}).header
         self.server_tasks = list(hello["tasks"])
         self.max_message = hello.get("max_message")

@@ -10,6 +10,7 @@
 
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/redirect_error.hpp>
@@ -46,6 +47,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
         idle_{idle},
         open_{open} {
     ++open_;
+    socket_.non_blocking(true);
     in_.resize(kInitialBuffer);
   }
   ~Connection() { --open_; }
@@ -59,9 +61,19 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
  private:
   asio::awaitable<void> send(std::span<const std::uint8_t> frame) {
+    // A reply almost always fits the socket's send buffer: write it at once (the socket is
+    // non-blocking), sparing a trip through the scheduler per step; wait only for the rest.
+    boost::system::error_code ec;
+    std::size_t done = socket_.write_some(asio::buffer(frame.data(), frame.size()), ec);
+    if (ec == asio::error::would_block || ec == asio::error::try_again) {
+      done = 0;
+    } else if (ec) {
+      throw boost::system::system_error(ec);
+    }
+    if (done == frame.size()) co_return;
     writing_ = true;
     deadline_ = Clock::now() + idle_;  // a client that stops reading times out as well
-    co_await asio::async_write(socket_, asio::buffer(frame.data(), frame.size()),
+    co_await asio::async_write(socket_, asio::buffer(frame.data() + done, frame.size() - done),
                                asio::use_awaitable);
     writing_ = false;
   }
@@ -156,21 +168,39 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
 }  // namespace
 
+// One io_context per pool thread (Asio's io_context-per-thread pattern): a connection lives on
+// one thread, so a step costs no hand-off between threads (futex wake-ups cost more than the
+// spectrum step itself). Connections are dealt out round-robin; each still runs on a strand.
 struct Server::Impl {
+  explicit Impl(int threads) : contexts{make_contexts(threads)} {
+    for (auto& c : contexts) work.emplace_back(asio::make_work_guard(*c));
+  }
+  static std::vector<std::unique_ptr<asio::io_context>> make_contexts(int threads) {
+    std::vector<std::unique_ptr<asio::io_context>> v;
+    for (int t = 0; t < threads; ++t) {
+      v.push_back(std::make_unique<asio::io_context>(/*concurrency_hint=*/1));
+    }
+    return v;
+  }
+  // Declared before the contexts: the connections that the contexts destroy last use them.
   ServerOptions options;
   ServeConfig config;
-  asio::io_context ctx;
-  tcp::acceptor acceptor{ctx};
   std::atomic<std::size_t> open{0};
   std::atomic<std::uint64_t> accepted{0};
   std::atomic<bool> stopping{false};
+  std::vector<std::unique_ptr<asio::io_context>> contexts;
+  std::vector<asio::executor_work_guard<asio::io_context::executor_type>> work;
+  asio::io_context& ctx = *contexts.front();  // the acceptor's and the signals'
+  tcp::acceptor acceptor{ctx};
+  std::size_t next_context = 0;
 
   asio::awaitable<void> accept_loop() {
     const auto idle = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(options.idle_timeout_s));
     asio::steady_timer backoff(ctx);
     for (;;) {
-      tcp::socket socket(asio::make_strand(ctx));
+      asio::io_context& home = *contexts[next_context++ % contexts.size()];
+      tcp::socket socket(asio::make_strand(home));
       boost::system::error_code ec;
       co_await acceptor.async_accept(socket, asio::redirect_error(asio::use_awaitable, ec));
       if (ec) {
@@ -192,12 +222,19 @@ struct Server::Impl {
   }
 };
 
-Server::Server(const ServerOptions& options, ServeConfig config) : impl_{std::make_unique<Impl>()} {
+namespace {
+int checked_threads(int threads) {
+  if (threads < 1 || threads > 256) {
+    throw InputError("", "--threads", std::to_string(threads), "must be in [1, 256]");
+  }
+  return threads;
+}
+}  // namespace
+
+Server::Server(const ServerOptions& options, ServeConfig config)
+    : impl_{std::make_unique<Impl>(checked_threads(options.threads))} {
   impl_->options = options;
   impl_->config = std::move(config);
-  if (options.threads < 1 || options.threads > 256) {
-    throw InputError("", "--threads", std::to_string(options.threads), "must be in [1, 256]");
-  }
   if (!(options.idle_timeout_s > 0) || options.idle_timeout_s > 1e6) {
     throw InputError("", "--idle-timeout", fmt::format("{}", options.idle_timeout_s),
                      "must be in (0, 1e6] seconds");
@@ -242,7 +279,9 @@ void Server::run(bool handle_signals) {
   }
   asio::co_spawn(impl_->ctx, impl_->accept_loop(), asio::detached);
   std::vector<std::thread> pool;
-  for (int t = 1; t < impl_->options.threads; ++t) pool.emplace_back([this] { impl_->ctx.run(); });
+  for (std::size_t t = 1; t < impl_->contexts.size(); ++t) {
+    pool.emplace_back([this, t] { impl_->contexts[t]->run(); });
+  }
   impl_->ctx.run();
   for (std::thread& t : pool) t.join();
 }
@@ -252,7 +291,7 @@ void Server::stop() {
   asio::post(impl_->ctx, [this] {
     boost::system::error_code ec;
     impl_->acceptor.close(ec);
-    impl_->ctx.stop();
+    for (auto& c : impl_->contexts) c->stop();
   });
 }
 
