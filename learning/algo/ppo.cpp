@@ -441,6 +441,13 @@ PpoStats Ppo::update(const Rollout& r) {
       update_critic(task / 2, batches_[k], critic_work_[k], part[static_cast<std::size_t>(task)]);
     }
   }
+  if (!cfg_.actor.conv_channels.empty() || !cfg_.critic.conv_channels.empty()) {
+    // Conv networks keep ~150 MB of activations per network and 500 samples: give them back
+    // (their allocation is cheap next to the update); small networks keep theirs.
+    batches_.clear();
+    actor_work_.clear();
+    critic_work_.clear();
+  }
   PpoStats stats;
   for (const PpoStats& p : part) {
     stats.policy_loss += p.policy_loss;
