@@ -7,8 +7,10 @@
 # COSEARCH_BINARY defaults to build/bin/cosearch (build it first:
 # cmake -S . -B build -G Ninja && ninja -C build cosearch); DB defaults to
 # ${TMPDIR:-/tmp}/cosearch-example/results.db and is recreated. About a minute on 2 cores.
-# The training curves (Fig. 7, 10) need `cosearch train` runs in the database; until they
-# exist the report lists them under "Not drawn".
+# Fig. 7 comes from a short spectrum training: MAPPO and IPPO, two seeds, 100 episodes of
+# 1000 slots (the paper trains 1000 episodes; QMIX and IQL take minutes for 100 episodes on
+# 2 cores and are left out). The search training (Fig. 10) takes minutes per few episodes and
+# is left out too, so the report lists it under "Not drawn".
 set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$src/build/bin/cosearch}
@@ -22,6 +24,18 @@ run() {
   echo "+ cosearch run scenarios/paper.ini $*"
   "$bin" run scenarios/paper.ini --db "$db" --quiet "$@" > /dev/null
 }
+
+# Spectrum reward per training episode (Fig. 7). Rollouts stay in memory (--trace-store
+# memory): the curve goes to the database, the rollouts need not.
+dir=$(dirname "$db")
+for algo in mappo ippo; do
+  for seed in 1 2; do
+    train=(spectrum scenarios/paper.ini --algo "$algo" --seed "$seed" --episodes 100 --slots 1000)
+    echo "+ cosearch train ${train[*]} --trace-store memory"
+    "$bin" train "${train[@]}" --trace-store memory --db "$db" \
+      --out "$dir/spectrum-$algo-$seed.ckpt" --quiet > /dev/null
+  done
+done
 
 # Throughput and cycles to completion vs. jammer count: 0..6 jammers x 4 spectrum policies x 3
 # seeds, greedy search (sweeps first, so the single runs below are the latest of each policy).

@@ -208,7 +208,7 @@ class Report:
             mean = np.array([r["mean_reward"] for r in a], dtype=float)
             lo = np.array([r["min_reward"] for r in a], dtype=float)
             hi = np.array([r["max_reward"] for r in a], dtype=float)
-            w = max(1, len(ep) // 50)  # a moving average over ~2% of the episodes
+            w = len(ep) // 50 if len(ep) >= 250 else 1  # long runs: average over 2% of them
             if w > 1:
                 k = np.ones(w) / w
                 mean, lo, hi = (np.convolve(v, k, mode="valid") for v in (mean, lo, hi))
@@ -221,7 +221,7 @@ class Report:
             if seeds > 1:
                 ax.fill_between(ep, lo, hi, color=colour, alpha=0.2, lw=0)
             if w > 1:
-                notes.append(f"{algo}: moving average over {w} episodes")
+                notes.append(f"{algo.upper()} {w}")
         ax.set_xlabel("training episode")
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_ylabel(ylabel)
@@ -231,9 +231,10 @@ class Report:
         ax.set_title(title, fontsize=11)
         f.file = self.save(fig, file)
         f.runs = sorted({r["run_id"] for r in runs})
-        f.caption = (f"Return of each training episode per algorithm, mean over the training "
-                     f"runs (seeds) with the band from the lowest to the highest seed"
-                     f"{'; ' + '; '.join(notes) if notes else ''}.")
+        f.caption = ("Return of each training episode per algorithm, mean over the training "
+                     "runs (seeds) with the band from the lowest to the highest seed"
+                     + (f"; moving average over episodes ({', '.join(notes)})" if notes else "")
+                     + ".")
         return f
 
     # -- Fig. 8: the channel grid of four slots -------------------------------------------
@@ -922,12 +923,14 @@ class Report:
         out = ["| runs | kind | scenario | overrides | seed | revision | spectrum / search | "
                "trace | status |", "|---|---|---|---|---|---|---|---|---|"]
         batches: dict[str, list[dict]] = {}
+        def grouped(r: dict) -> bool:  # a sweep's runs share a line (a training run has one)
+            return bool(r["batch"]) and r["kind"] != "train"
         for r in self.runs.values():
-            if r["batch"]:
+            if grouped(r):
                 batches.setdefault(r["batch"], []).append(r)
         shown = set()
         for rid, r in sorted(self.runs.items()):
-            if r["batch"]:
+            if grouped(r):
                 if r["batch"] in shown:
                     continue
                 shown.add(r["batch"])
@@ -944,9 +947,10 @@ class Report:
                            f"`{r['git_revision']}` | {', '.join(pols)} | {r['trace_level']} | "
                            f"{status} |")
             else:
-                out.append(f"| {rid} | {r['kind']} | `{r['scenario_path']}` | "
-                           f"{r['overrides'] or ''} | {r['seed']} | `{r['git_revision']}` | "
-                           f"{r['spectrum_policy']} / {r['search_policy']} | "
+                what = r["overrides"] or (f"({r['label']})" if r["label"] else "")
+                out.append(f"| {rid} | {r['kind']} | `{r['scenario_path']}` | {what} | "
+                           f"{r['seed']} | `{r['git_revision']}` | "
+                           f"{r['spectrum_policy'] or '–'} / {r['search_policy'] or '–'} | "
                            f"{r['trace_level']} | {r['status']} |")
         return out
 
