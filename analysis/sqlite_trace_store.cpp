@@ -25,27 +25,51 @@ CREATE TABLE IF NOT EXISTS trace_steps(
   PRIMARY KEY (trace, rollout, t, env)) WITHOUT ROWID;
 )sql";
 
-/// Delta blob: [u32 n][i32 index x n][f32 value x n].
-void encode(const learning::Delta& d, std::string& out) {
+// Vector blobs start with a tag byte:
+//   'D' delta against the previous step: [u32 n][i32 index x n][f32 value x n];
+//   'R' raw: [f32 x width] (when most entries changed, as RSSI with fading does);
+//   'O' the state equals the agents' observations concatenated (SPEC §5's spectrum state):
+//       nothing else is stored.
+constexpr char kDelta = 'D', kRaw = 'R', kObsConcat = 'O';
+
+void encode(const learning::Delta& d, const float* cur, std::size_t width, std::string& out) {
   const auto n = static_cast<std::uint32_t>(d.index.size());
-  out.resize(4 + 8 * static_cast<std::size_t>(n));
-  std::memcpy(out.data(), &n, 4);
-  std::memcpy(out.data() + 4, d.index.data(), 4 * static_cast<std::size_t>(n));
-  std::memcpy(out.data() + 4 + 4 * static_cast<std::size_t>(n), d.value.data(), 4 * static_cast<std::size_t>(n));
+  if (8 * static_cast<std::size_t>(n) + 4 >= 4 * width) {
+    out.resize(1 + 4 * width);
+    out[0] = kRaw;
+    std::memcpy(out.data() + 1, cur, 4 * width);
+    return;
+  }
+  out.resize(1 + 4 + 8 * static_cast<std::size_t>(n));
+  out[0] = kDelta;
+  std::memcpy(out.data() + 1, &n, 4);
+  std::memcpy(out.data() + 5, d.index.data(), 4 * static_cast<std::size_t>(n));
+  std::memcpy(out.data() + 5 + 4 * static_cast<std::size_t>(n), d.value.data(), 4 * static_cast<std::size_t>(n));
 }
 
-void decode(const void* blob, int bytes, learning::Delta& d) {
+/// Applies a blob to `inout` (which holds the previous step's vector).
+void decode(const void* blob, int bytes, float* inout, std::size_t width, learning::Delta& d) {
+  const auto* p = static_cast<const char*>(blob);
+  if (bytes < 1) throw learning::Error("trace store: corrupt vector blob");
+  if (p[0] == kRaw) {
+    if (static_cast<std::size_t>(bytes) != 1 + 4 * width) throw learning::Error("trace store: corrupt raw blob");
+    std::memcpy(inout, p + 1, 4 * width);
+    return;
+  }
   std::uint32_t n = 0;
-  if (bytes < 4) throw learning::Error("trace store: corrupt delta blob");
-  std::memcpy(&n, blob, 4);
-  if (static_cast<std::size_t>(bytes) != 4 + 8 * static_cast<std::size_t>(n)) {
+  if (p[0] != kDelta || bytes < 5) throw learning::Error("trace store: corrupt delta blob");
+  std::memcpy(&n, p + 1, 4);
+  if (static_cast<std::size_t>(bytes) != 5 + 8 * static_cast<std::size_t>(n)) {
     throw learning::Error("trace store: corrupt delta blob");
   }
   d.index.resize(n);
   d.value.resize(n);
-  const auto* p = static_cast<const char*>(blob) + 4;
-  std::memcpy(d.index.data(), p, 4 * static_cast<std::size_t>(n));
-  std::memcpy(d.value.data(), p + 4 * static_cast<std::size_t>(n), 4 * static_cast<std::size_t>(n));
+  std::memcpy(d.index.data(), p + 5, 4 * static_cast<std::size_t>(n));
+  std::memcpy(d.value.data(), p + 5 + 4 * static_cast<std::size_t>(n), 4 * static_cast<std::size_t>(n));
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (d.index[k] < 0 || static_cast<std::size_t>(d.index[k]) >= width) throw learning::Error("trace store: delta index out of range");
+  }
+  learning::apply_delta(d, {inout, width});
 }
 
 template <class T>
@@ -136,12 +160,17 @@ std::int64_t SqliteTraceStore::write_rollout(const learning::Rollout& r) {
         const float* prev_obs = t == 0 ? zero_obs.data()
                                        : r.obs.data() + r.agent_index(t - 1, e, 0) * static_cast<std::size_t>(s.obs_dim);
         learning::encode_delta({prev_obs, obs_w}, {obs, obs_w}, d);
-        encode(d, blob);
+        encode(d, obs, obs_w, blob);
         sqlite3_bind_blob(st.raw(), 5, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
         const float* state = r.state.data() + ei * state_w;
-        const float* prev_state = t == 0 ? zero_state.data() : r.state.data() + r.env_index(t - 1, e) * state_w;
-        learning::encode_delta({prev_state, state_w}, {state, state_w}, d);
-        encode(d, blob);
+        if (state_w == obs_w && std::memcmp(state, obs, 4 * state_w) == 0) {
+          blob.assign(1, kObsConcat);
+        } else {
+          const float* prev_state =
+              t == 0 ? zero_state.data() : r.state.data() + r.env_index(t - 1, e) * state_w;
+          learning::encode_delta({prev_state, state_w}, {state, state_w}, d);
+          encode(d, state, state_w, blob);
+        }
         sqlite3_bind_blob(st.raw(), 6, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
         bind_array(st, 7, r.mask.data() + ai * static_cast<std::size_t>(s.num_actions), mask_w);
         bind_array(st, 8, r.action.data() + ai, n);
@@ -220,12 +249,16 @@ void SqliteTraceStore::read_rollout(std::int64_t id, learning::Rollout& out) con
     const std::size_t ai = out.agent_index(t, e, 0);
     float* obs = out.obs.data() + ai * static_cast<std::size_t>(s.obs_dim);
     if (t > 0) std::memcpy(obs, out.obs.data() + out.agent_index(t - 1, e, 0) * static_cast<std::size_t>(s.obs_dim), obs_w * sizeof(float));
-    decode(sqlite3_column_blob(st.raw(), 2), sqlite3_column_bytes(st.raw(), 2), d);
-    learning::apply_delta(d, {obs, obs_w});
+    decode(sqlite3_column_blob(st.raw(), 2), sqlite3_column_bytes(st.raw(), 2), obs, obs_w, d);
     float* state = out.state.data() + ei * state_w;
-    if (t > 0) std::memcpy(state, out.state.data() + out.env_index(t - 1, e) * state_w, state_w * sizeof(float));
-    decode(sqlite3_column_blob(st.raw(), 3), sqlite3_column_bytes(st.raw(), 3), d);
-    learning::apply_delta(d, {state, state_w});
+    const auto* sb = static_cast<const char*>(sqlite3_column_blob(st.raw(), 3));
+    if (sqlite3_column_bytes(st.raw(), 3) == 1 && sb[0] == kObsConcat) {
+      if (state_w != obs_w) throw learning::Error("trace store: state reference of the wrong width");
+      std::memcpy(state, obs, 4 * state_w);
+    } else {
+      if (t > 0) std::memcpy(state, out.state.data() + out.env_index(t - 1, e) * state_w, state_w * sizeof(float));
+      decode(sb, sqlite3_column_bytes(st.raw(), 3), state, state_w, d);
+    }
     read_array(st, 4, out.mask.data() + ai * static_cast<std::size_t>(s.num_actions), mask_w);
     read_array(st, 5, out.action.data() + ai, n);
     read_array(st, 6, out.log_prob.data() + ai, n);

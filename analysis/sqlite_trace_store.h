@@ -12,7 +12,9 @@ namespace cosearch::analysis {
 /// The learner's rollouts as an event trace in the results database (learning::TraceStore).
 /// Table trace_rollouts holds one row per rollout (sizes, spec, final inputs); trace_steps one
 /// row per environment step: the agents' observations and the global state as deltas against
-/// the same environment's previous step (a search map costs the cells that changed), masks,
+/// the same environment's previous step (a search map costs the cells that changed), raw when
+/// most entries changed, and the state as a one-byte reference when it is the observations
+/// concatenated (the spectrum task's state, paper Eq. 39); masks,
 /// actions, log-probabilities, values, rewards and next values as little-endian arrays, the
 /// mean reward as a plain column for SQL, and the terminated / truncated flags. Each rollout
 /// is its own transaction, so an interrupted training keeps every rollout it finished.

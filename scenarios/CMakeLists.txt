@@ -34,6 +34,10 @@ cosearch_add_module(NAME scenarios
   DEPS ${COSEARCH_SCENARIO_DEPS}
   LIBS Boost::program_options Threads::Threads)
 
+# Runs store the build's revision (world.cpp); the CLI prints it with --version.
+set_source_files_properties(world.cpp PROPERTIES COMPILE_DEFINITIONS
+  "COSEARCH_GIT_REVISION=\"${COSEARCH_GIT_REVISION}\"")
+
 add_executable(cosearch main.cpp)
 target_link_libraries(cosearch PRIVATE cosearch::scenarios cosearch_warnings)
 target_compile_definitions(cosearch PRIVATE COSEARCH_VERSION="${PROJECT_VERSION}"

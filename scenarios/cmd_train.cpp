@@ -99,18 +99,17 @@ int cmd_train(const std::vector<std::string>& args) {
   cfg.threads = threads;
   cfg.checkpoint_path = out;
   cfg.save_every = save_every;
-  // SPEC §1/§5 learning rates and the paper's network shapes.
+  // SPEC §1/§5 learning rates and the paper's network shapes, from [learning].
+  const LearningConfig& lc = sc.learning;
   if (task == "spectrum") {
-    cfg.ppo.actor.hidden = {64, 64};
-    cfg.ppo.critic.hidden = {64, 64};
-    cfg.ppo.actor_lr = cfg.ppo.critic_lr = 5e-4;
+    cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = lc.spectrum_hidden;
+    cfg.ppo.actor_lr = lc.spectrum_actor_lr;
+    cfg.ppo.critic_lr = lc.spectrum_critic_lr;
   } else {
-    cfg.ppo.actor.conv_channels = {16, 32};
-    cfg.ppo.actor.hidden = {256, 128};
-    cfg.ppo.critic.conv_channels = {16, 32};
-    cfg.ppo.critic.hidden = {256, 128};
-    cfg.ppo.actor_lr = 5e-4;
-    cfg.ppo.critic_lr = 5e-3;
+    cfg.ppo.actor.conv_channels = cfg.ppo.critic.conv_channels = lc.search_conv;
+    cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = lc.search_hidden;
+    cfg.ppo.actor_lr = lc.search_actor_lr;
+    cfg.ppo.critic_lr = lc.search_critic_lr;
   }
   cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
   cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
@@ -141,7 +140,7 @@ int cmd_train(const std::vector<std::string>& args) {
   analysis::RunInfo info = make_run_info(sc, "train", task == "spectrum" ? algo : "perfect",
                                          task == "search" ? algo : "");
   info.episodes = episodes;
-  info.batch = trace;
+  info.seed = seed;
   info.label = fmt::format("train {} {}", task, algo);
   info.threads = threads;
   analysis::RunWriter writer(std::move(info));
@@ -149,6 +148,7 @@ int cmd_train(const std::vector<std::string>& args) {
   writer.add_param("algo", algo);
   writer.add_param("checkpoint", out);
   writer.add_param("trace_store", trace_store);
+  writer.add_param("trace", trace);
   if (task == "spectrum") writer.add_param("slots", std::to_string(slots));
 
   Progress progress(fmt::format("train {} {}", task, algo), static_cast<std::uint64_t>(episodes),

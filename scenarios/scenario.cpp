@@ -316,6 +316,30 @@ const std::vector<KeyDef>& key_table() {
                              "reactive jammer: slots of channel use it looks back on"));
     t.push_back(COSEARCH_BOOL("jammer.fading", radio.jammer.fading,
                               "Exp(1) small-scale fading on the jammer-to-GCS link"));
+    // [learning]
+    auto int_list = [](std::vector<int> LearningConfig::*field, const char* key, const char* help) {
+      return KeyDef{key, "list", help,
+                    [field](Scenario& s, std::string_view v) {
+                      std::vector<int> out;
+                      for (auto item : split(v, ',')) {
+                        const int n = to_int(item);
+                        if (n < 1 || n > 65536) throw BadValue{"expected positive layer widths, \"64, 64\""};
+                        out.push_back(n);
+                      }
+                      s.learning.*field = std::move(out);
+                    },
+                    [field](const Scenario& s) { return fmt::format("{}", fmt::join(s.learning.*field, ", ")); }};
+    };
+    t.push_back(int_list(&LearningConfig::spectrum_hidden, "learning.spectrum_hidden",
+                         "spectrum actor and critic hidden widths"));
+    t.push_back(int_list(&LearningConfig::search_conv, "learning.search_conv",
+                         "search nets: 3x3 conv channels on the map (empty: none)"));
+    t.push_back(int_list(&LearningConfig::search_hidden, "learning.search_hidden",
+                         "search nets: hidden widths after the map"));
+    t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
+    t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
+    t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));
+    t.push_back(COSEARCH_REAL("learning.search_critic_lr", learning.search_critic_lr, "", "Adam learning rate"));
     // [run]
     t.push_back(KeyDef{"run.seed", "integer", "the scenario seed: every random stream derives from it",
                        [](Scenario& s, std::string_view v) { s.run.seed = to_uint64(v); },
@@ -412,7 +436,7 @@ void apply_text(Scenario& s, std::string_view text, const std::string& name) {
       if (!known) {
         throw InputError(where, "", "",
                          fmt::format("unknown section [{}] (sections: area, uav, sensor, tpm, "
-                                     "timing, radio, jammer, run)", section));
+                                     "timing, radio, jammer, learning, run)", section));
       }
       continue;
     }
@@ -453,6 +477,15 @@ void validate_all(Scenario& s, const std::string& name) {
   }
   if (s.run.episodes < 1) {
     problems.push_back({"run.episodes", fmt::format("{}", s.run.episodes), "must be at least 1"});
+  }
+  for (auto [lr_key, v] : {std::pair{"learning.spectrum_actor_lr", s.learning.spectrum_actor_lr},
+                         std::pair{"learning.spectrum_critic_lr", s.learning.spectrum_critic_lr},
+                         std::pair{"learning.search_actor_lr", s.learning.search_actor_lr},
+                         std::pair{"learning.search_critic_lr", s.learning.search_critic_lr}}) {
+    if (!(v > 0 && v < 1)) problems.push_back({lr_key, fmt_real(v), "must be in (0, 1)"});
+  }
+  if (s.learning.spectrum_hidden.empty()) {
+    problems.push_back({"learning.spectrum_hidden", "", "needs at least one hidden layer"});
   }
   for (auto& p : radio::validate(s.radio)) problems.push_back(std::move(p));
   const double window_s = s.radio.slot_s * s.radio.upload_slots;

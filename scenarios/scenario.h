@@ -21,6 +21,17 @@ struct RunConfig {
   std::string search = "greedy";           ///< search policy (or a checkpoint path)
 };
 
+/// [learning]: the networks `cosearch train` builds (SPEC §5 and the paper's shapes).
+struct LearningConfig {
+  std::vector<int> spectrum_hidden{64, 64};  ///< actor 16-64-64-16, critic 48-64-64-1
+  std::vector<int> search_conv{16, 32};      ///< two 3x3 conv layers on the map, no pooling
+  std::vector<int> search_hidden{256, 128};  ///< then fully connected, actor 9 / critic 1 out
+  double spectrum_actor_lr = 5e-4;
+  double spectrum_critic_lr = 5e-4;
+  double search_actor_lr = 5e-4;
+  double search_critic_lr = 5e-3;
+};
+
 /// Where a key's value came from, for error messages ("paper.ini:14", "--jammer.count").
 struct KeyOrigin {
   std::string where;
@@ -45,6 +56,7 @@ struct Scenario {
   radio::RadioConfig radio;
   mission::MissionConfig mission;
   RunConfig run;
+  LearningConfig learning;
   std::vector<Override> overrides;  ///< as applied, in order
   std::map<std::string, KeyOrigin> origins;  ///< keys that were set, with where
 

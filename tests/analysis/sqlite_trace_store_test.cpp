@@ -94,8 +94,33 @@ TEST(SqliteTraceStore, MapsAreStoredAsTheCellsThatChanged) {
   Connection c(db, true);
   const double mean_obs_bytes = static_cast<double>(
       c.query_int("SELECT sum(length(obs)) FROM trace_steps WHERE t > 0").value_or(0)) / 99.0;
-  EXPECT_LE(mean_obs_bytes, 4 + 8 * 3);
-  EXPECT_GE(mean_obs_bytes, 4.0);
+  EXPECT_LE(mean_obs_bytes, 1 + 4 + 8 * 3);
+  EXPECT_GE(mean_obs_bytes, 5.0);
+}
+
+TEST(SqliteTraceStore, NoisyVectorsAreRawAndAStateOfObservationsIsAReference) {
+  // The spectrum task: every RSSI entry changes each slot (fading), and the state is the
+  // three observations concatenated: obs blobs are raw (1 + 4 x 48 bytes), states 1 byte.
+  learning::TaskSpec spec;
+  spec.num_agents = 3;
+  spec.obs_dim = 16;
+  spec.state_dim = 48;
+  spec.num_actions = 16;
+  learning::Rollout r;
+  r.resize(20, 1, spec);
+  for (std::size_t k = 0; k < r.obs.size(); ++k) r.obs[k] = float(k % 97) * 0.37f + float(k / 48);
+  for (int t = 0; t < 20; ++t) {
+    std::copy_n(r.obs.data() + r.agent_index(t, 0, 0) * 16, 48, r.state.data() + r.env_index(t, 0) * 48);
+  }
+  const std::string db = fresh("trace_raw.db");
+  SqliteTraceStore store(db, "s");
+  store.write_rollout(r);
+  learning::Rollout back;
+  store.read_rollout(0, back);
+  EXPECT_TRUE(back == r);
+  Connection c(db, true);
+  EXPECT_EQ(c.query_int("SELECT max(length(obs)) FROM trace_steps").value_or(0), 1 + 4 * 48);
+  EXPECT_EQ(c.query_int("SELECT max(length(state)) FROM trace_steps").value_or(0), 1);
 }
 
 }  // namespace

@@ -33,10 +33,13 @@ echo "replayed updates give the same weights bit for bit ($1 RNG-state bytes dif
 "$bin" run "$src/scenarios/paper.ini" --spectrum a.ckpt --episodes 1 --db t.db --quiet > run.txt
 grep -Eq '^ *0 ' run.txt
 "$bin" train search "$src/scenarios/paper.ini" --algo ippo --episodes 2 --run.max_cycles=15 \
+  --learning.search_conv=4 --learning.search_hidden=32 \
   --db t.db --out s.ckpt --json --quiet > search.json
 grep -q '"cycles": 15' search.json
 "$bin" run "$src/scenarios/paper.ini" --spectrum genie --search s.ckpt --episodes 1 \
   --run.max_cycles=20 --db t.db --quiet > /dev/null
+# The paper-shape search networks (conv 16, 32 then 256, 128) are exercised by the learner's
+# own tests and `cosearch bench learner`; here small ones keep the test short.
 set +e
 "$bin" run "$src/scenarios/paper.ini" --search a.ckpt --db t.db --quiet 2> err.txt; rc=$?
 set -e

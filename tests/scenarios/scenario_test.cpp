@@ -66,7 +66,7 @@ TEST(Scenario, UnknownKeyNamesFileLineAndKey) {
             "t.ini:3: radio.tx_power = \"23\": unknown key; did you mean radio.tx_power_dbm?");
   EXPECT_EQ(error_of("[radar]\nx = 1\n"),
             "t.ini:1: unknown section [radar] (sections: area, uav, sensor, tpm, timing, radio, "
-            "jammer, run)");
+            "jammer, learning, run)");
 }
 
 TEST(Scenario, WrongTypeNamesWhatIsExpected) {
@@ -128,6 +128,17 @@ TEST(Scenario, OverridesAreValidatedAndNamed) {
   EXPECT_EQ(parse_override("radio.rssi_model=uav").value, "uav");
   EXPECT_THROW(parse_override("--nodot=1"), InputError);
   EXPECT_THROW(parse_override("--radio.channels"), InputError);
+}
+
+TEST(Scenario, LearningNetworksAreKeys) {
+  const Scenario s = Scenario::parse("[learning]\nsearch_conv = 8\nsearch_hidden = 32, 16\n", "t.ini");
+  EXPECT_EQ(s.learning.search_conv, (std::vector<int>{8}));
+  EXPECT_EQ(s.learning.search_hidden, (std::vector<int>{32, 16}));
+  EXPECT_EQ(s.learning.spectrum_hidden, (std::vector<int>{64, 64}));  // the paper's default
+  EXPECT_EQ(error_of("[learning]\nsearch_hidden = 32, 0\n"),
+            "t.ini:2: learning.search_hidden = \"32, 0\": expected positive layer widths, \"64, 64\"");
+  EXPECT_EQ(error_of("[learning]\nsearch_critic_lr = 2\n"),
+            "t.ini:2: learning.search_critic_lr = \"2\": must be in (0, 1)");
 }
 
 TEST(Scenario, UnreadableFile) {
