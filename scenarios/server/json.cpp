@@ -255,8 +255,14 @@ class JsonParser {
         continue;
       }
       if (c != '\\') {
-        pool.push_back(c);
-        ++pos_;
+        std::size_t end = pos_ + 1;
+        while (end < s_.size()) {
+          const auto u = static_cast<unsigned char>(s_[end]);
+          if (u == '"' || u == '\\' || u < 0x20 || u >= 0x80) break;
+          ++end;
+        }
+        pool.append(s_.substr(pos_, end - pos_));
+        pos_ = end;
         continue;
       }
       if (++pos_ >= s_.size()) fail("unterminated string");
@@ -417,8 +423,14 @@ JsonWriter& JsonWriter::null() {
 
 void JsonWriter::write_string(std::string_view s) {
   out_->push_back('"');
-  for (const char c : s) {
+  // Copy runs of plain characters at once (std::string's members are out-of-line calls).
+  std::size_t run = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const char c = s[k];
     const auto u = static_cast<unsigned char>(c);
+    if (c != '"' && c != '\\' && u >= 0x20) continue;
+    out_->append(s.substr(run, k - run));
+    run = k + 1;
     if (c == '"' || c == '\\') {
       out_->push_back('\\');
       out_->push_back(c);
@@ -428,12 +440,11 @@ void JsonWriter::write_string(std::string_view s) {
       out_->append("\\t");
     } else if (c == '\r') {
       out_->append("\\r");
-    } else if (u < 0x20) {
-      fmt::format_to(std::back_inserter(*out_), "\\u{:04x}", u);
     } else {
-      out_->push_back(c);
+      fmt::format_to(std::back_inserter(*out_), "\\u{:04x}", u);
     }
   }
+  out_->append(s.substr(run));
   out_->push_back('"');
 }
 
