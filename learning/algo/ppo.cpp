@@ -5,6 +5,8 @@
 #include <numeric>
 #include <string>
 
+#include <omp.h>
+
 #include "learning/algo/gae.h"
 #include "learning/algo/ppo_loss.h"
 #include "learning/assert.h"
@@ -390,8 +392,10 @@ PpoStats Ppo::update(const Rollout& r) {
   // networks can update side by side without sharing the random stream.
   const int nets = num_networks();
   batches_.resize(static_cast<std::size_t>(nets));
-  actor_work_.resize(static_cast<std::size_t>(nets));
-  critic_work_.resize(static_cast<std::size_t>(nets));
+  // Workspaces per thread, not per network: the activations of one conv network over a
+  // 500-step rollout take hundreds of MB, and a thread updates its networks one at a time.
+  actor_work_.resize(static_cast<std::size_t>(num_threads()));
+  critic_work_.resize(static_cast<std::size_t>(num_threads()));
   for (int k = 0; k < nets; ++k) {
     Batch& b = batches_[static_cast<std::size_t>(k)];
     actor_input(k, r.obs.data(), rows, b.x);
@@ -435,18 +439,12 @@ PpoStats Ppo::update(const Rollout& r) {
 #pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1 && nets > 1)
   for (int task = 0; task < 2 * nets; ++task) {
     const auto k = static_cast<std::size_t>(task / 2);
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
     if (task % 2 == 0) {
-      update_actor(task / 2, batches_[k], actor_work_[k], part[static_cast<std::size_t>(task)]);
+      update_actor(task / 2, batches_[k], actor_work_[me], part[static_cast<std::size_t>(task)]);
     } else {
-      update_critic(task / 2, batches_[k], critic_work_[k], part[static_cast<std::size_t>(task)]);
+      update_critic(task / 2, batches_[k], critic_work_[me], part[static_cast<std::size_t>(task)]);
     }
-  }
-  if (!cfg_.actor.conv_channels.empty() || !cfg_.critic.conv_channels.empty()) {
-    // Conv networks keep ~150 MB of activations per network and 500 samples: give them back
-    // (their allocation is cheap next to the update); small networks keep theirs.
-    batches_.clear();
-    actor_work_.clear();
-    critic_work_.clear();
   }
   PpoStats stats;
   for (const PpoStats& p : part) {
