@@ -40,8 +40,11 @@ regression-update: build
 	  bash tests/regression.sh $(BUILD)/bin/cosearch $$f \
 	    scenarios/regression/expected/$$(basename $$f .ini).csv --update; done
 
+# AddressSanitizer + UBSan at -O1 without debug info: quick to build, still fast enough to
+# run the whole suite, and the frame pointers give readable reports.
+ASAN_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 -DCOSEARCH_SANITIZE=ON
 asan:
-	$(MAKE) BUILD=build-asan CMAKE_FLAGS="-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOSEARCH_SANITIZE=ON" test
+	$(MAKE) BUILD=build-asan CMAKE_FLAGS="$(ASAN_FLAGS) $(CMAKE_FLAGS)" test
 
 clean:
 	rm -rf $(BUILD) build-asan
