@@ -9,6 +9,12 @@ target_link_libraries(fuzz_scenario PRIVATE cosearch::radio cosearch::mission SQ
   fmt::fmt)
 target_link_options(fuzz_scenario PRIVATE -fsanitize=fuzzer)
 
-add_executable(fuzz_protocol protocol_fuzz.cpp)
-target_link_libraries(fuzz_protocol PRIVATE cosearch::scenarios)
+# The decoder and dispatcher only: the Asio server (C++20 coroutines) does not build with
+# clang 14 (LLVM 14 coroutine codegen bug), and the fuzzer needs no sockets.
+add_executable(fuzz_protocol protocol_fuzz.cpp
+  ${PROJECT_SOURCE_DIR}/scenarios/scenario.cpp ${PROJECT_SOURCE_DIR}/scenarios/tasks.cpp
+  ${PROJECT_SOURCE_DIR}/scenarios/server/json.cpp ${PROJECT_SOURCE_DIR}/scenarios/server/protocol.cpp
+  ${PROJECT_SOURCE_DIR}/scenarios/server/session.cpp)
+target_link_libraries(fuzz_protocol PRIVATE cosearch::radio cosearch::mission cosearch::analysis
+  cosearch::learning)
 target_link_options(fuzz_protocol PRIVATE -fsanitize=fuzzer)
