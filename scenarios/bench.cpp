@@ -1,10 +1,23 @@
 #include "scenarios/bench.h"
 
+#include <time.h>
+
 #include <cstdio>
 
 #include <fmt/format.h>
 
 namespace cosearch::scenarios {
+
+namespace {
+double clock_seconds(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
+double thread_cpu_seconds() { return clock_seconds(CLOCK_THREAD_CPUTIME_ID); }
+double process_cpu_seconds() { return clock_seconds(CLOCK_PROCESS_CPUTIME_ID); }
 
 const std::vector<BenchEntry>& benchmarks() {
   static const std::vector<BenchEntry> entries = {

@@ -31,6 +31,12 @@ class BenchReport {
   std::vector<std::string> notes_;
 };
 
+/// CPU seconds used so far by the calling thread: the per-core figure, unaffected by time
+/// spent waiting for a busy core (the machine is often shared).
+double thread_cpu_seconds();
+/// CPU seconds used so far by the whole process (all threads).
+double process_cpu_seconds();
+
 /// Options common to every benchmark.
 struct BenchOptions {
   bool json = false;

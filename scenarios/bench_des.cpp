@@ -37,7 +37,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-double run_kernel(std::size_t population, std::uint64_t events) {
+struct Rate {
+  double wall = 0;  // events per wall-clock second
+  double cpu = 0;   // events per CPU second of this thread
+};
+
+Rate run_kernel(std::size_t population, std::uint64_t events) {
   des::Kernel kernel(population + 16);
   HoldHandler h{&kernel, {}, des::SeedTree{1}.stream("bench.hold")};
   h.type = kernel.register_handler<HoldEvent>(h, "hold");
@@ -46,12 +51,13 @@ double run_kernel(std::size_t population, std::uint64_t events) {
     kernel.schedule_at(des::Time::from_ns(dt), h.type, HoldEvent{i});
   }
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = thread_cpu_seconds();
   for (std::uint64_t i = 0; i < events; ++i) kernel.step();
-  const double s = seconds_since(t0);
-  return static_cast<double>(events) / s;
+  const double s = seconds_since(t0), cpu = thread_cpu_seconds() - c0;
+  return {static_cast<double>(events) / s, static_cast<double>(events) / cpu};
 }
 
-double run_std_pq(std::size_t population, std::uint64_t events) {
+Rate run_std_pq(std::size_t population, std::uint64_t events) {
   using Entry = std::pair<std::int64_t, std::uint64_t>;  // (time ns, sequence)
   std::vector<Entry> storage;
   storage.reserve(population + 16);
@@ -64,14 +70,15 @@ double run_std_pq(std::size_t population, std::uint64_t events) {
   }
   std::int64_t now = 0;
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = thread_cpu_seconds();
   for (std::uint64_t i = 0; i < events; ++i) {
     now = pq.top().first;
     pq.pop();
     pq.emplace(now + static_cast<std::int64_t>(rng.exponential(kMeanDelayNs)), seq++);
   }
-  const double s = seconds_since(t0);
+  const double s = seconds_since(t0), cpu = thread_cpu_seconds() - c0;
   if (now < 0) fmt::print(stderr, "impossible\n");  // keeps `now` observable
-  return static_cast<double>(events) / s;
+  return {static_cast<double>(events) / s, static_cast<double>(events) / cpu};
 }
 
 }  // namespace
@@ -86,16 +93,20 @@ int bench_des(const BenchOptions& options) {
   for (std::size_t n : populations) {
     const std::uint64_t events = options.quick ? 200000 : std::max<std::uint64_t>(5000000, 5 * n);
     // Interleave and keep the best of three, so a busy neighbour core hurts neither side more.
-    double best_k = 0, best_q = 0;
+    Rate k, q;
     for (int rep = 0; rep < (options.quick ? 1 : 3); ++rep) {
-      best_k = std::max(best_k, run_kernel(n, events));
-      best_q = std::max(best_q, run_std_pq(n, events));
+      const Rate rk = run_kernel(n, events), rq = run_std_pq(n, events);
+      k = {std::max(k.wall, rk.wall), std::max(k.cpu, rk.cpu)};
+      q = {std::max(q.wall, rq.wall), std::max(q.cpu, rq.cpu)};
     }
-    report.add(fmt::format("kernel/{}", n), "events_per_s", best_k, "1/s");
-    report.add(fmt::format("std_pq/{}", n), "events_per_s", best_q, "1/s");
-    report.add(fmt::format("ratio/{}", n), "kernel_over_std_pq", best_k / best_q, "x");
+    report.add(fmt::format("kernel/{}", n), "events_per_s", k.wall, "1/s");
+    report.add(fmt::format("std_pq/{}", n), "events_per_s", q.wall, "1/s");
+    report.add(fmt::format("kernel/{}", n), "events_per_cpu_s", k.cpu, "1/CPU-s");
+    report.add(fmt::format("std_pq/{}", n), "events_per_cpu_s", q.cpu, "1/CPU-s");
+    report.add(fmt::format("ratio/{}", n), "kernel_over_std_pq", k.cpu / q.cpu, "x");
   }
-  report.note("1 thread; hold model with Exp(1 ms) delays; best of 3 interleaved runs");
+  report.note("1 thread; hold model with Exp(1 ms) delays; best of 3 interleaved runs; "
+              "ratio from CPU time (unaffected by a busy machine's waits)");
   return 0;
 }
 

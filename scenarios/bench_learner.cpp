@@ -30,11 +30,7 @@ double seconds_since(Clock::time_point t0) {
 }
 // CPU seconds of this process (all threads): on a shared machine, the one-thread figures per
 // CPU second show the speed with the core to ourselves.
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double cpu_seconds() { return process_cpu_seconds(); }
 
 // Best of `trials` read passes over a 256 MB array (well beyond the last-level cache), split
 // over `threads`; Eigen's vectorised sum reads faster here than a plain multi-lane loop.

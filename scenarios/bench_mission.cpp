@@ -28,6 +28,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 struct Throughput {
   double cycles_per_s = 0.0;
+  double cycles_per_cpu_s = 0.0;
   double events_per_s = 0.0;
   double episodes = 0.0;
 };
@@ -41,12 +42,14 @@ Throughput run_throughput(std::uint64_t target_cycles) {
   std::uint64_t cycles = 0, episodes = 0;
   const std::uint64_t events0 = kernel.events_processed();
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = thread_cpu_seconds();
   while (cycles < target_cycles) {
     m.start_episode(seeds.child("episode", episodes++));
     cycles += m.run_episode().cycles;
   }
   const double s = seconds_since(t0);
-  return {static_cast<double>(cycles) / s,
+  const double cpu = thread_cpu_seconds() - c0;
+  return {static_cast<double>(cycles) / s, static_cast<double>(cycles) / cpu,
           static_cast<double>(kernel.events_processed() - events0) / s,
           static_cast<double>(episodes)};
 }
@@ -149,6 +152,7 @@ int bench_mission(const BenchOptions& options) {
     if (t.cycles_per_s > best.cycles_per_s) best = t;
   }
   report.add("greedy/perfect/3uav/25x25", "cycles_per_s", best.cycles_per_s, "1/s");
+  report.add("greedy/perfect/3uav/25x25", "cycles_per_cpu_s", best.cycles_per_cpu_s, "1/CPU-s");
   report.add("greedy/perfect/3uav/25x25", "events_per_s", best.events_per_s, "1/s");
   report.add("greedy/perfect/3uav/25x25", "episodes", best.episodes, "");
   report.note("1 thread; episodes back to back, resets included; best of 3");

@@ -31,12 +31,7 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// CPU time of this thread: the per-core figure, unaffected by waiting for a busy core.
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double thread_cpu_s() { return thread_cpu_seconds(); }
 
 struct Rate {
   double wall = 0.0;  // slots per wall-clock second
