@@ -17,6 +17,9 @@ if(COSEARCH_SANITIZE)
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(cosearch_options INTERFACE -fsanitize=address,undefined)
   target_compile_definitions(cosearch_options INTERFACE COSEARCH_ENABLE_ASSERTS=1)
+  # With the sanitizers GCC 12 reports Eigen's AVX-512 transposes (avx512fintrin.h,
+  # `__m512d __Y = __Y`) as "used uninitialized"; the release build keeps the warning on.
+  target_compile_options(cosearch_options INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
 endif()
 if(COSEARCH_FUZZ)
   # Every library is instrumented for coverage-guided fuzzing and checked by ASan/UBSan;
