@@ -18,3 +18,8 @@ foreach(script python_e2e load)
       $<TARGET_FILE:cosearch> $<TARGET_FILE:server_reference> ${PROJECT_SOURCE_DIR})
   set_tests_properties(server_${script} PROPERTIES LABELS server TIMEOUT 60)
 endforeach()
+if(COSEARCH_SANITIZE)
+  # ASan keeps freed memory in quarantine (up to 256 MB) by design, so resident memory is no
+  # measure of leaks there; LeakSanitizer checks the server at exit instead.
+  set_tests_properties(server_load PROPERTIES ENVIRONMENT COSEARCH_RSS_SLACK_KB=524288)
+endif()

@@ -3,6 +3,7 @@ time; every episode's trajectory digest must equal the in-process one (server_re
 the server's resident memory must stay flat from one round to the next.
 Usage: load_test.py COSEARCH SERVER_REFERENCE SOURCE_DIR"""
 
+import os
 import signal
 import sys
 import threading
@@ -19,7 +20,7 @@ SEEDS = [1, 2, 3, 4]
 SPECTRUM_SLOTS = 60
 SEARCH_OVERRIDES = {"run.max_cycles": 15}
 # Growth allowed between the two rounds' end states (allocator slack, not a leak).
-RSS_SLACK_KB = 4096
+RSS_SLACK_KB = int(os.environ.get("COSEARCH_RSS_SLACK_KB", "4096"))
 
 refs = {}
 for s in SEEDS:
