@@ -417,9 +417,11 @@ void apply_text(Scenario& s, std::string_view text, const std::string& name) {
     pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
     ++line_no;
     const std::string where = fmt::format("{}:{}", name, line_no);
-    // Comments: whole-line, or `#`/`;` after whitespace.
+    // Comments: whole-line, or `#`/`;` after whitespace or right after the `=` (so that no
+    // value begins with a comment character and every value reads back as written).
     for (std::size_t i = 0; i < line.size(); ++i) {
-      if ((line[i] == '#' || line[i] == ';') && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+      if ((line[i] == '#' || line[i] == ';') &&
+          (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t' || line[i - 1] == '=')) {
         line = line.substr(0, i);
         break;
       }

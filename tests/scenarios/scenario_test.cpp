@@ -50,6 +50,15 @@ TEST(Scenario, SectionsKeysCommentsAndOverrides) {
   EXPECT_EQ(s.overrides_text(), "jammer.count=4 run.seed=99");
 }
 
+TEST(Scenario, ACommentCharacterRightAfterTheEqualsSignStartsAComment) {
+  // Found by the fuzzer: `spectrum =#random` used to read as the value "#random", which the
+  // resolved text then wrote as `spectrum = #random`, a comment.
+  const Scenario s = Scenario::parse("[run]\nspectrum =#random\nsearch = lawn#mower\n", "t.ini");
+  EXPECT_EQ(s.run.spectrum, "");
+  EXPECT_EQ(s.run.search, "lawn#mower");  // inside a value `#` is an ordinary character
+  EXPECT_EQ(Scenario::parse(s.resolved_text(), "r.ini").resolved_text(), s.resolved_text());
+}
+
 TEST(Scenario, ResolvedTextReadsBackToTheSameScenario) {
   const Scenario a = Scenario::parse("[jammer]\ndwell_slots = 1.3\nhop_offset_slots = 0.3\n"
                                      "positions_m = 100,200; 300.5,400\n[tpm]\nprior_error_sigma = 0.7\n",
