@@ -47,6 +47,17 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
     p.add("area.height_m", a.height_m, "must be a whole multiple (>= 1) of area.cell_m");
     grid_ok = false;
   }
+  // Grids beyond 4096 cells a side would overflow the int cell indices (and no map that size
+  // fits in memory several times over, as LTPMs, GTPM and the learner's inputs need).
+  constexpr double kMaxCellsPerSide = 4096;
+  if (grid_ok && a.width_m / a.cell_m > kMaxCellsPerSide + 0.5) {
+    p.add("area.width_m", a.width_m, "gives more than 4096 cells along x (area.width_m / area.cell_m)");
+    grid_ok = false;
+  }
+  if (grid_ok && a.height_m / a.cell_m > kMaxCellsPerSide + 0.5) {
+    p.add("area.height_m", a.height_m, "gives more than 4096 cells along y (area.height_m / area.cell_m)");
+    grid_ok = false;
+  }
   const Grid grid = grid_ok ? make_grid(a) : Grid{};
 
   const UavConfig& u = cfg.uav;

@@ -111,6 +111,13 @@ TEST(Scenario, MoreUavsThanCells) {
             "t.ini:2: uav.count = \"700\": more UAVs than the 625 cells of the grid");
 }
 
+TEST(Scenario, AreaTooLargeForTheGridIndices) {
+  // Found by the fuzzer: a 2.4e11 m side made 1.2e9 x 25 cells and overflowed int indices.
+  const std::string e = error_of("[area]\nwidth_m = 240518168000\n");
+  EXPECT_NE(e.find("area.width_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("more than 4096 cells along x"), std::string::npos) << e;
+}
+
 TEST(Scenario, JammerOutsideTheArea) {
   EXPECT_EQ(error_of("[jammer]\ncount = 2\npositions_m = 100,100; 6000,100\n"),
             "t.ini:3: jammer.positions_m = \"(6000, 100)\": must lie inside the area");
