@@ -399,6 +399,15 @@ void set_key(Scenario& s, const std::string& key, std::string_view value, const 
                                   : fmt::format("unknown key; did you mean {}?", hint));
   }
   try {
+    // Every value must read back from the resolved text as written: no control characters,
+    // and no leading comment character (overrides bypass the file's comment rule).
+    const std::string_view v = trim(value);
+    for (char c : v) {
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t') throw BadValue{"control character in the value"};
+    }
+    if (!v.empty() && (v.front() == '#' || v.front() == ';')) {
+      throw BadValue{"a value may not begin with # or ; (they start comments)"};
+    }
     def->set(s, value);
   } catch (const BadValue& e) {
     throw InputError(where, key, std::string(trim(value)), e.what);

@@ -59,6 +59,14 @@ TEST(Scenario, ACommentCharacterRightAfterTheEqualsSignStartsAComment) {
   EXPECT_EQ(Scenario::parse(s.resolved_text(), "r.ini").resolved_text(), s.resolved_text());
 }
 
+TEST(Scenario, OverrideValuesMustReadBackFromTheResolvedText) {
+  // Found by the fuzzer: an override value "#x" was stored and then read back as a comment.
+  EXPECT_EQ(error_of("", {{"run.spectrum", "#x"}}),
+            "--run.spectrum: run.spectrum = \"#x\": a value may not begin with # or ; (they start "
+            "comments)");
+  EXPECT_NE(error_of("", {{"run.search", "a\nb"}}).find("control character"), std::string::npos);
+}
+
 TEST(Scenario, ResolvedTextReadsBackToTheSameScenario) {
   const Scenario a = Scenario::parse("[jammer]\ndwell_slots = 1.3\nhop_offset_slots = 0.3\n"
                                      "positions_m = 100,200; 300.5,400\n[tpm]\nprior_error_sigma = 0.7\n",
