@@ -2,10 +2,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <string_view>
+#include <utility>
 
 #include "des/random.h"
 
 namespace cosearch::scenarios {
+namespace {
+
+// Writes the metrics into `out` in place, so a caller that keeps its vector (the server asks
+// after every step) reuses the names' storage and allocates nothing after the first call.
+void assign_metrics(std::vector<learning::Metric>& out,
+                    std::initializer_list<std::pair<std::string_view, double>> metrics) {
+  out.resize(metrics.size());
+  std::size_t i = 0;
+  for (const auto& [name, value] : metrics) {
+    out[i].name.assign(name);
+    out[i].value = value;
+    ++i;
+  }
+}
+
+}  // namespace
 
 void ExternalChannelPolicy::choose(const radio::SlotContext& ctx, std::span<int> out) {
   for (int i = 0; i < ctx.uav_count; ++i) {
@@ -103,11 +122,11 @@ void SpectrumTask::state(std::span<float> out) const {
 
 void SpectrumTask::episode_metrics(std::vector<learning::Metric>& out) const {
   const double uav_slots = double(step_) * n_;
-  out = {{"genie_fraction", free_sum_ > 0 ? rate_sum_ / free_sum_ : 0.0},
+  assign_metrics(out, {{"genie_fraction", free_sum_ > 0 ? rate_sum_ / free_sum_ : 0.0},
          {"mean_sum_rate_mbps", step_ > 0 ? rate_sum_ / step_ / 1e6 : 0.0},
          {"jammed_fraction", uav_slots > 0 ? double(jammed_) / uav_slots : 0.0},
          {"collided_fraction", uav_slots > 0 ? double(collided_) / uav_slots : 0.0},
-         {"switches_per_slot", step_ > 0 ? double(switches_) / step_ : 0.0}};
+         {"switches_per_slot", step_ > 0 ? double(switches_) / step_ : 0.0}});
 }
 
 // ---- SearchTask -----------------------------------------------------------------------------
@@ -200,11 +219,11 @@ void SearchTask::state(std::span<float> out) const {
 
 void SearchTask::episode_metrics(std::vector<learning::Metric>& out) const {
   const mission::EpisodeSummary s = mission_->summary();
-  out = {{"cycles", double(s.cycles)},
+  assign_metrics(out, {{"cycles", double(s.cycles)},
          {"coverage", s.final_coverage},
          {"completed", s.cycles_to_completion ? 1.0 : 0.0},
          {"targets_found", double(s.targets_found)},
-         {"wrongly_cleared", double(s.targets_wrongly_cleared)}};
+         {"wrongly_cleared", double(s.targets_wrongly_cleared)}});
 }
 
 }  // namespace cosearch::scenarios
