@@ -7,16 +7,19 @@
 namespace cosearch::des {
 
 // The queue is a radix heap (Ahuja, Mehlhorn, Orlin, Tarjan 1990) on the event time, which is
-// monotone because nothing is scheduled before now(). Bucket b > 0 holds the events whose time
+// monotone because nothing is scheduled before now(). Bucket b > 0 holds the keys whose time
 // t has its highest bit differing from the base `last_` at position b - 1; all of them are
 // later than `last_`, and lower buckets hold earlier times. When the instant heap runs dry,
 // the lowest non-empty bucket holds the earliest time T (tracked per bucket): it becomes the
-// base, its events at T move to the instant heap and the rest fall into lower buckets. Each
-// event moves only downwards, through a few hot sequential vectors; the instant heap orders
-// the events of one time by (priority, sequence).
+// base, its keys at T move to the instant heap and the rest fall into lower buckets. Each key
+// moves only downwards, through a few hot sequential vectors; the instant heap orders the
+// events of one time by (priority, sequence).
 // Events scheduled at or before the base (at the current instant, or after a run of cancelled
 // events moved the base past now()) join the instant heap directly, which orders by the full
 // (time, priority, sequence) key, so the order is exact in every case.
+// The heap moves 16-byte keys; the payload stays in the event's record. At a million pending
+// events the records do not fit any cache, so a record is prefetched when its key lands in
+// one of the lowest buckets, some dozens of events before it runs.
 
 namespace {
 struct Later {
@@ -30,10 +33,10 @@ Kernel::Kernel(std::size_t reserve) {
   // Every bucket gets a little room up front, so a run whose clock first crosses a new
   // power of two of nanoseconds does not allocate then (a long run crosses dozens).
   for (auto& b : buckets_) b.reserve(16);
+  std::fill(std::begin(bucket_min_), std::end(bucket_min_), Time::max().ns());
   instant_.reserve(64);
-  generation_.reserve(reserve);
+  records_.reserve(reserve);
   free_.reserve(reserve);
-  live_.reserve(reserve / 64 + 1);
 }
 
 std::uint16_t Kernel::add_handler(RawFn fn, void* ctx, void (*aux)(), std::size_t size,
@@ -50,73 +53,56 @@ void Kernel::throw_past(Time t) const {
       fmt::format("des::Kernel: cannot schedule an event at {} before now() = {}", t, now_));
 }
 
-void Kernel::bucket_push(const Entry& e) {
-  const std::size_t b = bucket_of(e.time_ns);
-  const std::uint64_t bit = 1ULL << (b - 1);
-  if ((occupied_ & bit) == 0 || e.time_ns < bucket_min_[b]) bucket_min_[b] = e.time_ns;
-  occupied_ |= bit;
-  buckets_[b].push_back(e);
+std::uint32_t Kernel::grow_pool() {
+  if (records_.size() >= 0xFFFFFFFFu) throw std::length_error("des::Kernel: queue full");
+  records_.emplace_back();
+  records_.back().generation = 0;  // even: not pending
+  return static_cast<std::uint32_t>(records_.size() - 1);
 }
 
-void Kernel::now_push(const Entry& e) {
-  instant_.push_back(e);
-  std::push_heap(instant_.begin(), instant_.end(), Later{});
+void Kernel::now_push(std::int64_t t, std::uint32_t slot) {
+  instant_.push_back(InstantKey{t, records_[slot].order, slot});
+  if (instant_.size() > 1) std::push_heap(instant_.begin(), instant_.end(), Later{});
 }
 
-EventId Kernel::push(Entry& e) {
-  std::uint32_t slot;
-  if (!free_.empty()) {
-    slot = free_.back();
-    free_.pop_back();
+EventId Kernel::enqueue(std::int64_t t, std::uint32_t slot) {
+  const std::uint32_t gen = ++records_[slot].generation;  // odd: pending
+  if (t <= last_) {
+    now_push(t, slot);
   } else {
-    if (generation_.size() >= 0xFFFFFFFFu) throw std::length_error("des::Kernel: queue full");
-    slot = static_cast<std::uint32_t>(generation_.size());
-    generation_.push_back(0);
-    if ((slot >> 6) >= live_.size()) live_.push_back(0);
-  }
-  const std::uint32_t gen = ++generation_[slot];
-  set_live(slot, true);
-
-  const auto prio = static_cast<std::uint64_t>(e.reserved);
-  COSEARCH_ASSERT(prio <= kLowestPriority, "priority out of range");
-  e.order = (prio << kSeqBits) | next_seq_++;
-  e.slot = slot;
-  e.reserved = 0;
-  if (e.time_ns <= last_) {
-    now_push(e);
-  } else {
-    bucket_push(e);
+    bucket_push(bucket_of(t), Key{t, slot});
   }
   ++pending_;
-  ++queued_;
   return EventId{slot, gen};
 }
 
 bool Kernel::cancel(EventId id) {
-  if (id.slot >= generation_.size()) return false;
-  if (generation_[id.slot] != id.generation || !is_live(id.slot)) return false;
-  set_live(id.slot, false);
+  if (!is_pending(id)) return false;
+  ++records_[id.slot].generation;  // even: the key is skipped when it comes up
   --pending_;
   return true;
 }
 
 bool Kernel::is_pending(EventId id) const {
-  return id.slot < generation_.size() && generation_[id.slot] == id.generation &&
-         is_live(id.slot);
+  return id.slot < records_.size() && (id.generation & 1) != 0 &&
+         records_[id.slot].generation == id.generation;
 }
 
-std::int64_t Kernel::bucket_min_time() const { return bucket_min_[lowest_bucket()]; }
-
-void Kernel::refill(std::int64_t t) {
+void Kernel::refill() {
   const std::size_t b = lowest_bucket();
+  const std::int64_t t = bucket_min_[b];
   occupied_ &= ~(1ULL << (b - 1));
+  bucket_min_[b] = Time::max().ns();
   last_ = t;
-  std::vector<Entry>& src = buckets_[b];
-  for (const Entry& e : src) {
-    if (e.time_ns == t) {
-      now_push(e);
+  std::vector<Key>& src = buckets_[b];
+  const Record* records = records_.data();
+  for (const Key& k : src) {
+    if (k.time_ns == t) {
+      now_push(t, static_cast<std::uint32_t>(k.slot));
     } else {
-      bucket_push(e);  // strictly lower bucket than b
+      const std::size_t nb = bucket_of(k.time_ns);  // strictly lower than b
+      if (nb <= kPrefetchBucket) __builtin_prefetch(records + k.slot);
+      bucket_push(nb, k);
     }
   }
   src.clear();
@@ -126,32 +112,33 @@ bool Kernel::run_one(Time limit) {
   for (;;) {
     if (instant_.empty()) {
       if (occupied_ == 0) return false;
-      const std::int64_t t = bucket_min_time();
-      if (t >= limit.ns()) return false;
-      refill(t);
+      if (bucket_min_[lowest_bucket()] >= limit.ns()) return false;
+      refill();
     }
-    if (instant_.front().time_ns >= limit.ns()) return false;
-    std::pop_heap(instant_.begin(), instant_.end(), Later{});
-    // Copy out: the handler may schedule, which can reallocate the instant heap.
-    const Entry e = instant_.back();
-    const std::uint32_t slot = e.slot;
-    const std::int64_t t = e.time_ns;
-    const std::uint16_t type = e.type;
-    const std::uint64_t order = e.order;
-    const Handler& h = handlers_[type];
-    const unsigned char* payload = e.payload;
+    const InstantKey top = instant_.front();
+    if (top.time_ns >= limit.ns()) return false;
+    if (instant_.size() > 1) std::pop_heap(instant_.begin(), instant_.end(), Later{});
     instant_.pop_back();
-    --queued_;
-    free_.push_back(slot);
-    if (!is_live(slot)) continue;  // cancelled
-    set_live(slot, false);
+    Record& r = records_[top.slot];
+    if ((r.generation & 1) == 0) {  // cancelled: the record is free now that its key is gone
+      free_.push_back(top.slot);
+      continue;
+    }
+    ++r.generation;
+    // Copy out, then free the record before the handler runs: an event the handler schedules
+    // reuses this warm cache line, and growing the pool cannot invalidate the payload.
+    const std::uint16_t type = r.type;
+    alignas(8) unsigned char payload[kMaxPayloadBytes];
+    std::memcpy(payload, r.payload, kMaxPayloadBytes);
+    free_.push_back(top.slot);
     --pending_;
-    now_ = Time::from_ns(t);
+    now_ = Time::from_ns(top.time_ns);
+    const Handler& h = handlers_[type];
     h.fn(h.ctx, h.aux, payload);
     ++processed_;
     if (!observers_.empty()) {
-      const EventInfo info{now_, order & ((1ULL << kSeqBits) - 1), type,
-                           static_cast<Priority>(order >> kSeqBits), payload,
+      const EventInfo info{now_, top.order & ((1ULL << kSeqBits) - 1), type,
+                           static_cast<Priority>(top.order >> kSeqBits), payload,
                            handlers_[type].payload_size};
       for (const Observer& o : observers_) {
         if (o.fn != nullptr) o.fn(o.ctx, info);

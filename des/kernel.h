@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -59,12 +60,15 @@ struct EventInfo {
 /// sequence number at scheduling), so equal times run first-in first-out unless a priority
 /// says otherwise. Nothing depends on registration order or heap internals.
 ///
-/// Storage: a binary radix heap on the event time (monotone: nothing is scheduled before
-/// now()), whose 64-byte entries carry the payload inline, so neither a push nor a pop
-/// touches memory outside the queue's own sequential buckets; the events of the current instant move
-/// to a small binary heap ordered by (time, priority, sequence). Cancel clears a bit in a live-set
-/// (O(1)); the entry is skipped when it comes up (lazy deletion, as ns-3). After warm-up
-/// nothing allocates per event.
+/// Storage: each pending event owns a 64-byte record (payload inline, ordering key, type,
+/// generation) in a pool whose free slots are reused last-in first-out, so the event a
+/// handler schedules lands in the cache line the event just run left warm. The queue itself
+/// is a binary radix heap on the event time (monotone: nothing is scheduled before now())
+/// whose 16-byte keys (time, slot) are all it moves; the records of events about to run are
+/// prefetched as their keys drop into the lowest buckets. The events of the current instant
+/// move to a small binary heap ordered by (time, priority, sequence). Cancel flips the
+/// record's generation (O(1)); the key is skipped when it comes up (lazy deletion, as ns-3).
+/// After warm-up nothing allocates per event.
 class Kernel {
  public:
   /// `reserve` pre-sizes the heap and the record pool (events pending at once).
@@ -95,12 +99,13 @@ class Kernel {
                       Priority priority = kDefaultPriority) {
     COSEARCH_ASSERT(type.valid() && type.id < handlers_.size(), "unregistered event type");
     if (t < now_) throw_past(t);
-    Entry e;
-    e.time_ns = t.ns();
-    e.type = type.id;
-    e.reserved = priority;
-    std::memcpy(e.payload, &payload, sizeof(T));  // constant size: inlined
-    return push(e);
+    COSEARCH_ASSERT(priority <= kLowestPriority, "priority out of range");
+    const std::uint32_t slot = acquire_slot();
+    Record& r = records_[slot];
+    r.order = (static_cast<std::uint64_t>(priority) << kSeqBits) | next_seq_++;
+    r.type = type.id;
+    std::memcpy(r.payload, &payload, sizeof(T));  // constant size: inlined
+    return enqueue(t.ns(), slot);
   }
   /// Schedules at now() + dt (dt >= 0).
   template <class T>
@@ -143,9 +148,13 @@ class Kernel {
 
   static constexpr int kSeqBits = 60;
   // Binary radix heap: bucket b (1..64) holds the times t > last_ whose highest bit that
-  // differs from last_ is bit b - 1. (Wider digits move each event fewer times but spread
-  // the events over many more buffers; measured slower at every population here.)
+  // differs from last_ is bit b - 1. (Wider digits move each key fewer times but spread the
+  // keys over many more buffers; measured slower at every population here.)
   static constexpr std::size_t kBuckets = 65;
+  // Keys that drop into buckets 1..kPrefetchBucket (times within about 1 us of the base) run
+  // soon: their records are prefetched then, hiding the one random access per event. In the
+  // hold model at 10^6 pending this took 5.0 M to 10.7 M events/CPU-s (6 and 8: 10.6 M; 4: 9.4 M).
+  static constexpr std::size_t kPrefetchBucket = 10;
 
   struct Handler {
     RawFn fn;
@@ -154,16 +163,25 @@ class Kernel {
     std::uint32_t payload_size;
     std::string name;
   };
-  /// One queued event: 64 bytes, payload inline.
-  struct Entry {
-    std::int64_t time_ns;
-    std::uint64_t order;  // priority (4 bits) | sequence (60 bits)
-    std::uint32_t slot;   // index into live_/generation_, for cancel
+  /// One scheduled event, in the pool: one cache line.
+  struct alignas(64) Record {
+    std::uint64_t order;       // priority (4 bits) | sequence (60 bits)
+    std::uint32_t generation;  // odd while the event is pending
     std::uint16_t type;
-    std::uint16_t reserved;
     alignas(8) unsigned char payload[kMaxPayloadBytes];
   };
-  static_assert(sizeof(Entry) == 64, "queue entries are one cache line");
+  static_assert(sizeof(Record) == 64, "records are one cache line");
+  /// What the radix heap moves: 16 bytes.
+  struct Key {
+    std::int64_t time_ns;
+    std::uint64_t slot;
+  };
+  /// The instant heap orders by the full key, so it carries the order word.
+  struct InstantKey {
+    std::int64_t time_ns;
+    std::uint64_t order;
+    std::uint32_t slot;
+  };
   struct Observer {
     ObserverFn fn;
     void* ctx;
@@ -186,8 +204,18 @@ class Kernel {
 
   std::uint16_t add_handler(RawFn fn, void* ctx, void (*aux)(), std::size_t size,
                             std::string_view name);
-  /// Queues `e` (time, type, payload set; `reserved` carries the priority).
-  EventId push(Entry& e);
+  /// Takes a free record (growing the pool when none is free).
+  std::uint32_t acquire_slot() {
+    if (!free_.empty()) {
+      const std::uint32_t slot = free_.back();
+      free_.pop_back();
+      return slot;
+    }
+    return grow_pool();
+  }
+  std::uint32_t grow_pool();
+  /// Queues the record in `slot` (order, type and payload set) for time t.
+  EventId enqueue(std::int64_t t, std::uint32_t slot);
   [[noreturn]] void throw_past(Time t) const;
   std::size_t bucket_of(std::int64_t t) const {
     const auto x = static_cast<std::uint64_t>(t ^ last_);  // non-zero: t > last_
@@ -197,26 +225,22 @@ class Kernel {
   std::size_t lowest_bucket() const {
     return static_cast<std::size_t>(__builtin_ctzll(occupied_)) + 1;
   }
-  void bucket_push(const Entry& e);
-  void now_push(const Entry& e);
-  /// Earliest time in the lowest non-empty bucket (which holds the bucketed minimum).
-  std::int64_t bucket_min_time() const;
-  /// Makes the bucketed minimum time `t` the new base and moves its events to the instant heap.
-  void refill(std::int64_t t);
-  bool run_one(Time limit);
-  bool is_live(std::uint32_t slot) const { return (live_[slot >> 6] >> (slot & 63)) & 1; }
-  void set_live(std::uint32_t slot, bool on) {
-    const std::uint64_t bit = 1ULL << (slot & 63);
-    if (on) live_[slot >> 6] |= bit; else live_[slot >> 6] &= ~bit;
+  void bucket_push(std::size_t b, const Key& k) {
+    bucket_min_[b] = std::min(bucket_min_[b], k.time_ns);  // branch-free: empty = max
+    occupied_ |= 1ULL << (b - 1);
+    buckets_[b].push_back(k);
   }
+  void now_push(std::int64_t t, std::uint32_t slot);
+  /// Makes the bucketed minimum time the new base and moves its events to the instant heap.
+  void refill();
+  bool run_one(Time limit);
 
-  std::vector<Entry> buckets_[kBuckets];
-  std::int64_t bucket_min_[kBuckets];  // earliest time in each non-empty bucket
+  std::vector<Key> buckets_[kBuckets];
+  std::int64_t bucket_min_[kBuckets];  // earliest time in each bucket; int64 max when empty
   std::uint64_t occupied_ = 0;         // bit b - 1 set when bucket b is non-empty
   std::int64_t last_ = 0;           // the radix heap's base time; every bucketed time > last_
-  std::vector<Entry> instant_;      // binary min-heap on (time, order): times <= last_
-  std::vector<std::uint64_t> live_;
-  std::vector<std::uint32_t> generation_;
+  std::vector<InstantKey> instant_;  // binary min-heap on (time, order): times <= last_
+  std::vector<Record> records_;
   std::vector<std::uint32_t> free_;
   std::vector<Handler> handlers_;
   std::vector<Observer> observers_;
@@ -224,7 +248,6 @@ class Kernel {
   std::uint64_t next_seq_ = 0;
   std::uint64_t processed_ = 0;
   std::size_t pending_ = 0;
-  std::size_t queued_ = 0;          // entries in buckets + instant heap, cancelled included
   bool stopped_ = false;
 };
 

@@ -96,6 +96,26 @@ TEST(Kernel, CancelNextEventFarEventAndRunEvent) {
   EXPECT_EQ(rec.ids.back(), 5);
 }
 
+TEST(Kernel, CancelledEventKeepsItsRecordUntilItsTimeComes) {
+  // The queue drops a cancelled event lazily, when its key comes up; its record must stay
+  // reserved until then, or an event scheduled meanwhile would also run at the old time.
+  Kernel k;
+  Recorder rec{&k, {}, {}};
+  auto type = k.register_handler<Tag>(rec);
+  EventId a = k.schedule_at(10_s, type, Tag{1});
+  EXPECT_TRUE(k.cancel(a));
+  EventId b = k.schedule_at(5_s, type, Tag{2});
+  EXPECT_NE(b.slot, a.slot);
+  k.run();
+  EXPECT_EQ(rec.ids, (std::vector<int>{2}));
+  EXPECT_EQ(rec.times, (std::vector<Time>{5_s}));
+  // Once the cancelled key is gone, its record is free again.
+  EventId c = k.schedule_at(20_s, type, Tag{3});
+  EXPECT_TRUE(c.slot == a.slot || c.slot == b.slot);
+  k.run();
+  EXPECT_EQ(rec.ids, (std::vector<int>{2, 3}));
+}
+
 struct Chain {
   Kernel* kernel;
   EventType<Tag> type;
