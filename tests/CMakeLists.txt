@@ -1,3 +1,9 @@
+# Counts heap allocations by replacing the global operator new/delete, for the tests that
+# show a hot path allocates nothing (link it with LIBS cosearch_test_allocation_counter).
+add_library(cosearch_test_allocation_counter STATIC support/allocation_counter.cpp)
+target_include_directories(cosearch_test_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cosearch_test_allocation_counter PRIVATE cosearch_warnings)
+
 # One test binary per unit file: tests/<module>/<unit>_test.cpp (see cmake/CosearchHelpers.cmake).
 # Each module's tests are listed in tests/<module>/CMakeLists.txt.
 foreach(module des radio mission learning analysis scenarios server)

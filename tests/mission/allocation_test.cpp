@@ -1,45 +1,32 @@
 // Counts heap allocations around search cycles: the hot path must allocate nothing.
-#include <cstdlib>
+#include <cstdint>
 #include <new>
 
 #include <gtest/gtest.h>
 
 #include "mission/search_mission.h"
-
-// GCC 12 flags malloc/free inside replaced global operators as mismatched (a false positive:
-// both operators below are replaced together).
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-namespace {
-std::size_t g_allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-// Every other form goes through the same malloc/free pair, so that no allocation made by
-// the standard library (std::stable_sort's buffer takes the nothrow form) reaches the
-// sanitizer's allocator and is then freed by ours.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return ::operator new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n) { return ::operator new(n); }
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return ::operator new(n, t); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.h"
 
 namespace cosearch::mission {
 namespace {
+
+// The counter itself: every form of operator new counts, so a zero below means something.
+TEST(AllocationCounter, CountsPlainArrayNothrowAndAlignedNew) {
+  struct alignas(64) Line {
+    unsigned char bytes[64];
+  };
+  const std::uint64_t before = test_support::allocation_count();
+  // Volatile pointers keep the compiler from eliding the new/delete pairs.
+  int* volatile a = new int(1);
+  delete a;
+  int* volatile b = new int[3];
+  delete[] b;
+  int* volatile c = new (std::nothrow) int(2);
+  delete c;
+  Line* volatile d = new Line;
+  delete d;
+  EXPECT_EQ(test_support::allocation_count() - before, 4u);
+}
 
 class NoAllocation : public ::testing::TestWithParam<const char*> {};
 
@@ -65,10 +52,11 @@ TEST_P(NoAllocation, SearchCyclesAllocateNothingAfterTheFirstFew) {
   m.run_episode();
   m.start_episode(des::SeedTree{8});
   m.run_cycle();
-  const std::size_t before = g_allocations;
+  const std::uint64_t before = test_support::allocation_count();
   int cycles = 0;
   while (cycles < 30 && m.run_cycle()) ++cycles;
-  EXPECT_EQ(g_allocations - before, 0u) << GetParam() << " over " << cycles << " cycles";
+  EXPECT_EQ(test_support::allocation_count() - before, 0u)
+      << GetParam() << " over " << cycles << " cycles";
   EXPECT_GE(cycles, 20);
 }
 

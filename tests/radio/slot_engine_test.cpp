@@ -1,45 +1,14 @@
 #include "radio/slot_engine.h"
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
+#include <cstdint>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "radio/channel_model.h"
 #include "radio/units.h"
-
-// Counts heap allocations, to show that slots allocate nothing. GCC flags the replaced
-// operator delete's free() as mismatched once it inlines both sides; the pair is consistent.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-// Every other form goes through the same malloc/free pair, so that no allocation made by
-// the standard library (std::stable_sort's buffer takes the nothrow form) reaches the
-// sanitizer's allocator and is then freed by ours.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return ::operator new(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n) { return ::operator new(n); }
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return ::operator new(n, t); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+#include "tests/support/allocation_counter.h"
 
 namespace cosearch::radio {
 namespace {
@@ -291,7 +260,7 @@ TEST(SlotEngine, ObserverSeesEverySlot) {
 }
 
 // Allocations the kernel may make while the clock advances (see SlotsAllocateNothing).
-constexpr long kKernelGrowthAllowance = 16;
+constexpr std::uint64_t kKernelGrowthAllowance = 16;
 
 TEST(SlotEngine, SlotsAllocateNothing) {
   RadioConfig c = jammers_at({0, 4, 8}, {{3500, 2500}, {2500, 4000}, {1000, 1000}});
@@ -300,13 +269,13 @@ TEST(SlotEngine, SlotsAllocateNothing) {
   Rig rig(c, {kEast2_5Km, kWest2_5Km, kAboveGcs});
   rig.policy.set_channels(std::vector<int>{1, 1, 9});
   rig.engine.run_slots(des::Time::zero(), 100);  // warm-up
-  const long before = g_allocations.load();
+  const std::uint64_t before = test_support::allocation_count();
   rig.engine.run_slots(rig.kernel.now(), 1000);
   for (int i = 0; i < 100; ++i) rig.engine.step_slot();
   rig.engine.run_window(rig.kernel.now());
   // The des kernel's radix heap grows a bucket the first time simulated time crosses a new
   // power of two (O(log t) in all); anything per slot would add >= 1110 here.
-  EXPECT_LE(g_allocations.load() - before, kKernelGrowthAllowance);
+  EXPECT_LE(test_support::allocation_count() - before, kKernelGrowthAllowance);
 }
 
 TEST(SlotEngine, NoPolicyAllocatesPerSlot) {
@@ -321,9 +290,9 @@ TEST(SlotEngine, NoPolicyAllocatesPerSlot) {
       engine.set_uav_positions(std::vector<UavPosition>{kEast2_5Km, kWest2_5Km, kAboveGcs});
       engine.start_jammers(des::Time::zero());
       engine.run_slots(des::Time::zero(), 50);
-      const long before = g_allocations.load();
+      const std::uint64_t before = test_support::allocation_count();
       engine.run_slots(kernel.now(), 500);
-      EXPECT_LE(g_allocations.load() - before, kKernelGrowthAllowance) << name;
+      EXPECT_LE(test_support::allocation_count() - before, kKernelGrowthAllowance) << name;
     }
   }
 }
