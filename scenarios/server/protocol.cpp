@@ -55,6 +55,18 @@ std::size_t ArrayView::elements() const {
   return n;
 }
 
+double Message::info(std::size_t i) const {
+  double v;
+  std::memcpy(&v, info_bytes.data() + 8 * i, 8);
+  return v;
+}
+
+std::size_t CompactStepSizes::payload_bytes() const {
+  const std::size_t n = agents;
+  return kCompactReplyFixedBytes + 8 * std::size_t{info} + 4 * n + 4 * n * obs_dim +
+         ((n * actions + 3) & ~std::size_t{3}) + 4 * std::size_t{state_dim};
+}
+
 const ArrayView* Message::array(std::string_view name) const {
   for (const ArrayView& a : arrays) {
     if (a.name == name) return &a;
@@ -68,13 +80,98 @@ std::uint32_t read_frame_length(std::span<const std::uint8_t, kFrameHeaderBytes>
 
 namespace {
 
+constexpr std::string_view kCompactStub = R"({"type":"step"})";
+
+ArrayView view(std::string_view name, DType dtype, std::span<const std::uint8_t> bytes,
+               std::initializer_list<std::uint32_t> shape) {
+  ArrayView a;
+  a.name = name;
+  a.dtype = dtype;
+  a.rank = static_cast<int>(shape.size());
+  std::size_t k = 0;
+  for (const std::uint32_t s : shape) a.shape[k++] = s;
+  a.bytes = bytes;
+  return a;
+}
+
+/// A payload with header length 0 (protocol version 2): u32 kind, then the kind's body.
+void decode_compact(std::span<const std::uint8_t> payload, Message& out, bool request) {
+  if (payload.size() < 8) {
+    throw ProtocolError(fmt::format("truncated compact message: {} bytes, it starts with a zero "
+                                    "header length and a 4-byte kind", payload.size()));
+  }
+  const std::uint32_t kind = load_u32(payload.data() + 4);
+  if (kind != kCompactStep) {
+    throw ProtocolError(fmt::format("unknown compact message kind {} (expected {}: step)", kind,
+                                    kCompactStep));
+  }
+  out.doc.parse(kCompactStub);
+  out.type = MessageType::kStep;
+  out.compact = true;
+  if (request) {
+    const std::size_t body = payload.size() - kCompactRequestFixedBytes;
+    if (body % 4 != 0) {
+      throw ProtocolError(fmt::format("compact step: {} bytes of actions is not a whole number of "
+                                      "i32 actions", body));
+    }
+    out.arrays.push_back(view("actions", DType::kI32, payload.subspan(kCompactRequestFixedBytes),
+                              {static_cast<std::uint32_t>(body / 4)}));
+    return;
+  }
+  if (payload.size() < kCompactReplyFixedBytes) {
+    throw ProtocolError(fmt::format("truncated compact step reply: {} bytes, its fixed part has {}",
+                                    payload.size(), kCompactReplyFixedBytes));
+  }
+  CompactStepSizes z;
+  out.flags = load_u32(payload.data() + 8);
+  z.info = load_u32(payload.data() + 12);
+  std::memcpy(&out.step, payload.data() + 16, 8);
+  z.agents = load_u32(payload.data() + 24);
+  z.obs_dim = load_u32(payload.data() + 28);
+  z.actions = load_u32(payload.data() + 32);
+  z.state_dim = load_u32(payload.data() + 36);
+  // Every size is at most the payload's (< 2^32 bytes), so each product below fits 64 bits once
+  // its factors are checked against the payload.
+  const std::size_t size = payload.size();
+  const auto fits = [size](std::size_t a, std::size_t b) { return b == 0 || a <= size / b; };
+  if (z.info > size || z.agents > size || z.obs_dim > size || z.actions > size ||
+      z.state_dim > size || !fits(z.agents, z.obs_dim) || !fits(z.agents, z.actions) ||
+      z.payload_bytes() != size) {
+    throw ProtocolError(fmt::format("compact step reply: sizes (info {}, agents {}, obs {}, "
+                                    "actions {}, state {}) do not match its {} bytes", z.info,
+                                    z.agents, z.obs_dim, z.actions, z.state_dim, size));
+  }
+  const std::size_t n = z.agents;
+  std::size_t off = kCompactReplyFixedBytes;
+  out.info_bytes = payload.subspan(off, 8 * std::size_t{z.info});
+  off += out.info_bytes.size();
+  out.arrays.push_back(view("reward", DType::kF32, payload.subspan(off, 4 * n), {z.agents}));
+  off += 4 * n;
+  out.arrays.push_back(view("obs", DType::kF32, payload.subspan(off, 4 * n * z.obs_dim),
+                            {z.agents, z.obs_dim}));
+  off += 4 * n * z.obs_dim;
+  out.arrays.push_back(view("mask", DType::kU8, payload.subspan(off, n * z.actions),
+                            {z.agents, z.actions}));
+  off += (n * z.actions + 3) & ~std::size_t{3};
+  out.arrays.push_back(view("state", DType::kF32, payload.subspan(off, 4 * std::size_t{z.state_dim}),
+                            {z.state_dim}));
+}
+
 void decode(std::span<const std::uint8_t> payload, Message& out, bool request) {
   out.arrays.clear();
+  out.compact = false;
+  out.flags = 0;
+  out.step = 0;
+  out.info_bytes = {};
   if (payload.size() < 4) {
     throw ProtocolError(fmt::format("truncated message: {} bytes, a payload starts with a 4-byte "
                                     "header length", payload.size()));
   }
   const std::uint32_t header_len = load_u32(payload.data());
+  if (header_len == 0) {
+    decode_compact(payload, out, request);
+    return;
+  }
   if (header_len > payload.size() - 4) {
     throw ProtocolError(fmt::format("truncated message: header length {} exceeds the {} bytes "
                                     "after the prefix", header_len, payload.size() - 4));
@@ -243,6 +340,43 @@ std::span<const std::uint8_t> MessageWriter::finish() {
   std::memcpy(frame_.data() + 8, header_.data(), header_.size());
   if (!blobs_.empty()) std::memcpy(frame_.data() + 8 + header_.size(), blobs_.data(), blobs_.size());
   return frame_;
+}
+
+MessageWriter::CompactStepReply MessageWriter::begin_compact(const CompactStepSizes& z,
+                                                            std::uint32_t flags,
+                                                            std::uint64_t step) {
+  const std::size_t payload = z.payload_bytes();
+  frame_.resize(kFrameHeaderBytes + payload);
+  std::uint8_t* p = frame_.data() + kFrameHeaderBytes;
+  store_u32(frame_.data(), static_cast<std::uint32_t>(payload));
+  store_u32(p, 0);
+  store_u32(p + 4, kCompactStep);
+  store_u32(p + 8, flags);
+  store_u32(p + 12, z.info);
+  std::memcpy(p + 16, &step, 8);
+  store_u32(p + 24, z.agents);
+  store_u32(p + 28, z.obs_dim);
+  store_u32(p + 32, z.actions);
+  store_u32(p + 36, z.state_dim);
+  const std::size_t n = z.agents;
+  // The payload starts 4 bytes into the frame and every f32 part at a multiple of 4 in it.
+  auto floats = [&](std::size_t off, std::size_t count) {
+    return std::span<float>(reinterpret_cast<float*>(p + off), count);
+  };
+  CompactStepReply r;
+  std::size_t off = kCompactReplyFixedBytes;
+  r.info = std::span<std::uint8_t>(p + off, 8 * std::size_t{z.info});
+  off += r.info.size();
+  r.reward = floats(off, n);
+  off += 4 * n;
+  r.obs = floats(off, n * z.obs_dim);
+  off += 4 * n * z.obs_dim;
+  r.mask = std::span<std::uint8_t>(p + off, n * z.actions);
+  const std::size_t padded = (n * z.actions + 3) & ~std::size_t{3};
+  std::memset(p + off + r.mask.size(), 0, padded - r.mask.size());
+  off += padded;
+  r.state = floats(off, z.state_dim);
+  return r;
 }
 
 std::span<const std::uint8_t> MessageWriter::error(std::string_view what, bool fatal) {

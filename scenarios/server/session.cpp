@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <fmt/format.h>
@@ -23,12 +24,21 @@ struct TaskOptions {
 struct TaskKind {
   std::string_view name;
   std::unique_ptr<learning::Task> (*make)(const Scenario&, const TaskOptions&);
-  /// Writes the step's "info" members (figures of the episode so far).
-  void (*info)(learning::Task&, JsonWriter&, std::vector<learning::Metric>& scratch);
+  /// The step's "info": figures of the episode so far, the same names in the same order at
+  /// every step (a compact reply sends only the values, in the order the reset reply names).
+  void (*info)(learning::Task&, std::vector<learning::Metric>& out);
 };
 
 void write_metrics(JsonWriter& w, const std::vector<learning::Metric>& metrics) {
   for (const learning::Metric& m : metrics) w.key(m.name).value(m.value);
+}
+
+/// Sets out[k] to (name, value), reusing the names' storage after the first call.
+void set_metric(std::vector<learning::Metric>& out, std::size_t k, std::string_view name,
+                double value) {
+  if (out.size() <= k) out.resize(k + 1);
+  if (out[k].name != name) out[k].name.assign(name);
+  out[k].value = value;
 }
 
 const std::array<TaskKind, 2> kTasks = {{
@@ -36,20 +46,21 @@ const std::array<TaskKind, 2> kTasks = {{
      [](const Scenario& s, const TaskOptions& o) -> std::unique_ptr<learning::Task> {
        return std::make_unique<SpectrumTask>(s, o.slots);
      },
-     [](learning::Task& t, JsonWriter& w, std::vector<learning::Metric>& scratch) {
+     [](learning::Task& t, std::vector<learning::Metric>& out) {
        // The episode's figures so far: genie fraction (the mean of R_i / R_free,i, SPEC §5)
        // and the mean sum rate.
-       t.episode_metrics(scratch);
-       write_metrics(w, scratch);
+       t.episode_metrics(out);
      }},
     {"search",
      [](const Scenario& s, const TaskOptions& o) -> std::unique_ptr<learning::Task> {
        return std::make_unique<SearchTask>(s, o.time_cost);
      },
-     [](learning::Task& t, JsonWriter& w, std::vector<learning::Metric>&) {
+     [](learning::Task& t, std::vector<learning::Metric>& out) {
        const mission::EpisodeSummary s = static_cast<SearchTask&>(t).mission().summary();
-       w.key("coverage").value(s.final_coverage).key("cycles").value(s.cycles);
-       w.key("targets_found").value(s.targets_found);
+       set_metric(out, 0, "coverage", s.final_coverage);
+       set_metric(out, 1, "cycles", static_cast<double>(s.cycles));
+       set_metric(out, 2, "targets_found", static_cast<double>(s.targets_found));
+       out.resize(3);
      }},
 }};
 
@@ -119,13 +130,23 @@ bool Session::dispatch(const Message& request, MessageWriter& out) {
   const JsonView h = request.header();
   switch (request.type) {
     case MessageType::kHello: {
+      // Without "version" the session speaks version 1 (what every version-1 client expects).
       JsonView v = h;
-      if (h.find("version", v) && v.integer("version", 0, 1 << 30) != kProtocolVersion) {
-        throw ProtocolError(fmt::format("protocol version {} is not supported (this server "
-                                        "speaks version {})", v.number(), kProtocolVersion));
+      int version = 1;
+      if (h.find("version", v)) {
+        const std::int64_t asked = v.integer("version", 0, 1 << 30);
+        if (asked < kMinProtocolVersion || asked > kProtocolVersion) {
+          throw ProtocolError(fmt::format("protocol version {} is not supported (this server "
+                                          "speaks versions {} to {})", asked,
+                                          kMinProtocolVersion, kProtocolVersion));
+        }
+        version = static_cast<int>(asked);
       }
+      version_ = version;
       out.begin("hello");
-      out.header().key("version").value(kProtocolVersion).key("server").value("cosearch");
+      out.header().key("version").value(version).key("versions").begin_array();
+      for (int k = kMinProtocolVersion; k <= kProtocolVersion; ++k) out.header().value(k);
+      out.header().end_array().key("server").value("cosearch");
       out.header().key("tasks").begin_array();
       for (const std::string_view t : kTaskNames) out.header().value(t);
       out.header().end_array();
@@ -236,6 +257,13 @@ void Session::reset(const Message& request, MessageWriter& out) {
   w.key("obs_map").begin_array().value(spec_.obs_map.height).value(spec_.obs_map.width).value(spec_.obs_map.channels).end_array();
   w.key("state_map").begin_array().value(spec_.state_map.height).value(spec_.state_map.width).value(spec_.state_map.channels).end_array();
   w.end_object();
+  if (version_ >= kCompactVersion) {
+    // The names of a compact step reply's info values, in order.
+    kTasks[static_cast<std::size_t>(kind)].info(*task_, info_);
+    w.key("info_names").begin_array();
+    for (const learning::Metric& m : info_) w.value(m.name);
+    w.end_array();
+  }
   write_arrays(out);
   out.finish();
 }
@@ -248,23 +276,9 @@ void Session::step(const Message& request, MessageWriter& out) {
     throw ProtocolError(fmt::format("step after the episode ended (at step {}): send a reset",
                                     step_));
   }
-  const JsonView h = request.header();
-  JsonView a = h;
-  if (!h.find("actions", a) || !a.is_array()) {
-    throw ProtocolError("step: \"actions\" must be a list with one action per agent");
-  }
-  if (a.size() != static_cast<std::uint32_t>(spec_.num_agents)) {
-    throw ProtocolError(fmt::format("step: wrong number of actions: got {}, the task has {} agents",
-                                    a.size(), spec_.num_agents));
-  }
   // Validate every action before touching the task, so an invalid step changes nothing.
-  std::uint32_t i = 0;
-  for (JsonView e = a.at(0); i < a.size(); ++i) {
-    if (i > 0) e = a.at(i);
-    if (!e.is_number() || e.number() != std::floor(e.number())) {
-      throw ProtocolError(fmt::format("step: agent {}: the action must be an integer", i));
-    }
-    const double x = e.number();
+  const auto n = static_cast<std::uint32_t>(spec_.num_agents);
+  const auto check = [&](std::uint32_t i, double x) {
     if (x < 0 || x >= spec_.num_actions) {
       throw ProtocolError(fmt::format("step: agent {}: action {} out of range [0, {})", i, x,
                                       spec_.num_actions));
@@ -275,6 +289,39 @@ void Session::step(const Message& request, MessageWriter& out) {
       throw ProtocolError(fmt::format("step: agent {}: action {} is masked (not allowed now)", i, act));
     }
     actions_[i] = act;
+  };
+  const auto wrong_count = [&](std::uint32_t got) {
+    return ProtocolError(fmt::format("step: wrong number of actions: got {}, the task has {} agents",
+                                     got, spec_.num_agents));
+  };
+  if (request.compact) {
+    if (version_ < kCompactVersion) {
+      throw ProtocolError(fmt::format("compact step: needs protocol version {}: send "
+                                      "{{\"type\":\"hello\",\"version\":{}}} first",
+                                      kCompactVersion, kCompactVersion));
+    }
+    const ArrayView& a = request.arrays.front();
+    if (a.shape[0] != n) throw wrong_count(a.shape[0]);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      std::int32_t x;
+      std::memcpy(&x, a.bytes.data() + 4 * std::size_t{i}, 4);
+      check(i, x);
+    }
+  } else {
+    const JsonView h = request.header();
+    JsonView a = h;
+    if (!h.find("actions", a) || !a.is_array()) {
+      throw ProtocolError("step: \"actions\" must be a list with one action per agent");
+    }
+    if (a.size() != n) throw wrong_count(a.size());
+    std::uint32_t i = 0;
+    for (JsonView e = a.at(0); i < n; ++i) {
+      if (i > 0) e = a.at(i);
+      if (!e.is_number() || e.number() != std::floor(e.number())) {
+        throw ProtocolError(fmt::format("step: agent {}: the action must be an integer", i));
+      }
+      check(i, e.number());
+    }
   }
   const learning::StepOutcome outcome = task_->step(actions_, rewards_);
   ++step_;
@@ -282,28 +329,52 @@ void Session::step(const Message& request, MessageWriter& out) {
     running_ = false;
     ended_ = true;
   }
+  kTasks[static_cast<std::size_t>(task_kind_)].info(*task_, info_);
+  if (request.compact && !outcome.done()) {
+    // The compact reply (version 2): the same figures without a JSON header. The step that
+    // ends the episode gets the full reply below, with its metrics.
+    write_compact(out, outcome);
+    return;
+  }
   out.begin("step");
   JsonWriter& w = out.header();
   w.key("step").value(step_).key("terminated").value(outcome.terminated);
   w.key("truncated").value(outcome.truncated);
-  write_info(out);
+  w.key("info").begin_object();
+  write_metrics(w, info_);
+  w.end_object();
   if (outcome.done()) {
     task_->episode_metrics(metrics_);
     w.key("metrics").begin_object();
     write_metrics(w, metrics_);
     w.end_object();
   }
-  const auto n = static_cast<std::uint32_t>(spec_.num_agents);
   const auto r = out.add_f32("reward", {n});
   std::copy(rewards_.begin(), rewards_.end(), r.begin());
   write_arrays(out);
   out.finish();
 }
 
-void Session::write_info(MessageWriter& out) {
-  out.header().key("info").begin_object();
-  kTasks[static_cast<std::size_t>(task_kind_)].info(*task_, out.header(), metrics_);
-  out.header().end_object();
+void Session::write_compact(MessageWriter& out, const learning::StepOutcome& outcome) {
+  const CompactStepSizes z{.info = static_cast<std::uint32_t>(info_.size()),
+                           .agents = static_cast<std::uint32_t>(spec_.num_agents),
+                           .obs_dim = static_cast<std::uint32_t>(spec_.obs_dim),
+                           .actions = static_cast<std::uint32_t>(spec_.num_actions),
+                           .state_dim = static_cast<std::uint32_t>(spec_.state_dim)};
+  const std::uint32_t flags = (outcome.terminated ? kCompactTerminated : 0u) |
+                              (outcome.truncated ? kCompactTruncated : 0u);
+  const MessageWriter::CompactStepReply r =
+      out.begin_compact(z, flags, static_cast<std::uint64_t>(step_));
+  for (std::size_t k = 0; k < info_.size(); ++k) {
+    std::memcpy(r.info.data() + 8 * k, &info_[k].value, 8);
+  }
+  std::copy(rewards_.begin(), rewards_.end(), r.reward.begin());
+  const std::size_t d = z.obs_dim, m = z.actions;
+  for (std::size_t i = 0; i < z.agents; ++i) {
+    task_->observation(static_cast<int>(i), r.obs.subspan(i * d, d));
+    task_->action_mask(static_cast<int>(i), r.mask.subspan(i * m, m));
+  }
+  task_->state(r.state);
 }
 
 void Session::write_arrays(MessageWriter& out) {

@@ -44,13 +44,15 @@ class Session {
   bool dispatch(const Message& request, MessageWriter& out);
 
   bool episode_running() const { return running_; }
+  /// The protocol version the last hello agreed on (1 until a hello asks for more).
+  int version() const { return version_; }
   const learning::Task* task() const { return task_.get(); }
 
  private:
   void reset(const Message& request, MessageWriter& out);
   void step(const Message& request, MessageWriter& out);
   void write_arrays(MessageWriter& out);
-  void write_info(MessageWriter& out);
+  void write_compact(MessageWriter& out, const learning::StepOutcome& outcome);
 
   const ServeConfig& config_;
   Message request_;
@@ -59,6 +61,7 @@ class Session {
   std::string task_key_;  ///< task name + options + overrides the current task was built from
   std::string key_scratch_;
   learning::TaskSpec spec_{};
+  int version_ = 1;
   bool running_ = false, ended_ = false;
   std::uint64_t episodes_ = 0, base_seed_ = 0;
   std::int64_t step_ = 0;
@@ -66,6 +69,7 @@ class Session {
   std::vector<float> rewards_;
   std::vector<std::uint8_t> mask_;
   std::vector<learning::Metric> metrics_;
+  std::vector<learning::Metric> info_;  ///< the step's info figures (names kept between steps)
   std::vector<Override> overrides_;
 };
 

@@ -198,5 +198,112 @@ TEST(Protocol, DecoderRejectsWrongDtypeShapeAndOffsets) {
             std::string::npos);
 }
 
+// ---- compact steps (protocol version 2) ----------------------------------------------------
+
+std::vector<std::uint8_t> compact_request(std::uint32_t kind, const std::vector<std::int32_t>& actions) {
+  std::vector<std::uint8_t> p(8 + 4 * actions.size());
+  const std::uint32_t fixed[2] = {0, kind};
+  std::memcpy(p.data(), fixed, 8);
+  std::memcpy(p.data() + 8, actions.data(), 4 * actions.size());
+  return p;
+}
+
+TEST(Protocol, CompactStepRequestDecodesToItsActions) {
+  Message m;
+  const auto p = compact_request(kCompactStep, {3, 0, -5});  // the views point into it
+  decode_message(p, m);
+  EXPECT_EQ(m.type, MessageType::kStep);
+  EXPECT_TRUE(m.compact);
+  ASSERT_EQ(m.arrays.size(), 1u);
+  const ArrayView* a = m.array("actions");
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(a->dtype, DType::kI32);
+  ASSERT_EQ(a->shape[0], 3u);
+  std::int32_t v[3];
+  std::memcpy(v, a->bytes.data(), 12);
+  EXPECT_EQ(v[0], 3);
+  EXPECT_EQ(v[2], -5);
+  // The header is a stub a reader can still query.
+  JsonView t = m.header();
+  ASSERT_TRUE(m.header().find("type", t));
+  EXPECT_EQ(t.string(), "step");
+  // A JSON message decoded into the same Message is no longer compact.
+  const std::string h = R"({"type":"hello"})";
+  decode_message(payload(h), m);
+  EXPECT_FALSE(m.compact);
+  EXPECT_TRUE(m.arrays.empty());
+}
+
+TEST(Protocol, DecoderRejectsBadCompactMessages) {
+  EXPECT_NE(decode_error({0, 0, 0, 0}).find("truncated compact message"), std::string::npos);
+  EXPECT_NE(decode_error(compact_request(7, {1})).find("unknown compact message kind 7"),
+            std::string::npos);
+  auto p = compact_request(kCompactStep, {1, 2});
+  p.pop_back();
+  EXPECT_NE(decode_error(p).find("not a whole number of i32 actions"), std::string::npos);
+  EXPECT_EQ(decode_error(compact_request(kCompactStep, {})), "");  // the session counts them
+}
+
+TEST(Protocol, CompactStepReplyRoundTripsThroughTheDecoder) {
+  MessageWriter w;
+  const CompactStepSizes z{.info = 2, .agents = 3, .obs_dim = 4, .actions = 5, .state_dim = 6};
+  auto r = w.begin_compact(z, kCompactTruncated, 41);
+  const double info[2] = {0.25, 7};
+  std::memcpy(r.info.data(), info, 16);
+  for (std::size_t i = 0; i < r.reward.size(); ++i) r.reward[i] = float(i) + 0.5f;
+  for (std::size_t i = 0; i < r.obs.size(); ++i) r.obs[i] = float(i);
+  for (std::size_t i = 0; i < r.mask.size(); ++i) r.mask[i] = std::uint8_t(i % 2);
+  for (std::size_t i = 0; i < r.state.size(); ++i) r.state[i] = -float(i);
+  const auto frame = w.frame();
+  ASSERT_EQ(frame.size(), 4 + z.payload_bytes());
+  // 40 fixed + 16 info + 12 reward + 48 obs + 15 mask padded to 16 + 24 state.
+  EXPECT_EQ(z.payload_bytes(), 40u + 16 + 12 + 48 + 16 + 24);
+  Message m;
+  decode_reply(frame.subspan(4), m);
+  EXPECT_TRUE(m.compact);
+  EXPECT_EQ(m.flags, kCompactTruncated);
+  EXPECT_EQ(m.step, 41u);
+  ASSERT_EQ(m.info_count(), 2u);
+  EXPECT_EQ(m.info(0), 0.25);
+  EXPECT_EQ(m.info(1), 7.0);
+  const ArrayView* obs = m.array("obs");
+  ASSERT_NE(obs, nullptr);
+  EXPECT_EQ(obs->rank, 2);
+  EXPECT_EQ(obs->shape[0], 3u);
+  EXPECT_EQ(obs->shape[1], 4u);
+  float o[12];
+  std::memcpy(o, obs->bytes.data(), 48);
+  EXPECT_EQ(o[11], 11.0f);
+  const ArrayView* mask = m.array("mask");
+  ASSERT_NE(mask, nullptr);
+  EXPECT_EQ(mask->bytes.size(), 15u);
+  EXPECT_EQ(mask->bytes[1], 1);
+  EXPECT_EQ(frame[4 + 40 + 16 + 12 + 48 + 15], 0);  // the padding is zero
+  const ArrayView* state = m.array("state");
+  ASSERT_NE(state, nullptr);
+  float st[6];
+  std::memcpy(st, state->bytes.data(), 24);
+  EXPECT_EQ(st[5], -5.0f);
+  ASSERT_NE(m.array("reward"), nullptr);
+}
+
+TEST(Protocol, CompactReplyWhoseSizesDoNotMatchItsLengthIsRejected) {
+  MessageWriter w;
+  w.begin_compact({.info = 1, .agents = 2, .obs_dim = 3, .actions = 4, .state_dim = 5}, 0, 1);
+  std::vector<std::uint8_t> p(w.frame().begin() + 4, w.frame().end());
+  Message m;
+  EXPECT_NO_THROW(decode_reply(p, m));
+  auto bad = p;
+  bad.pop_back();
+  EXPECT_THROW(decode_reply(bad, m), ProtocolError);
+  bad = p;
+  const std::uint32_t huge = 0xffffffffu;
+  std::memcpy(bad.data() + 24, &huge, 4);  // agents
+  std::memcpy(bad.data() + 28, &huge, 4);  // obs_dim: the product must not wrap around
+  EXPECT_THROW(decode_reply(bad, m), ProtocolError);
+  EXPECT_THROW(decode_reply(std::vector<std::uint8_t>(p.begin(), p.begin() + 20), m),
+               ProtocolError);
+}
+
 }  // namespace
 }  // namespace cosearch::scenarios::server
