@@ -12,6 +12,10 @@ Standard library and numpy only. A PettingZoo-style parallel environment:
 
 For speed there is also an array API without per-agent dicts: reset_arrays() and
 step_arrays(actions) return the decoded numpy arrays of the reply directly.
+
+Against a server that speaks protocol version 2 the client steps with compact binary
+messages (no JSON per step; PROTOCOL.md, "Compact steps"); against a version-1 server it
+falls back to JSON steps. Both give the same results.
 """
 
 import json
@@ -20,11 +24,18 @@ import struct
 
 import numpy as np
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
+COMPACT_VERSION = 2
 
 _DTYPES = {"f32": np.dtype("<f4"), "u8": np.dtype("u1"), "i32": np.dtype("<i4")}
+_F32 = _DTYPES["f32"]
+_U8 = _DTYPES["u8"]
 _U32 = struct.Struct("<I")
 _U32x2 = struct.Struct("<II")
+# A compact step reply's fixed part: header_len (0), kind, flags, info count, step, then
+# num_agents, obs_dim, num_actions, state_dim.
+_COMPACT_FIXED = struct.Struct("<IIIIQIIII")
+_COMPACT_STEP = 1
 
 
 class CosearchError(RuntimeError):
@@ -59,6 +70,10 @@ class Connection:
         self._view = memoryview(self._buf)
         self._have = 0
         self._layouts = {}
+        self._compact_layouts = {}
+        self._last_compact = None
+        # Names of a compact step reply's info values (from the reset reply's "info_names").
+        self.info_names = ()
 
     def send_header(self, header_bytes):
         """Sends one request whose header is the JSON text `header_bytes` (bytes)."""
@@ -114,10 +129,52 @@ class Connection:
                 self._layouts[text] = layout
         return layout
 
+    def _compact_layout(self, sizes):
+        """(sizes, info Struct, total bytes, then (name, dtype, shape, offset) per array) of a
+        compact step reply with sizes (info count, agents, obs_dim, actions, state_dim)."""
+        layout = self._compact_layouts.get(sizes)
+        if layout is None:
+            k, n, d, m, s = sizes
+            off_reward = _COMPACT_FIXED.size + 8 * k
+            off_obs = off_reward + 4 * n
+            off_mask = off_obs + 4 * n * d
+            off_state = off_mask + ((n * m + 3) & ~3)
+            layout = (sizes, struct.Struct("<%dd" % k), off_state + 4 * s,
+                      (("reward", _F32, (n,), off_reward), ("obs", _F32, (n, d), off_obs),
+                       ("mask", _U8, (n, m), off_mask), ("state", _F32, (s,), off_state)))
+            if len(self._compact_layouts) < 64:
+                self._compact_layouts[sizes] = layout
+        return layout
+
+    def _recv_compact(self, payload):
+        """Decodes a compact step reply (protocol version 2) into the same Reply as the JSON
+        one: header type, step, terminated, truncated, info; arrays reward, obs, mask, state."""
+        _, kind, flags, k, step, n, d, m, s = _COMPACT_FIXED.unpack_from(payload, 0)
+        layout = self._last_compact
+        if layout is None or layout[0] != (k, n, d, m, s):
+            layout = self._last_compact = self._compact_layout((k, n, d, m, s))
+        if kind != _COMPACT_STEP or layout[2] != len(payload):
+            raise CosearchError("malformed compact reply (kind %d, %d bytes)" % (kind, len(payload)))
+        names = self.info_names
+        if len(names) != k:
+            names = ["info_%d" % i for i in range(k)]
+        # Integral values read as ints, as they do from the JSON reply's numbers.
+        info = {a: (int(v) if v.is_integer() else v)
+                for a, v in zip(names, layout[1].unpack_from(payload, _COMPACT_FIXED.size))}
+        header = {"type": "step", "step": step, "terminated": bool(flags & 1),
+                  "truncated": bool(flags & 2), "info": info}
+        rew, obs, mask, state = layout[3]
+        return Reply(header, {"reward": np.ndarray(rew[2], _F32, payload, rew[3]),
+                              "obs": np.ndarray(obs[2], _F32, payload, obs[3]),
+                              "mask": np.ndarray(mask[2], _U8, payload, mask[3]),
+                              "state": np.ndarray(state[2], _F32, payload, state[3])})
+
     def recv(self):
         """The next reply, decoded; raises CosearchError for an error reply."""
         payload = self.recv_payload()
         hlen = _U32.unpack_from(payload, 0)[0]
+        if hlen == 0:
+            return self._recv_compact(payload)
         base = 4 + hlen
         # The server writes "arrays" last: parse the rest, and the array list through the cache.
         cut = payload.rfind(b',"arrays":[', 4, base)
@@ -159,15 +216,26 @@ class CosearchEnv:
     (None: the scenario's run.seed + episode index). overrides: scenario overrides for this
     environment, e.g. {"uav.count": 3, "run.max_cycles": 50}. slots: spectrum episode length;
     time_cost: the search task's per-cycle cost. timeout: for connecting; op_timeout: for
-    each reply (None: wait as long as the server takes).
+    each reply (None: wait as long as the server takes). compact: step with compact binary
+    messages when the server speaks protocol version 2 (False: JSON steps, as version 1).
     """
 
     metadata = {"name": "cosearch", "is_parallelizable": True}
 
     def __init__(self, host="127.0.0.1", port=5555, task="spectrum", seed=None, overrides=None,
-                 slots=None, time_cost=None, timeout=60.0, op_timeout=None):
+                 slots=None, time_cost=None, timeout=60.0, op_timeout=None, compact=True):
         self.conn = Connection(host, port, timeout, op_timeout)
-        hello = self.conn.request({"type": "hello", "version": PROTOCOL_VERSION}).header
+        try:
+            hello = self.conn.request({"type": "hello", "version": PROTOCOL_VERSION}).header
+        except CosearchError as e:
+            # A version-1 server: speak version 1 (JSON steps).
+            if e.fatal or "version" not in str(e):
+                raise
+            hello = self.conn.request({"type": "hello", "version": 1}).header
+        self.version = int(hello.get("version", 1))
+        # compact=False keeps JSON steps on a version-2 server (for comparison and tests).
+        self.compact = compact and self.version >= COMPACT_VERSION
+        self._step_frame = None
         self.server_tasks = list(hello["tasks"])
         self.max_message = hello.get("max_message")
         if task not in self.server_tasks:
@@ -205,6 +273,11 @@ class CosearchEnv:
         n = self.spec["num_agents"]
         self.possible_agents = ["uav_%d" % i for i in range(n)]
         self.agents = list(self.possible_agents)
+        self.conn.info_names = tuple(rep.header.get("info_names", ()))
+        # A compact step request: u32 payload length, u32 0 (no JSON header), u32 kind (step),
+        # one i32 action per agent.
+        self._step_frame = struct.Struct("<III%di" % n) if self.compact else None
+        self._step_len = 8 + 4 * n
         self._state = rep.arrays["state"]
         self._mask = rep.arrays["mask"]
         self.last_header = rep.header
@@ -213,8 +286,17 @@ class CosearchEnv:
     def step_arrays(self, actions):
         """Steps with one action per agent (a sequence of ints, in agent order); returns the
         Reply (arrays reward [n], obs, mask, state; header terminated, truncated, info)."""
-        self.conn.send_header(b'{"type":"step","actions":[%s]}'
-                              % ",".join(str(int(a)) for a in actions).encode())
+        frame = None
+        if self._step_frame is not None:
+            try:
+                frame = self._step_frame.pack(self._step_len, 0, _COMPACT_STEP, *actions)
+            except struct.error:
+                frame = None  # not n ints in i32 range: the JSON request reports it exactly
+        if frame is not None:
+            self.conn.sock.sendall(frame)
+        else:
+            self.conn.send_header(b'{"type":"step","actions":[%s]}'
+                                  % ",".join(str(int(a)) for a in actions).encode())
         rep = self.conn.recv()
         self._state = rep.arrays["state"]
         self._mask = rep.arrays["mask"]
@@ -243,22 +325,21 @@ class CosearchEnv:
         `agents` is empty."""
         if not self.agents:
             raise CosearchError("step after the episode ended: call reset()")
-        rep = self.step_arrays([actions[a] for a in self.possible_agents])
+        agents = self.possible_agents
+        rep = self.step_arrays([actions[a] for a in agents])
         h = rep.header
-        obs = rep.arrays["obs"]
-        mask = rep.arrays["mask"]
-        reward = rep.arrays["reward"]
+        arrays = rep.arrays
         term, trunc = h["terminated"], h["truncated"]
         info = h.get("info", {})
         metrics = h.get("metrics")
-        observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
-        for i, a in enumerate(self.possible_agents):
-            observations[a] = obs[i]
-            rewards[a] = float(reward[i])
-            terminations[a] = term
-            truncations[a] = trunc
-            d = dict(info)
-            d["action_mask"] = mask[i]
+        observations = dict(zip(agents, arrays["obs"]))  # row views, as obs[i]
+        rewards = dict(zip(agents, arrays["reward"].tolist()))
+        terminations = dict.fromkeys(agents, term)
+        truncations = dict.fromkeys(agents, trunc)
+        infos = {}
+        for a, mask_row in zip(agents, arrays["mask"]):
+            d = info.copy()
+            d["action_mask"] = mask_row
             if metrics is not None:
                 d["episode"] = metrics
             infos[a] = d

@@ -1,5 +1,6 @@
 """End to end through `cosearch serve` with the Python client: seeded episodes equal the
-in-process ones (server_reference) byte for byte, with the same rewards and final coverage;
+in-process ones (server_reference) byte for byte, with the same rewards and final coverage,
+with compact steps (protocol version 2) and JSON steps, which give equal step() results;
 error replies for masked, out-of-range and out-of-order requests; SIGTERM stops the server.
 Usage: python_e2e_test.py COSEARCH SERVER_REFERENCE SOURCE_DIR"""
 
@@ -23,32 +24,66 @@ def check(cond, what):
 
 proc, port = lib.start_server(cosearch, "--threads", "2")
 try:
-    # Spectrum: 40 slots, seed 21.
-    env = CosearchEnv("127.0.0.1", port, task="spectrum", slots=40)
-    got = lib.run_episode(env, 21)
-    ref = lib.reference(ref_binary, "spectrum", 21, slots=40)
-    check(got[0] == ref[0], "spectrum trajectory bytes equal in-process (%s)" % got[0][:16])
-    check(got[1] == ref[1] == 40, "spectrum steps %d == %d" % (got[1], ref[1]))
-    check(got[2] == ref[2], "spectrum reward sum %r == %r" % (got[2], ref[2]))
-    check(got[3]["genie_fraction"] == ref[3]["genie_fraction"],
-          "spectrum genie_fraction %r == %r" % (got[3]["genie_fraction"], ref[3]["genie_fraction"]))
-    # A second episode on the same connection (the task instance is reused).
-    got = lib.run_episode(env, 22)
-    ref = lib.reference(ref_binary, "spectrum", 22, slots=40)
-    check(got[0] == ref[0], "second spectrum episode on the connection equal in-process")
-    env.close()
+    for compact in (True, False):
+        how = "compact steps" if compact else "JSON steps"
+        # Spectrum: 40 slots, seed 21.
+        env = CosearchEnv("127.0.0.1", port, task="spectrum", slots=40, compact=compact)
+        check(env.compact == compact and env.version == 2,
+              "%s: version %d, compact %s" % (how, env.version, env.compact))
+        got = lib.run_episode(env, 21)
+        ref = lib.reference(ref_binary, "spectrum", 21, slots=40)
+        check(got[0] == ref[0], "%s: spectrum trajectory bytes equal in-process (%s)"
+              % (how, got[0][:16]))
+        check(got[1] == ref[1] == 40, "%s: spectrum steps %d == %d" % (how, got[1], ref[1]))
+        check(got[2] == ref[2], "%s: spectrum reward sum %r == %r" % (how, got[2], ref[2]))
+        check(got[3]["genie_fraction"] == ref[3]["genie_fraction"],
+              "%s: spectrum genie_fraction %r == %r"
+              % (how, got[3]["genie_fraction"], ref[3]["genie_fraction"]))
+        # A second episode on the same connection (the task instance is reused).
+        got = lib.run_episode(env, 22)
+        ref = lib.reference(ref_binary, "spectrum", 22, slots=40)
+        check(got[0] == ref[0], "%s: second spectrum episode on the connection equal in-process"
+              % how)
+        env.close()
 
-    # Search: 30 cycles, seed 8.
+        # Search: 30 cycles, seed 8.
+        ov = {"run.max_cycles": 30}
+        env = CosearchEnv("127.0.0.1", port, task="search", overrides=ov, compact=compact)
+        got = lib.run_episode(env, 8)
+        ref = lib.reference(ref_binary, "search", 8, overrides=ov)
+        check(got[0] == ref[0], "%s: search trajectory bytes equal in-process (%s)"
+              % (how, got[0][:16]))
+        check(got[1] == ref[1], "%s: search steps %d == %d" % (how, got[1], ref[1]))
+        check(got[2] == ref[2], "%s: search reward sum %r == %r" % (how, got[2], ref[2]))
+        check(got[3]["coverage"] == ref[3]["coverage"],
+              "%s: search final coverage %r == %r" % (how, got[3]["coverage"], ref[3]["coverage"]))
+        env.close()
+
+    # Compact and JSON steps give the same PettingZoo-style results, infos included.
+    for task, kw in (("spectrum", {"slots": 25}), ("search", {"overrides": {"run.max_cycles": 20}})):
+        envs = [CosearchEnv("127.0.0.1", port, task=task, compact=c, **kw) for c in (True, False)]
+        (obs_c, infos_c), (obs_j, infos_j) = [e.reset(seed=4) for e in envs]
+        same, t = True, 0
+        while envs[0].agents:
+            actions = {a: lib.rule_action(t, i, 4, infos_c[a]["action_mask"])
+                       for i, a in enumerate(envs[0].possible_agents)}
+            rc, rj = [e.step(actions) for e in envs]
+            t += 1
+            for a in envs[0].possible_agents:
+                ic, ij = dict(rc[4][a]), dict(rj[4][a])
+                same = same and (ic.pop("action_mask") == ij.pop("action_mask")).all()
+                same = same and ic == ij and type(ic.get("cycles")) is type(ij.get("cycles"))
+                same = same and (rc[0][a] == rj[0][a]).all() and rc[1][a] == rj[1][a]
+                same = same and rc[2][a] == rj[2][a] and rc[3][a] == rj[3][a]
+            infos_c = rc[4]
+        check(same and t > 0 and not envs[1].agents,
+              "%s: compact and JSON step() results equal over %d steps (infos %s)"
+              % (task, t, sorted(k for k in infos_c["uav_0"] if k != "action_mask")))
+        for e in envs:
+            e.close()
+
     ov = {"run.max_cycles": 30}
     env = CosearchEnv("127.0.0.1", port, task="search", overrides=ov)
-    got = lib.run_episode(env, 8)
-    ref = lib.reference(ref_binary, "search", 8, overrides=ov)
-    check(got[0] == ref[0], "search trajectory bytes equal in-process (%s)" % got[0][:16])
-    check(got[1] == ref[1], "search steps %d == %d" % (got[1], ref[1]))
-    check(got[2] == ref[2], "search reward sum %r == %r" % (got[2], ref[2]))
-    check(got[3]["coverage"] == ref[3]["coverage"],
-          "search final coverage %r == %r" % (got[3]["coverage"], ref[3]["coverage"]))
-
     # Robustness through the client: a masked action, then the environment still works.
     obs, infos = env.reset(seed=1)
     masked = [a for a in range(env.num_actions()) if not infos["uav_0"]["action_mask"][a]]
@@ -70,6 +105,16 @@ try:
         check(False, "wrong action count raises")
     except CosearchError as e:
         check("wrong number of actions" in str(e), "wrong count: %s" % e)
+    try:
+        env.step_arrays([0])
+        check(False, "wrong action count raises (compact client)")
+    except CosearchError as e:
+        check("wrong number of actions" in str(e), "wrong count (compact client): %s" % e)
+    try:
+        env.step_arrays([2 ** 40] * env.spec["num_agents"])
+        check(False, "an action beyond i32 raises")
+    except CosearchError as e:
+        check("out of range" in str(e), "an action beyond i32: %s" % e)
     obs, rewards, terms, truncs, infos = env.step(actions)
     check(set(rewards) == set(env.possible_agents), "a valid step after the errors works")
     try:
