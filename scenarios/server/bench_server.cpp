@@ -1,8 +1,9 @@
 // `cosearch bench server`: steps per second of the spectrum and search tasks (SPEC defaults)
 // in-process (the Task in a C++ loop, reading observations, masks and state every step as the
 // server does), through the Session dispatcher (decode + step + encode, no sockets), and from
-// a blocking C++ client over loopback TCP. The Python client's rate over loopback:
-// analysis/python/examples/bench_client.py against `cosearch serve`.
+// a blocking C++ client over loopback TCP; the last two with JSON steps (protocol version 1)
+// and with compact steps (version 2). The Python client's rate over loopback, with these
+// figures after it: analysis/python/examples/bench_client.py --cosearch PATH.
 #include <chrono>
 #include <cstring>
 #include <string>
@@ -79,21 +80,41 @@ std::vector<std::uint8_t> frame(const std::string& header) {
   return f;
 }
 
-/// The step request choosing each agent's first allowed action from a reply's mask.
-std::string step_request(const server::Message& reply) {
+/// The first allowed action of each agent, from a reply's mask.
+void first_allowed(const server::Message& reply, std::vector<std::int32_t>& actions) {
   const server::ArrayView* mask = reply.array("mask");
-  std::string h = R"({"type":"step","actions":[)";
   const std::size_t m = mask->shape[1];
+  actions.resize(mask->shape[0]);
   for (std::uint32_t i = 0; i < mask->shape[0]; ++i) {
-    std::size_t a = 0;
-    while (!mask->bytes[i * m + a]) ++a;
-    if (i) h += ',';
-    h += std::to_string(a);
+    std::int32_t a = 0;
+    while (!mask->bytes[i * m + static_cast<std::size_t>(a)]) ++a;
+    actions[i] = a;
   }
-  return h + "]}";
+}
+
+/// The step request for `actions`: a JSON header (version 1) or a compact frame (version 2).
+void step_request(const std::vector<std::int32_t>& actions, bool compact,
+                  std::vector<std::uint8_t>& out) {
+  if (!compact) {
+    std::string h = R"({"type":"step","actions":[)";
+    for (std::size_t i = 0; i < actions.size(); ++i) {
+      if (i) h += ',';
+      h += std::to_string(actions[i]);
+    }
+    out = frame(h + "]}");
+    return;
+  }
+  const auto len = static_cast<std::uint32_t>(server::kCompactRequestFixedBytes + 4 * actions.size());
+  const std::uint32_t fixed[3] = {len, 0, server::kCompactStep};
+  out.resize(4 + len);
+  std::memcpy(out.data(), fixed, sizeof fixed);
+  std::memcpy(out.data() + sizeof fixed, actions.data(), 4 * actions.size());
 }
 
 bool episode_over(const server::Message& reply) {
+  if (reply.compact) {
+    return (reply.flags & (server::kCompactTerminated | server::kCompactTruncated)) != 0;
+  }
   server::JsonView v(reply.doc, 0);
   bool over = false;
   if (reply.header().find("terminated", v)) over = over || v.boolean();
@@ -101,24 +122,32 @@ bool episode_over(const server::Message& reply) {
   return over;
 }
 
-double through_session(const std::string& name, double seconds) {
+const char* hello(bool compact) {
+  return compact ? R"({"type":"hello","version":2})" : R"({"type":"hello","version":1})";
+}
+
+double through_session(const std::string& name, double seconds, bool compact) {
   server::ServeConfig cfg;
   server::Session session(cfg);
   server::MessageWriter out;
   server::Message reply;
-  auto handle = [&](const std::string& header) {
-    const auto f = frame(header);
+  std::vector<std::int32_t> actions;
+  std::vector<std::uint8_t> request;
+  auto handle = [&](const std::vector<std::uint8_t>& f) {
     session.handle(std::span<const std::uint8_t>(f).subspan(4), out);
     server::decode_reply(out.frame().subspan(4), reply);
   };
   std::uint64_t steps = 0;
-  handle(R"({"type":"reset","task":")" + name + R"(","seed":1})");
+  handle(frame(hello(compact)));
+  handle(frame(R"({"type":"reset","task":")" + name + R"(","seed":1})"));
   const auto t0 = Clock::now();
   for (;;) {
-    handle(step_request(reply));
+    first_allowed(reply, actions);
+    step_request(actions, compact, request);
+    handle(request);
     ++steps;
     if (episode_over(reply)) {
-      handle(fmt::format(R"({{"type":"reset","seed":{}}})", steps));
+      handle(frame(fmt::format(R"({{"type":"reset","seed":{}}})", steps)));
       if (seconds_since(t0) > seconds) break;
     } else if (steps % 256 == 0 && seconds_since(t0) > seconds) {
       break;
@@ -127,15 +156,16 @@ double through_session(const std::string& name, double seconds) {
   return double(steps) / seconds_since(t0);
 }
 
-double over_tcp(const std::string& name, double seconds, std::uint16_t port) {
+double over_tcp(const std::string& name, double seconds, std::uint16_t port, bool compact) {
   asio::io_context io;
   tcp::socket sock(io);
   sock.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
   sock.set_option(tcp::no_delay(true));
-  std::vector<std::uint8_t> payload;
+  std::vector<std::uint8_t> payload, request;
+  std::vector<std::int32_t> actions;
   server::Message reply;
-  auto request = [&](const std::string& header) {
-    asio::write(sock, asio::buffer(frame(header)));
+  auto send = [&](const std::vector<std::uint8_t>& f) {
+    asio::write(sock, asio::buffer(f));
     std::uint8_t prefix[4];
     asio::read(sock, asio::buffer(prefix, 4));
     payload.resize(server::read_frame_length(std::span<const std::uint8_t, 4>(prefix, 4)));
@@ -143,13 +173,16 @@ double over_tcp(const std::string& name, double seconds, std::uint16_t port) {
     server::decode_reply(payload, reply);
   };
   std::uint64_t steps = 0;
-  request(R"({"type":"reset","task":")" + name + R"(","seed":1})");
+  send(frame(hello(compact)));
+  send(frame(R"({"type":"reset","task":")" + name + R"(","seed":1})"));
   const auto t0 = Clock::now();
   for (;;) {
-    request(step_request(reply));
+    first_allowed(reply, actions);
+    step_request(actions, compact, request);
+    send(request);
     ++steps;
     if (episode_over(reply)) {
-      request(fmt::format(R"({{"type":"reset","seed":{}}})", steps));
+      send(frame(fmt::format(R"({{"type":"reset","seed":{}}})", steps)));
       if (seconds_since(t0) > seconds) break;
     } else if (steps % 256 == 0 && seconds_since(t0) > seconds) {
       break;
@@ -170,13 +203,18 @@ int bench_server(const BenchOptions& options) {
   std::thread th([&] { srv.run(/*handle_signals=*/false); });
   for (const std::string task : {"spectrum", "search"}) {
     report.add(task, "in_process", in_process(task, seconds), "steps/s");
-    report.add(task, "session_dispatch", through_session(task, seconds), "steps/s");
-    report.add(task, "cpp_client_loopback", over_tcp(task, seconds, srv.port()), "steps/s");
+    report.add(task, "session_dispatch_json", through_session(task, seconds, false), "steps/s");
+    report.add(task, "session_dispatch_compact", through_session(task, seconds, true), "steps/s");
+    report.add(task, "cpp_client_loopback_json", over_tcp(task, seconds, srv.port(), false),
+               "steps/s");
+    report.add(task, "cpp_client_loopback_compact", over_tcp(task, seconds, srv.port(), true),
+               "steps/s");
   }
   srv.stop();
   th.join();
-  report.note(fmt::format("server threads: {}; Python client: cosearch serve --port 5555 & "
-                          "python3 analysis/python/examples/bench_client.py",
+  report.note(fmt::format("server threads: {}; the Python client with these figures after it: "
+                          "/usr/bin/python3 analysis/python/examples/bench_client.py "
+                          "--cosearch PATH/cosearch",
                           sopt.threads));
   return 0;
 }
