@@ -100,6 +100,14 @@ class Connection:
 
     def recv_payload(self):
         """The next frame's payload as a bytearray (owned by the caller)."""
+        if self._have == 0:
+            # The usual case: nothing buffered, and one receive brings exactly one frame.
+            got = self.sock.recv_into(self._buf)
+            if got >= 4 and got == 4 + _U32.unpack_from(self._buf, 0)[0]:
+                return self._buf[4:got]
+            if got == 0:
+                raise ConnectionError("cosearch server closed the connection")
+            self._have = got
         while self._have < 4:
             self._fill()
         total = 4 + _U32.unpack_from(self._buf, 0)[0]
