@@ -32,6 +32,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(fmt REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
+include(CosearchNs3)  # optional ns-3 for `bench des --ns3`: COSEARCH_NS3=AUTO|ON|OFF
 
 # Git revision, stored with every run in the results database.
 execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --abbrev=12
