@@ -34,6 +34,14 @@ cosearch_add_module(NAME scenarios
   DEPS ${COSEARCH_SCENARIO_DEPS}
   LIBS Boost::program_options Threads::Threads)
 
+# `bench des --ns3`: the hold model on ns-3's schedulers, when CMake found ns-3
+# (COSEARCH_NS3, cmake/CosearchNs3.cmake); without it, --ns3 says what to install.
+if(COSEARCH_HAVE_NS3)
+  target_sources(cosearch_scenarios PRIVATE bench_des_ns3.cpp)
+  target_link_libraries(cosearch_scenarios PRIVATE cosearch::ns3_core)
+  target_compile_definitions(cosearch_scenarios PRIVATE COSEARCH_HAVE_NS3=1)
+endif()
+
 # Runs store the build's revision (world.cpp); the CLI prints it with --version.
 set_source_files_properties(world.cpp PROPERTIES COMPILE_DEFINITIONS
   "COSEARCH_GIT_REVISION=\"${COSEARCH_GIT_REVISION}\"")
