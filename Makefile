@@ -5,7 +5,7 @@ JOBS ?= 2
 CMAKE_FLAGS ?=
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
-.PHONY: all deps configure build test test-all demo asan regression-update fuzz clean
+.PHONY: all deps configure build test test-all demo asan regression-update fuzz bench-ns3 clean
 
 all: build
 
@@ -39,6 +39,20 @@ regression-update: build
 	@for f in scenarios/regression/*.ini; do \
 	  bash tests/regression.sh $(BUILD)/bin/cosearch $$f \
 	    scenarios/regression/expected/$$(basename $$f .ini).csv --update; done
+
+# The kernel benchmark against ns-3's Heap, PriorityQueue and Map schedulers. ns-3 (Debian's
+# libns3-dev, ~12 MB download, ~60 MB installed) is optional, so it is installed here, the same
+# way .ci/install-deps installs the rest, and not by `make deps` or CI.
+bench-ns3: deps
+	@if ! dpkg-query -W -f='$${Status}' libns3-dev 2>/dev/null | grep -q "install ok installed"; then \
+	  echo "installing: libns3-dev" >&2; \
+	  SUDO=""; if [ "$$(id -u)" -ne 0 ]; then SUDO=sudo; fi; \
+	  $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	  $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libns3-dev; \
+	fi
+	cmake -S . -B $(BUILD) $(GENERATOR) -DCMAKE_BUILD_TYPE=Release -DCOSEARCH_NS3=ON $(CMAKE_FLAGS)
+	cmake --build $(BUILD) -j $(JOBS) --target cosearch  # the CLI only: `make test` builds the rest
+	$(BUILD)/bin/cosearch bench des --ns3
 
 # AddressSanitizer + UBSan at -O1 without debug info: quick to build, still fast enough to
 # run the whole suite, and the frame pointers give readable reports.
