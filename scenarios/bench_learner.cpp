@@ -11,6 +11,7 @@
 #include <cmath>
 #include <ctime>
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -99,7 +100,20 @@ void fill_random(std::vector<float>& v, learning::Rng& rng) {
 
 int bench_learner(const BenchOptions& options) {
   BenchReport report("learner", options.json);
+  // `cosearch bench learner spectrum/update search/rollout/2t`: only the cases whose name
+  // contains one of the arguments (the bandwidth is always measured: the floor needs it).
+  auto wanted = [&](const std::string& name) {
+    if (options.extra.empty()) return true;
+    return std::any_of(options.extra.begin(), options.extra.end(),
+                       [&](const std::string& a) { return name.find(a) != std::string::npos; });
+  };
   const int trials = options.quick ? 2 : 5;
+  // The machine is shared: the 1-minute load average before and after, beside the figures.
+  auto load1 = [] {
+    double l[1] = {0};
+    return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+  };
+  report.add("machine/load", "load1_start", load1(), "runnable");
   double bandwidth[3] = {0, 0, 0};
   for (int t : {1, 2}) {
     bandwidth[t] = read_bandwidth_gb_per_s(t, trials);
@@ -110,7 +124,9 @@ int bench_learner(const BenchOptions& options) {
     for (int t : {1, 2}) {
       learning::set_num_threads(t);
       const std::string suffix = fmt::format("/{}t", t);
-      learning::Ppo ppo(sh.task, sh.ppo, 1);
+      const bool rollout_wanted = wanted(sh.name + "/rollout" + suffix);
+      const bool update_wanted = wanted(sh.name + "/update" + suffix);
+      if (!rollout_wanted && !update_wanted) continue;
       const int n = sh.task.num_agents;
       learning::Rng rng{7};
 
@@ -126,27 +142,34 @@ int bench_learner(const BenchOptions& options) {
       const learning::StepBatch batch{1, obs, mask, state};
       const bool big = !sh.task.obs_map.empty();
       const int reps = options.quick ? (big ? 5 : 2000) : (big ? 40 : 20000);
-      for (int w = 0; w < std::max(2, reps / 10); ++w) ppo.act(batch, actions, logp, values);
-      double best = 1e30, best_cpu = 1e30;
-      for (int trial = 0; trial < trials; ++trial) {
-        const auto t0 = Clock::now();
-        const double c0 = cpu_seconds();
-        for (int r = 0; r < reps; ++r) ppo.act(batch, actions, logp, values);
-        best = std::min(best, seconds_since(t0) / reps);
-        best_cpu = std::min(best_cpu, (cpu_seconds() - c0) / reps);
+      if (rollout_wanted) {
+        learning::Ppo ppo(sh.task, sh.ppo, 1);
+        for (int w = 0; w < std::max(2, reps / 10); ++w) ppo.act(batch, actions, logp, values);
+        double best = 1e30, best_cpu = 1e30;
+        for (int trial = 0; trial < trials; ++trial) {
+          const auto t0 = Clock::now();
+          const double c0 = cpu_seconds();
+          for (int r = 0; r < reps; ++r) ppo.act(batch, actions, logp, values);
+          best = std::min(best, seconds_since(t0) / reps);
+          best_cpu = std::min(best_cpu, (cpu_seconds() - c0) / reps);
+        }
+        const double step_macs =
+            static_cast<double>(n) *
+            static_cast<double>(ppo.actor(0).forward_macs() + ppo.critic(0).forward_macs());
+        report.add(sh.name + "/rollout" + suffix, "latency_us", best * 1e6, "us");
+        if (t == 1)
+          report.add(sh.name + "/rollout" + suffix, "cpu_latency_us", best_cpu * 1e6, "CPU us");
+        report.add(sh.name + "/rollout" + suffix, "gflops", 2 * step_macs / best / 1e9, "GFLOP/s");
+        if (big) {
+          const double bytes =
+              4.0 * n *
+              static_cast<double>(ppo.actor(0).num_parameters() + ppo.critic(0).num_parameters());
+          const double floor_s = bytes / (bandwidth[t] * 1e9);
+          report.add(sh.name + "/rollout" + suffix, "floor_us", floor_s * 1e6, "us");
+          report.add(sh.name + "/rollout" + suffix, "vs_floor", best / floor_s, "x");
+        }
       }
-      const double step_macs =
-          static_cast<double>(n) * static_cast<double>(ppo.actor(0).forward_macs() + ppo.critic(0).forward_macs());
-      report.add(sh.name + "/rollout" + suffix, "latency_us", best * 1e6, "us");
-      if (t == 1) report.add(sh.name + "/rollout" + suffix, "cpu_latency_us", best_cpu * 1e6, "CPU us");
-      report.add(sh.name + "/rollout" + suffix, "gflops", 2 * step_macs / best / 1e9, "GFLOP/s");
-      if (big) {
-        const double bytes = 4.0 * n *
-                             static_cast<double>(ppo.actor(0).num_parameters() + ppo.critic(0).num_parameters());
-        const double floor_s = bytes / (bandwidth[t] * 1e9);
-        report.add(sh.name + "/rollout" + suffix, "floor_us", floor_s * 1e6, "us");
-        report.add(sh.name + "/rollout" + suffix, "vs_floor", best / floor_s, "x");
-      }
+      if (!update_wanted) continue;
 
       // --- update: one PPO update on a rollout of random inputs ---
       learning::PpoConfig cfg = sh.ppo;
@@ -160,7 +183,8 @@ int bench_learner(const BenchOptions& options) {
       fill_random(roll.next_value, rng);
       std::fill(roll.mask.begin(), roll.mask.end(), std::uint8_t{1});
       for (std::size_t s = 0; s < roll.action.size(); ++s) {
-        roll.action[s] = static_cast<std::int32_t>(rng.uniform_int(static_cast<std::uint64_t>(sh.task.num_actions)));
+        roll.action[s] = static_cast<std::int32_t>(
+            rng.uniform_int(static_cast<std::uint64_t>(sh.task.num_actions)));
         roll.log_prob[s] = -std::log(static_cast<float>(sh.task.num_actions));
       }
       learner.update(roll);  // warm-up: sizes every workspace
@@ -174,12 +198,13 @@ int bench_learner(const BenchOptions& options) {
         ubest_cpu = std::min(ubest_cpu, (cpu_seconds() - c0) / ureps);
       }
       const double sample_epochs = static_cast<double>(sh.update_steps) * n * cfg.epochs;
-      const double per_sample_macs = static_cast<double>(
-          learner.actor(0).forward_macs() + learner.actor(0).backward_macs() +
-          learner.critic(0).forward_macs() + learner.critic(0).backward_macs());
+      const double per_sample_macs =
+          static_cast<double>(learner.actor(0).forward_macs() + learner.actor(0).backward_macs() +
+                              learner.critic(0).forward_macs() + learner.critic(0).backward_macs());
       const double sps = sample_epochs / ubest;
       report.add(sh.name + "/update" + suffix, "samples_per_s", sps, "agent-sample-epochs/s");
-      report.add(sh.name + "/update" + suffix, "gflops", 2 * per_sample_macs * sps / 1e9, "GFLOP/s");
+      report.add(sh.name + "/update" + suffix, "gflops", 2 * per_sample_macs * sps / 1e9,
+                 "GFLOP/s");
       if (t == 1) {
         report.add(sh.name + "/update" + suffix, "samples_per_cpu_s", sample_epochs / ubest_cpu,
                    "agent-sample-epochs/CPU-s");
@@ -187,10 +212,13 @@ int bench_learner(const BenchOptions& options) {
     }
   }
   learning::set_num_threads(1);
-  report.note("rollout = Ppo::act for 3 agents at batch 1; update = Ppo::update, 1 minibatch; "
-              "search update batch = " + std::to_string(shapes(options.quick)[1].update_steps) +
-              " steps x 3 agents; best of several trials, wall clock (cpu_*: per CPU second, "
-              "1 thread)");
+  report.add("machine/load", "load1_end", load1(), "runnable");
+  report.note(
+      "rollout = Ppo::act for 3 agents at batch 1; update = Ppo::update, 1 minibatch; "
+      "search update batch = " +
+      std::to_string(shapes(options.quick)[1].update_steps) +
+      " steps x 3 agents; best of several trials, wall clock (cpu_*: per CPU second, "
+      "1 thread)");
   return 0;
 }
 
