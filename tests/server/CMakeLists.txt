@@ -4,6 +4,7 @@ add_library(cosearch::server ALIAS cosearch_scenarios)
 cosearch_add_test(server protocol LABELS server)
 cosearch_add_test(server session LABELS server)
 cosearch_add_test(server tcp LABELS server)
+cosearch_add_test(server allocation LABELS server LIBS cosearch_test_allocation_counter)
 
 # The in-process side of the Python tests (same task construction and action rule).
 add_executable(server_reference reference_main.cpp)
