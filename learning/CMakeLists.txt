@@ -3,6 +3,7 @@
 find_package(OpenMP REQUIRED)
 cosearch_add_module(NAME learning
   SOURCES
+    nn/gemm.cpp
     nn/layers.cpp
     nn/net.cpp
     nn/categorical.cpp

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "learning/assert.h"
+#include "learning/nn/gemm.h"
 
 namespace cosearch::learning {
 
@@ -17,22 +19,77 @@ Linear<T>::Linear(int in_features, int out_features) : in_{in_features}, out_{ou
   bias.resize(1, out_);
 }
 
+namespace {
+
+constexpr bool kFloatKernels = true;
 template <class T>
-void Linear<T>::forward(CRef<T> x, Matrix<T>& y) const {
+constexpr bool fast = std::is_same_v<T, float> && kFloatKernels;
+
+// Batches of at least this many rows take W^T (copied once per call) through the
+// broadcast kernel; smaller ones (a rollout step) take Eigen's matrix-vector products...
+constexpr Eigen::Index kTransposeRows = 16;
+// ... as long as the copy is small next to the product (spectrum and hidden layers: yes).
+// Wider layers (after the convolutions) take the row dot-product kernel at any batch: it
+// reads W once, as it lies.
+constexpr Eigen::Index kTransposeMaxWeights = Eigen::Index{1} << 16;
+
+}  // namespace
+
+template <class T>
+void Linear<T>::forward(CRef<T> x, Matrix<T>& y, bool relu) const {
   COSEARCH_LEARNING_ASSERT(x.cols() == in_, "Linear::forward: input width");
-  // Start from the bias and accumulate: saves the zero fill of `y = x W^T`.
-  broadcast_rows(bias.value, x.rows(), y);
+  const Eigen::Index rows = x.rows();
+  if constexpr (fast<T>) {
+    const bool small = weight.value.size() <= kTransposeMaxWeights;
+    if (!small || (out_ > 1 && rows >= kTransposeRows)) {
+      y.resize(rows, out_);
+      const gemm::Epilogue e{.bias = bias.value.data(), .relu = relu};
+      if (small) {
+        wt_.resize(in_, out_);
+        wt_.noalias() = weight.value.transpose();
+        gemm::nn(rows, out_, in_, x.data(), x.outerStride(), 1, wt_.data(), out_, y.data(),
+                 out_, e);
+      } else {
+        gemm::nt(rows, out_, in_, x.data(), x.outerStride(), weight.value.data(), in_,
+                 y.data(), out_, e);
+      }
+      return;
+    }
+  }
+  // Eigen (double; few rows of a small layer; a single output, the critic's head). Start
+  // from the bias and accumulate: saves the zero fill of `y = x W^T`.
+  broadcast_rows(bias.value, rows, y);
   y.noalias() += x * weight.value.transpose();
+  if (relu) relu_forward(y);
 }
 
 template <class T>
-void Linear<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
+void Linear<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx, const Matrix<T>* relu_out) {
   // y = x W^T + b  =>  dL/dW = dy^T x, dL/db = 1^T dy, dL/dx = dy W.
-  weight.grad.noalias() = dy.transpose() * x;
   bias.grad = dy.colwise().sum();
-  if (dx != nullptr) {
-    dx->resize(x.rows(), in_);
-    dx->noalias() = dy * weight.value;
+  if constexpr (fast<T>) {
+    const Eigen::Index rows = x.rows();
+    gemm::nn(out_, in_, rows, dy.data(), 1, dy.outerStride(), x.data(), x.outerStride(),
+             weight.grad.data(), in_);
+    if (dx != nullptr) {
+      dx->resize(rows, in_);
+      gemm::Epilogue e;
+      if (relu_out != nullptr) {
+        COSEARCH_LEARNING_ASSERT(relu_out->rows() == rows && relu_out->cols() == in_,
+                                 "Linear::backward: relu_out shape");
+        e.gate = relu_out->data();
+        e.ldg = in_;
+      }
+      gemm::nn(rows, in_, out_, dy.data(), dy.outerStride(), 1, weight.value.data(), in_,
+               dx->data(), in_, e);
+    }
+  } else {
+    weight.grad.noalias() = dy.transpose() * x;
+    if (dx != nullptr) {
+      dx->resize(x.rows(), in_);
+      dx->noalias() = dy * weight.value;
+      if (relu_out != nullptr) relu_backward<T>(*relu_out, *dx);
+    }
   }
 }
 
@@ -153,23 +210,34 @@ void Conv2d<T>::weight_grad_direct(CRef<T> x, CRef<T> dy) {
 }
 
 template <class T>
-void Conv2d<T>::forward(CRef<T> x, Matrix<T>& y) const {
+void Conv2d<T>::forward(CRef<T> x, Matrix<T>& y, bool relu) const {
   COSEARCH_LEARNING_ASSERT(x.cols() == Eigen::Index{h_} * w_ * cin_, "Conv2d: input width");
   if (cin_ == 1) {
     forward_direct(x, y);
+    if (relu) relu_forward(y);
     return;
   }
   const Eigen::Index batch = x.rows();
   const Eigen::Index hw = Eigen::Index{h_} * w_;
   y.resize(batch, hw * cout_);
   const Eigen::Index chunk = chunk_samples();
+  if constexpr (fast<T>) {
+    wt_.resize(9 * cin_, cout_);
+    wt_.noalias() = weight.value.transpose();
+  }
   for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk) {
     const Eigen::Index n = std::min(chunk, batch - b0);
     im2col(x, b0, n, cols_);
     // The rows b0..b0+n of y, seen as (n*H*W, Cout): the same memory, since y is row-major.
-    Eigen::Map<Matrix<T>> out(y.row(b0).data(), n * hw, cout_);
-    for (Eigen::Index r = 0; r < n * hw; ++r) out.row(r) = bias.value.row(0);
-    out.noalias() += cols_ * weight.value.transpose();
+    if constexpr (fast<T>) {
+      gemm::nn(n * hw, cout_, 9 * cin_, cols_.data(), 9 * cin_, 1, wt_.data(), cout_,
+               y.row(b0).data(), cout_, {.bias = bias.value.data(), .relu = relu});
+    } else {
+      Eigen::Map<Matrix<T>> out(y.row(b0).data(), n * hw, cout_);
+      for (Eigen::Index r = 0; r < n * hw; ++r) out.row(r) = bias.value.row(0);
+      out.noalias() += cols_ * weight.value.transpose();
+      if (relu) out = out.cwiseMax(T{0});
+    }
   }
 }
 
@@ -192,11 +260,21 @@ void Conv2d<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
     const Eigen::Index n = std::min(chunk, batch - b0);
     im2col(x, b0, n, cols_);
     Eigen::Map<const Matrix<T>> g(dy.row(b0).data(), n * hw, cout_);
-    weight.grad.noalias() += g.transpose() * cols_;
     bias.grad += g.colwise().sum();
+    if constexpr (fast<T>) {
+      gemm::nn(cout_, 9 * cin_, n * hw, g.data(), 1, cout_, cols_.data(), 9 * cin_,
+               weight.grad.data(), 9 * cin_, {.accumulate = true});
+    } else {
+      weight.grad.noalias() += g.transpose() * cols_;
+    }
     if (dx == nullptr) continue;
     dcols_.resize(n * hw, 9 * cin_);
-    dcols_.noalias() = g * weight.value;
+    if constexpr (fast<T>) {
+      gemm::nn(n * hw, 9 * cin_, cout_, g.data(), cout_, 1, weight.value.data(), 9 * cin_,
+               dcols_.data(), 9 * cin_);
+    } else {
+      dcols_.noalias() = g * weight.value;
+    }
     for (Eigen::Index b = 0; b < n; ++b) {
       T* dst = dx->row(b0 + b).data();
       for (int yy = 0; yy < h_; ++yy) {

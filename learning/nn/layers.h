@@ -14,11 +14,12 @@ class Linear {
   int in_features() const { return in_; }
   int out_features() const { return out_; }
 
-  /// y (B, out) = x (B, in) W^T + b.
-  void forward(CRef<T> x, Matrix<T>& y) const;
+  /// y (B, out) = x (B, in) W^T + b, then max(y, 0) when `relu` (a fused ReLU).
+  void forward(CRef<T> x, Matrix<T>& y, bool relu = false) const;
   /// Sets weight.grad = dy^T x and bias.grad = column sums of dy; writes dx = dy W when dx
-  /// is not null. x is the forward input.
-  void backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx);
+  /// is not null, zeroed where `relu_out` (the ReLU output that x is, if any) is <= 0: the
+  /// previous layer's ReLU backward, fused. x is the forward input.
+  void backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx, const Matrix<T>* relu_out = nullptr);
   void append_params(ParamList<T>& out) {
     out.push_back(&weight);
     out.push_back(&bias);
@@ -30,6 +31,7 @@ class Linear {
  private:
   int in_ = 0;
   int out_ = 0;
+  mutable Matrix<T> wt_;  // W^T (in, out) for batched products (float kernels), reused
 };
 
 /// 3x3 convolution, stride 1, zero padding 1, on maps stored per sample as one row in HWC
@@ -48,7 +50,8 @@ class Conv2d {
   int height() const { return h_; }
   int width() const { return w_; }
 
-  void forward(CRef<T> x, Matrix<T>& y) const;
+  /// y = conv(x) + b, then max(y, 0) when `relu` (a fused ReLU).
+  void forward(CRef<T> x, Matrix<T>& y, bool relu = false) const;
   /// Sets the weight and bias gradients; writes dx when not null (it is skipped for a first
   /// layer, whose input needs no gradient).
   void backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx);
@@ -75,7 +78,7 @@ class Conv2d {
   int w_ = 0;
   mutable Matrix<T> cols_;   // workspace, reused between calls
   Matrix<T> dcols_;
-  mutable Matrix<T> wt_;     // (9, Cout) transposed weight for the direct path
+  mutable Matrix<T> wt_;     // (9*Cin, Cout) transposed weight (direct path, float kernels)
 };
 
 /// ReLU in place: y = max(y, 0).

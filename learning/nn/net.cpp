@@ -1,11 +1,13 @@
 #include "learning/nn/net.h"
 
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/QR>
 
 #include "learning/assert.h"
+#include "learning/nn/gemm.h"
 
 namespace cosearch::learning {
 
@@ -105,29 +107,48 @@ void Net<T>::forward(CRef<T> x, Cache& c) const {
   auto layer_out = [&](std::size_t l) -> Matrix<T>& {
     return spec_.layer_norm ? c.norm[l] : c.act[l];
   };
+  // A ReLU right after a layer is fused into its product's store.
+  const bool relu = spec_.activation == Activation::kReLU;
   for (std::size_t l = 0; l < fcs_.size(); ++l) {
     Matrix<T>& y = l < nh ? c.act[l] : c.out;
+    const bool fuse = l < nh && relu;
     if (l == 0 && !convs_.empty()) {
       for (std::size_t k = 0; k < convs_.size(); ++k) {
         if (k == 0) {
-          convs_[k].forward(x.leftCols(spec_.map.size()), c.conv[k]);
+          convs_[k].forward(x.leftCols(spec_.map.size()), c.conv[k], /*relu=*/true);
         } else {
-          convs_[k].forward(c.conv[k - 1], c.conv[k]);
+          convs_[k].forward(c.conv[k - 1], c.conv[k], /*relu=*/true);
         }
-        relu_forward(c.conv[k]);
       }
-      // Flatten is free (HWC rows); the join [conv | flat] is two GEMMs into one output.
-      const auto& w = fcs_[0].weight.value;
-      broadcast_rows(fcs_[0].bias.value, x.rows(), y);
-      y.noalias() += c.conv.back() * w.leftCols(conv_out_dim_).transpose();
-      if (flat_dim_ > 0) y.noalias() += x.rightCols(flat_dim_) * w.rightCols(flat_dim_).transpose();
+      // Flatten is free (HWC rows); the join [conv | flat] is two products into one output.
+      const auto& fc = fcs_[0];
+      const auto& w = fc.weight.value;
+      const Matrix<T>& conv = c.conv.back();
+      if constexpr (std::is_same_v<T, float>) {
+        const Eigen::Index rows = x.rows();
+        const Eigen::Index width = w.cols();
+        y.resize(rows, w.rows());
+        const gemm::Epilogue last{.accumulate = flat_dim_ > 0, .bias = fc.bias.value.data(),
+                                  .relu = fuse};
+        gemm::nt(rows, w.rows(), conv_out_dim_, conv.data(), conv_out_dim_, w.data(), width,
+                 y.data(), y.cols(), flat_dim_ > 0 ? gemm::Epilogue{} : last);
+        if (flat_dim_ > 0) {
+          gemm::nt(rows, w.rows(), flat_dim_, x.data() + spec_.map.size(), x.outerStride(),
+                   w.data() + conv_out_dim_, width, y.data(), y.cols(), last);
+        }
+      } else {
+        broadcast_rows(fc.bias.value, x.rows(), y);
+        y.noalias() += conv * w.leftCols(conv_out_dim_).transpose();
+        if (flat_dim_ > 0) y.noalias() += x.rightCols(flat_dim_) * w.rightCols(flat_dim_).transpose();
+        if (fuse) relu_forward(y);
+      }
     } else if (l == 0) {
-      fcs_[0].forward(x, y);
+      fcs_[0].forward(x, y, fuse);
     } else {
-      fcs_[l].forward(layer_out(l - 1), y);
+      fcs_[l].forward(layer_out(l - 1), y, fuse);
     }
     if (l < nh) {
-      activate(spec_.activation, y);
+      if (!relu) activate(spec_.activation, y);
       if (spec_.layer_norm) norms_[l].forward(y, c.norm[l], c.norm_state[l]);
     }
   }
@@ -138,39 +159,61 @@ void Net<T>::backward(CRef<T> x, Cache& c, CRef<T> dout, Matrix<T>* dx) {
   Matrix<T>& g = c.grad_a;  // gradient w.r.t. the current layer's output
   Matrix<T>& t = c.grad_b;
   g = dout;
+  // Without LayerNorm, a ReLU's backward (zero where its output is 0) is fused into the
+  // product that computes the gradient w.r.t. its output.
+  const bool fuse = spec_.activation == Activation::kReLU && !spec_.layer_norm;
   for (std::size_t l = fcs_.size(); l-- > 0;) {
     if (l > 0) {
       const Matrix<T>& in = spec_.layer_norm ? c.norm[l - 1] : c.act[l - 1];
-      fcs_[l].backward(in, g, &t);
+      fcs_[l].backward(in, g, &t, fuse ? &c.act[l - 1] : nullptr);
       // Back through LayerNorm (if any) and the activation of hidden layer l-1.
       if (spec_.layer_norm) {
         norms_[l - 1].backward(t, c.norm_state[l - 1], g);
       } else {
         g.swap(t);
       }
-      activate_backward(spec_.activation, c.act[l - 1], g);
+      if (!fuse) activate_backward(spec_.activation, c.act[l - 1], g);
     } else if (convs_.empty()) {
       fcs_[0].backward(x, g, dx);
     } else {
       auto& fc = fcs_[0];
-      const auto w = fc.weight.value.leftCols(conv_out_dim_);
-      fc.weight.grad.leftCols(conv_out_dim_).noalias() = g.transpose() * c.conv.back();
-      if (flat_dim_ > 0) {
-        fc.weight.grad.rightCols(flat_dim_).noalias() = g.transpose() * x.rightCols(flat_dim_);
-      }
+      const Eigen::Index rows = x.rows();
+      const Eigen::Index width = fc.weight.value.cols();
+      const Eigen::Index outs = fc.weight.value.rows();
+      const Matrix<T>& conv = c.conv.back();
+      c.conv_grad.resize(convs_.size());
+      Matrix<T>& d = c.conv_grad.back();
+      d.resize(rows, conv_out_dim_);
       fc.bias.grad = g.colwise().sum();
+      if constexpr (std::is_same_v<T, float>) {
+        // dW = g^T [conv | flat], written in place into the two column blocks of the
+        // gradient; d conv = g W_conv, zeroed where the last conv's ReLU output was 0.
+        gemm::nn(outs, conv_out_dim_, rows, g.data(), 1, g.cols(), conv.data(), conv_out_dim_,
+                 fc.weight.grad.data(), width);
+        if (flat_dim_ > 0) {
+          gemm::nn(outs, flat_dim_, rows, g.data(), 1, g.cols(), x.data() + spec_.map.size(),
+                   x.outerStride(), fc.weight.grad.data() + conv_out_dim_, width);
+        }
+        gemm::nn(rows, conv_out_dim_, outs, g.data(), g.cols(), 1, fc.weight.value.data(), width,
+                 d.data(), conv_out_dim_, {.gate = conv.data(), .ldg = conv_out_dim_});
+      } else {
+        const auto w = fc.weight.value.leftCols(conv_out_dim_);
+        fc.weight.grad.leftCols(conv_out_dim_).noalias() = g.transpose() * conv;
+        if (flat_dim_ > 0) {
+          fc.weight.grad.rightCols(flat_dim_).noalias() = g.transpose() * x.rightCols(flat_dim_);
+        }
+        d.noalias() = g * w;
+        relu_backward<T>(conv, d);
+      }
       if (dx != nullptr) {
-        dx->resize(x.rows(), spec_.input_dim);
+        dx->resize(rows, spec_.input_dim);
         if (flat_dim_ > 0) {
           dx->rightCols(flat_dim_).noalias() = g * fc.weight.value.rightCols(flat_dim_);
         }
       }
-      c.conv_grad.resize(convs_.size());
-      Matrix<T>& d = c.conv_grad.back();
-      d.resize(x.rows(), conv_out_dim_);
-      d.noalias() = g * w;
       for (std::size_t k = convs_.size(); k-- > 0;) {
-        relu_backward<T>(c.conv[k], c.conv_grad[k]);
+        // The last conv's ReLU was applied above; the others' now, after col2im.
+        if (k + 1 < convs_.size()) relu_backward<T>(c.conv[k], c.conv_grad[k]);
         if (k > 0) {
           convs_[k].backward(c.conv[k - 1], c.conv_grad[k], &c.conv_grad[k - 1]);
         } else if (dx != nullptr) {

@@ -113,5 +113,71 @@ TEST(OrthogonalInit, RowsAreOrthonormalTimesGain) {
   EXPECT_LT((t.transpose() * t - 1e-4 * MatrixD::Identity(3, 3)).cwiseAbs().maxCoeff(), 1e-15);
 }
 
+// The float networks run on the register-blocked kernels (learning/nn/gemm.h), the double
+// ones (which the finite-difference checks above use) on Eigen: the same network in both
+// precisions must agree, in the batched (>= 16 rows) and the single-row paths.
+void check_float_matches_double(const NetSpec& spec, Eigen::Index batch, std::uint64_t seed) {
+  Net<double> nd(spec);
+  Net<float> nf(spec);
+  Rng rng{seed};
+  nd.init(rng);
+  for (Param<double>* p : nd.params()) {
+    if (p->value.rows() == 1) p->value = random_matrix(1, p->value.cols(), rng, 0.5);
+  }
+  {
+    auto pd = nd.params();
+    auto pf = nf.params();
+    for (std::size_t i = 0; i < pd.size(); ++i) pf[i]->value = pd[i]->value.cast<float>();
+    for (std::size_t i = 0; i < pd.size(); ++i) pd[i]->value = pf[i]->value.cast<double>();
+  }
+  const MatrixF xf = random_matrix(batch, spec.input_dim, rng).cast<float>();
+  const MatrixD xd = xf.cast<double>();
+  const MatrixF rf = random_matrix(batch, spec.output_dim, rng).cast<float>();
+  const MatrixD rd = rf.cast<double>();
+  Net<double>::Cache cd;
+  Net<float>::Cache cf;
+  nd.forward(xd, cd);
+  nf.forward(xf, cf);
+  auto close = [](const MatrixF& f, const MatrixD& d, const char* what) {
+    ASSERT_EQ(f.rows(), d.rows());
+    ASSERT_EQ(f.cols(), d.cols());
+    const double scale = 1.0 + d.cwiseAbs().maxCoeff();
+    EXPECT_LT((f.cast<double>() - d).cwiseAbs().maxCoeff(), 1e-4 * scale) << what;
+  };
+  close(cf.out, cd.out, "output");
+  MatrixD dxd;
+  MatrixF dxf;
+  nd.backward(xd, cd, rd, &dxd);
+  nf.backward(xf, cf, rf, &dxf);
+  close(dxf, dxd, "input gradient");
+  auto pd = nd.params();
+  auto pf = nf.params();
+  for (std::size_t i = 0; i < pd.size(); ++i) close(pf[i]->grad, pd[i]->grad, "parameter gradient");
+}
+
+TEST(Net, FloatKernelsMatchTheDoublePath) {
+  const NetSpec mlp{.input_dim = 21, .hidden = {70, 33}, .output_dim = 17};
+  const NetSpec conv{.input_dim = 5 * 6 * 2 + 3,
+                     .map = {.height = 5, .width = 6, .channels = 2},
+                     .conv_channels = {3, 18},
+                     .hidden = {40, 9},
+                     .output_dim = 1};
+  const NetSpec single{.input_dim = 4 * 4 + 2,
+                       .map = {.height = 4, .width = 4, .channels = 1},
+                       .conv_channels = {16, 32},
+                       .hidden = {24},
+                       .output_dim = 9};
+  NetSpec tanh_ln = mlp;
+  tanh_ln.activation = Activation::kTanh;
+  tanh_ln.layer_norm = true;
+  for (Eigen::Index batch : {1, 3, 40}) {
+    SCOPED_TRACE(batch);
+    check_float_matches_double(mlp, batch, 1);
+    check_float_matches_double(conv, batch, 2);
+    check_float_matches_double(single, batch, 3);
+    check_float_matches_double(tanh_ln, batch, 4);
+  }
+}
+
 }  // namespace
 }  // namespace cosearch::learning

@@ -1,0 +1,92 @@
+#include "learning/nn/gemm.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "learning/rng.h"
+
+namespace cosearch::learning::gemm {
+namespace {
+
+// Both kernels against a double-precision loop, over random shapes that cover every tile
+// size and remainder (rows, columns, a partial last vector, k = 0 and k past one k block),
+// strided and transposed operands, each epilogue, and padding that must stay untouched.
+TEST(Gemm, MatchesADoubleLoopOnRandomShapesAndEpilogues) {
+  Rng rng{42};
+  auto draw = [&](std::uint64_t n) { return static_cast<Index>(rng.uniform_int(n)); };
+  int checked = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const bool dot = trial % 2 == 1;                   // nt, else nn
+    const bool trans = !dot && draw(2) == 1;           // nn with A given transposed
+    const Index m = 1 + draw(30);
+    const Index n = 1 + draw(140);
+    const Index k = trial % 5 == 0 ? draw(4) : 1 + draw(trial % 7 == 0 ? 2100 : 200);
+    const Index lda = k + draw(3);
+    const Index ldb = (dot ? k : n) + draw(3);
+    const Index ldc = n + draw(3);
+    const Index ta = m + draw(3);  // row stride of the stored A^T
+    std::vector<float> a(static_cast<std::size_t>((trans ? k * ta : m * lda) + 1));
+    std::vector<float> b(static_cast<std::size_t>((dot ? n : k) * ldb + 1));
+    std::vector<float> c(static_cast<std::size_t>(m * ldc)), bias(static_cast<std::size_t>(n));
+    std::vector<float> gate(static_cast<std::size_t>(m * n));
+    for (auto* v : {&a, &b, &c, &bias, &gate}) {
+      for (float& x : *v) x = static_cast<float>(rng.normal());
+    }
+    const std::vector<float> before = c;
+    const Epilogue e{.accumulate = draw(2) == 1,
+                     .bias = draw(2) == 1 ? bias.data() : nullptr,
+                     .relu = draw(2) == 1,
+                     .gate = draw(2) == 1 ? gate.data() : nullptr,
+                     .ldg = n};
+    const Index ras = trans ? 1 : lda;
+    const Index cas = trans ? ta : 1;
+    if (dot) {
+      nt(m, n, k, a.data(), lda, b.data(), ldb, c.data(), ldc, e);
+    } else {
+      nn(m, n, k, a.data(), ras, cas, b.data(), ldb, c.data(), ldc, e);
+    }
+    for (Index i = 0; i < m; ++i) {
+      for (Index j = 0; j < ldc; ++j) {
+        const float got = c[static_cast<std::size_t>(i * ldc + j)];
+        if (j >= n) {
+          ASSERT_EQ(got, before[static_cast<std::size_t>(i * ldc + j)]) << "padding written";
+          continue;
+        }
+        double s = 0, mag = 0;
+        for (Index q = 0; q < k; ++q) {
+          const double p = static_cast<double>(a[static_cast<std::size_t>(i * ras + q * cas)]) *
+                           b[static_cast<std::size_t>(dot ? j * ldb + q : q * ldb + j)];
+          s += p;
+          mag += std::abs(p);
+        }
+        if (e.accumulate) s += before[static_cast<std::size_t>(i * ldc + j)];
+        if (e.bias != nullptr) s += bias[static_cast<std::size_t>(j)];
+        if (e.relu) s = std::max(s, 0.0);
+        if (e.gate != nullptr && !(gate[static_cast<std::size_t>(i * n + j)] > 0)) s = 0;
+        ASSERT_NEAR(got, s, 1e-5 * (mag + 4)) << "trial " << trial << " (" << i << ", " << j
+                                               << ") m " << m << " n " << n << " k " << k;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 100000);
+}
+
+TEST(Gemm, IsBitForBitRepeatable) {
+  Rng rng{5};
+  std::vector<float> a(64 * 300), b(300 * 70), c1(64 * 70), c2(64 * 70);
+  for (float& x : a) x = static_cast<float>(rng.normal());
+  for (float& x : b) x = static_cast<float>(rng.normal());
+  nn(64, 70, 300, a.data(), 300, 1, b.data(), 70, c1.data(), 70);
+  nn(64, 70, 300, a.data(), 300, 1, b.data(), 70, c2.data(), 70);
+  EXPECT_EQ(c1, c2);
+  nt(64, 1, 300, a.data(), 300, b.data(), 300, c1.data(), 1);
+  nt(64, 1, 300, a.data(), 300, b.data(), 300, c2.data(), 1);
+  EXPECT_EQ(c1, c2);
+}
+
+}  // namespace
+}  // namespace cosearch::learning::gemm
