@@ -22,7 +22,7 @@ double process_cpu_seconds() { return clock_seconds(CLOCK_PROCESS_CPUTIME_ID); }
 const std::vector<BenchEntry>& benchmarks() {
   static const std::vector<BenchEntry> entries = {
       {"cosim", "whole co-simulation episodes/s per trace level (paper, sweep-predict + greedy)", &bench_cosim},
-      {"des", "hold model: kernel vs std::priority_queue at 1e3/1e5/1e6 pending", &bench_des},
+      {"des", "hold model: kernel vs std::priority_queue (and ns-3 with --ns3) at 1e3/1e5/1e6 pending", &bench_des},
       {"store", "results store: slot and event rows/s written at trace = full", &bench_store},
       {"mission", "search cycles/s (greedy, 3 UAVs, 25x25); `mission policies`: cycles vs bounds",
        &bench_mission},

@@ -111,12 +111,13 @@ int bench_des(const BenchOptions& options) {
     populations.clear();
     for (const std::string& a : options.extra) populations.push_back(std::stoul(a));
   }
+  const int repetitions = options.quick ? 1 : 3;
   for (std::size_t n : populations) {
     const std::uint64_t events = options.quick ? 200000 : std::max<std::uint64_t>(5000000, 5 * n);
     // Interleave and keep the best of three, so a busy neighbour core hurts neither side more.
     Rate k, q;
     std::array<Rate, kNs3Schedulers.size()> ns3{};
-    for (int rep = 0; rep < (options.quick ? 1 : 3); ++rep) {
+    for (int rep = 0; rep < repetitions; ++rep) {
       k = best(k, run_kernel(n, events));
       q = best(q, run_std_pq(n, events));
 #ifdef COSEARCH_HAVE_NS3
@@ -142,8 +143,9 @@ int bench_des(const BenchOptions& options) {
                  k.cpu / ns3[i].cpu, "x");
     }
   }
-  report.note("1 thread; hold model with Exp(1 ms) delays; best of 3 interleaved runs; "
-              "ratio from CPU time (unaffected by a busy machine's waits)");
+  report.note(fmt::format("1 thread; hold model with Exp(1 ms) delays; best of {} interleaved "
+                          "run(s); ratio from CPU time (unaffected by a busy machine's waits)",
+                          repetitions));
   if (options.ns3) {
     report.note("ns-3: Simulator::Schedule of a static function, scheduler set before each run "
                 "(ns3::HeapScheduler, ns3::PriorityQueueScheduler, ns3::MapScheduler), "
