@@ -298,8 +298,9 @@ void Ppo::update_actor(int k, const Batch& b, ActorWork& w, PpoStats& st) {
       ent = static_cast<double>(h.sum());
       masked_categorical_backward<float>(logp, M, ab, c_logp, c_ent, dlogits);
       actor.backward(X, ac, dlogits);
-      st.actor_grad_norm += clip_grad_norm(ap, cfg_.max_grad_norm);
-      actor_opt_[static_cast<std::size_t>(k)].step(ap);
+      const double anorm = grad_norm(ap);
+      st.actor_grad_norm += anorm;
+      actor_opt_[static_cast<std::size_t>(k)].step(ap, clip_scale<float>(anorm, cfg_.max_grad_norm));
       st.policy_loss += pl * inv;
       st.entropy += ent * inv;
       st.approx_kl += kl * inv;
@@ -347,8 +348,9 @@ void Ppo::update_critic(int k, const Batch& b, CriticWork& w, PpoStats& st) {
         dv(j, 0) = static_cast<float>(cfg_.value_loss_coef * grad * inv);
       }
       critic.backward(CX, cc, dv);
-      st.critic_grad_norm += clip_grad_norm(cp, cfg_.max_grad_norm);
-      critic_opt_[static_cast<std::size_t>(k)].step(cp);
+      const double cnorm = grad_norm(cp);
+      st.critic_grad_norm += cnorm;
+      critic_opt_[static_cast<std::size_t>(k)].step(cp, clip_scale<float>(cnorm, cfg_.max_grad_norm));
       st.value_loss += vl * inv;
     }
   }

@@ -15,7 +15,7 @@ Adam<T>::Adam(const ParamList<T>& params, AdamConfig config) : config_{config} {
 }
 
 template <class T>
-void Adam<T>::step(const ParamList<T>& params) {
+void Adam<T>::step(const ParamList<T>& params, T grad_scale) {
   COSEARCH_LEARNING_ASSERT(params.size() == m_.size(), "Adam::step: parameter list changed");
   ++t_;
   const T b1 = static_cast<T>(config_.beta1);
@@ -26,12 +26,20 @@ void Adam<T>::step(const ParamList<T>& params) {
   const T sqrt_c2 = std::sqrt(c2);
   const T eps = static_cast<T>(config_.eps);
   for (std::size_t i = 0; i < params.size(); ++i) {
-    auto g = params[i]->grad.array();
     auto m = m_[i].array();
     auto v = v_[i].array();
-    m = b1 * m + (T{1} - b1) * g;
-    v = b2 * v + (T{1} - b2) * g.square();
-    // PyTorch: denom = sqrt(v) / sqrt(c2) + eps; p -= (lr / c1) * m / denom.
+    // PyTorch: denom = sqrt(v) / sqrt(c2) + eps; p -= (lr / c1) * m / denom. The clipping
+    // factor is applied as the gradient is read (the same product that scaling the gradient
+    // in place would store), which saves a pass over the large layers' gradients.
+    if (grad_scale != T{1}) {
+      const auto g = params[i]->grad.array() * grad_scale;
+      m = b1 * m + (T{1} - b1) * g;
+      v = b2 * v + (T{1} - b2) * g.square();
+    } else {
+      const auto g = params[i]->grad.array();
+      m = b1 * m + (T{1} - b1) * g;
+      v = b2 * v + (T{1} - b2) * g.square();
+    }
     params[i]->value.array() -= step * m / (v.sqrt() / sqrt_c2 + eps);
   }
 }

@@ -24,8 +24,9 @@ class Adam {
   /// Moments sized after `params` (the optimiser keeps its own copy of the shapes).
   Adam(const ParamList<T>& params, AdamConfig config);
 
-  /// One step on `params` (the same list, in the same order, as at construction).
-  void step(const ParamList<T>& params);
+  /// One step on `params` (the same list, in the same order, as at construction), with every
+  /// gradient taken times `grad_scale` (see clip_scale; the gradients are left as they are).
+  void step(const ParamList<T>& params, T grad_scale = T{1});
 
   const AdamConfig& config() const { return config_; }
   void set_lr(double lr) { config_.lr = lr; }
@@ -44,6 +45,13 @@ class Adam {
 /// The global L2 norm of all gradients.
 template <class T>
 double grad_norm(const ParamList<T>& params);
+
+/// The factor that clip_grad_norm would scale the gradients by, given their norm (1 when
+/// norm <= max_norm): for Adam::step, which folds it in instead of a pass over the gradients.
+template <class T>
+T clip_scale(double norm, double max_norm) {
+  return norm > max_norm ? static_cast<T>(max_norm / (norm + 1e-6)) : T{1};
+}
 
 /// Scales all gradients so that their global norm is at most max_norm (PyTorch
 /// clip_grad_norm_: scale = max_norm / (norm + 1e-6) when norm > max_norm). Returns the norm
