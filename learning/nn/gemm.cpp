@@ -76,7 +76,7 @@ void nn_tile(Index k, const float* a, Index ras, Index cas, const float* b, Inde
 
 template <int NV>
 constexpr int nn_rows() {
-  return NV == 4 ? 6 : (NV == 2 ? 12 : 24);
+  return NV == 4 ? 6 : (NV == 3 ? 8 : (NV == 2 ? 12 : 24));
 }
 
 // The remainder rows (fewer than a tile's MR) of one column block.
@@ -216,6 +216,12 @@ void nt_any(Index rows, Index cols, Index k, const float* a, Index lda, const fl
 void nn(Index m, Index n, Index k, const float* a, Index ras, Index cas, const float* b,
         Index ldb, float* c, Index ldc, const Epilogue& e) {
   if (m <= 0 || n <= 0) return;
+  if (n % 64 != 0 && n % 48 == 0) {
+    // e.g. 144 = 9 Cin columns of a 16-channel im2col: three whole 48-column blocks rather
+    // than two of 64 and a thin one of 16.
+    for (Index j = 0; j < n; j += 48) nn_block<3>(m, k, a, ras, cas, b, ldb, c, ldc, 0xFFFF, e, j);
+    return;
+  }
   Index j = 0;
   for (; j + 64 <= n; j += 64) nn_block<4>(m, k, a, ras, cas, b, ldb, c, ldc, 0xFFFF, e, j);
   for (; j + 32 <= n; j += 32) nn_block<2>(m, k, a, ras, cas, b, ldb, c, ldc, 0xFFFF, e, j);

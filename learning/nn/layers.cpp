@@ -66,7 +66,7 @@ void Linear<T>::forward(CRef<T> x, Matrix<T>& y, bool relu) const {
 template <class T>
 void Linear<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx, const Matrix<T>* relu_out) {
   // y = x W^T + b  =>  dL/dW = dy^T x, dL/db = 1^T dy, dL/dx = dy W.
-  bias.grad = dy.colwise().sum();
+  add_column_sums<T>(dy, bias.grad, false);
   if constexpr (fast<T>) {
     const Eigen::Index rows = x.rows();
     gemm::nn(out_, in_, rows, dy.data(), 1, dy.outerStride(), x.data(), x.outerStride(),
@@ -254,16 +254,19 @@ void Conv2d<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
   }
   weight.grad.setZero();
   bias.grad.setZero();
-  if (dx != nullptr) dx->setZero(batch, hw * cin_);
+  // The float kernels accumulate dW^T = cols^T dY (9*Cin x Cout): whole tiles of 12 rows x
+  // 32 columns, where dW itself (Cout rows) leaves partial tiles.
+  if constexpr (fast<T>) dwt_.setZero(9 * cin_, cout_);
+  if (dx != nullptr) dx->resize(batch, hw * cin_);
   const Eigen::Index chunk = chunk_samples();
   for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk) {
     const Eigen::Index n = std::min(chunk, batch - b0);
     im2col(x, b0, n, cols_);
     Eigen::Map<const Matrix<T>> g(dy.row(b0).data(), n * hw, cout_);
-    bias.grad += g.colwise().sum();
+    add_column_sums<T>(g, bias.grad, true);
     if constexpr (fast<T>) {
-      gemm::nn(cout_, 9 * cin_, n * hw, g.data(), 1, cout_, cols_.data(), 9 * cin_,
-               weight.grad.data(), 9 * cin_, {.accumulate = true});
+      gemm::nn(9 * cin_, cout_, n * hw, cols_.data(), 1, 9 * cin_, g.data(), cout_,
+               dwt_.data(), cout_, {.accumulate = true});
     } else {
       weight.grad.noalias() += g.transpose() * cols_;
     }
@@ -275,26 +278,32 @@ void Conv2d<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
     } else {
       dcols_.noalias() = g * weight.value;
     }
+    // col2im as a gather: input cell q takes tap (ky, kx) of output cell q - (ky-1, kx-1),
+    // so each input cell is written once (no zero fill, no read-modify-write).
+    const int ci = cin_;
     for (Eigen::Index b = 0; b < n; ++b) {
       T* dst = dx->row(b0 + b).data();
+      const T* src = dcols_.row(b * hw).data();
+      const Eigen::Index row = 9 * Eigen::Index{ci};
       for (int yy = 0; yy < h_; ++yy) {
         for (int xx = 0; xx < w_; ++xx) {
-          const T* src = dcols_.row(b * hw + yy * w_ + xx).data();
+          T* d = dst + (Eigen::Index{yy} * w_ + xx) * ci;
+          for (int c = 0; c < ci; ++c) d[c] = T{0};
           for (int ky = 0; ky < 3; ++ky) {
-            const int sy = yy + ky - 1;
-            if (sy < 0 || sy >= h_) continue;
+            const int py = yy - ky + 1;
+            if (py < 0 || py >= h_) continue;
             for (int kx = 0; kx < 3; ++kx) {
-              const int sx = xx + kx - 1;
-              if (sx < 0 || sx >= w_) continue;
-              T* d = dst + (Eigen::Index{sy} * w_ + sx) * cin_;
-              const T* s = src + (ky * 3 + kx) * cin_;
-              for (int c = 0; c < cin_; ++c) d[c] += s[c];
+              const int px = xx - kx + 1;
+              if (px < 0 || px >= w_) continue;
+              const T* s = src + (Eigen::Index{py} * w_ + px) * row + (ky * 3 + kx) * ci;
+              for (int c = 0; c < ci; ++c) d[c] += s[c];
             }
           }
         }
       }
     }
   }
+  if constexpr (fast<T>) weight.grad.noalias() = dwt_.transpose();
 }
 
 // ---- activations -------------------------------------------------------------------------
@@ -365,6 +374,13 @@ void LayerNorm<T>::backward(CRef<T> dy, const State& st, Matrix<T>& dx) {
 }
 
 template <class T>
+void add_column_sums(CRef<T> g, Matrix<T>& out, bool accumulate) {
+  if (!accumulate) out.setZero(1, g.cols());
+  COSEARCH_LEARNING_ASSERT(out.rows() == 1 && out.cols() == g.cols(), "add_column_sums: shape");
+  for (Eigen::Index r = 0; r < g.rows(); ++r) out.row(0) += g.row(r);
+}
+
+template <class T>
 void concat_columns(CRef<T> a, CRef<T> b, Matrix<T>& out) {
   COSEARCH_LEARNING_ASSERT(a.rows() == b.rows(), "concat_columns: row counts differ");
   out.resize(a.rows(), a.cols() + b.cols());
@@ -380,7 +396,8 @@ void concat_columns(CRef<T> a, CRef<T> b, Matrix<T>& out) {
   template void relu_backward<T>(CRef<T>, Matrix<T>&);   \
   template void tanh_forward<T>(Matrix<T>&);             \
   template void tanh_backward<T>(CRef<T>, Matrix<T>&);   \
-  template void concat_columns<T>(CRef<T>, CRef<T>, Matrix<T>&);
+  template void concat_columns<T>(CRef<T>, CRef<T>, Matrix<T>&);   \
+  template void add_column_sums<T>(CRef<T>, Matrix<T>&, bool);
 COSEARCH_INSTANTIATE(float)
 COSEARCH_INSTANTIATE(double)
 #undef COSEARCH_INSTANTIATE

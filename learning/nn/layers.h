@@ -78,6 +78,7 @@ class Conv2d {
   int w_ = 0;
   mutable Matrix<T> cols_;   // workspace, reused between calls
   Matrix<T> dcols_;
+  Matrix<T> dwt_;            // (9*Cin, Cout) weight gradient, transposed (float kernels)
   mutable Matrix<T> wt_;     // (9*Cin, Cout) transposed weight (direct path, float kernels)
 };
 
@@ -129,6 +130,11 @@ void broadcast_rows(const Matrix<T>& b, Eigen::Index rows, Matrix<T>& y) {
   y.resize(rows, b.cols());
   for (Eigen::Index r = 0; r < rows; ++r) y.row(r) = b.row(0);
 }
+
+/// out (1, g.cols()) [+]= the column sums of g (a bias gradient), summed row after row:
+/// contiguous vector adds, where Eigen's colwise() reduction walks a row-major g by columns.
+template <class T>
+void add_column_sums(CRef<T> g, Matrix<T>& out, bool accumulate);
 
 /// Concatenates the columns of a and b: out = [a | b] (Concat; the inverse is a column block).
 template <class T>

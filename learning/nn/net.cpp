@@ -184,7 +184,7 @@ void Net<T>::backward(CRef<T> x, Cache& c, CRef<T> dout, Matrix<T>* dx) {
       c.conv_grad.resize(convs_.size());
       Matrix<T>& d = c.conv_grad.back();
       d.resize(rows, conv_out_dim_);
-      fc.bias.grad = g.colwise().sum();
+      add_column_sums<T>(g, fc.bias.grad, false);
       if constexpr (std::is_same_v<T, float>) {
         // dW = g^T [conv | flat], written in place into the two column blocks of the
         // gradient; d conv = g W_conv, zeroed where the last conv's ReLU output was 0.
