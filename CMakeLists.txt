@@ -34,13 +34,6 @@ find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 include(CosearchNs3)  # optional ns-3 for `bench des --ns3`: COSEARCH_NS3=AUTO|ON|OFF
 
-# Git revision, stored with every run in the results database.
-execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --abbrev=12
-  OUTPUT_VARIABLE COSEARCH_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT COSEARCH_GIT_REVISION)
-  set(COSEARCH_GIT_REVISION "unknown")
-endif()
-
 add_subdirectory(des)
 add_subdirectory(radio)
 add_subdirectory(mission)

@@ -42,14 +42,23 @@ if(COSEARCH_HAVE_NS3)
   target_compile_definitions(cosearch_scenarios PRIVATE COSEARCH_HAVE_NS3=1)
 endif()
 
-# Runs store the build's revision (world.cpp); the CLI prints it with --version.
-set_source_files_properties(world.cpp PROPERTIES COMPILE_DEFINITIONS
-  "COSEARCH_GIT_REVISION=\"${COSEARCH_GIT_REVISION}\"")
+# Runs store the build's git revision and the CLI prints it with --version: git_revision()
+# is generated at every build (cmake/GitRevision.cmake), so it follows commits and edits
+# made after configuring.
+set(revision_cpp ${CMAKE_CURRENT_BINARY_DIR}/git_revision.cpp)
+execute_process(COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${revision_cpp}
+  -P ${PROJECT_SOURCE_DIR}/cmake/GitRevision.cmake)
+add_custom_target(cosearch_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${revision_cpp}
+    -P ${PROJECT_SOURCE_DIR}/cmake/GitRevision.cmake
+  BYPRODUCTS ${revision_cpp}
+  COMMENT "git revision")
+target_sources(cosearch_scenarios PRIVATE ${revision_cpp})
+add_dependencies(cosearch_scenarios cosearch_git_revision)
 
 add_executable(cosearch main.cpp)
 target_link_libraries(cosearch PRIVATE cosearch::scenarios cosearch_warnings)
-target_compile_definitions(cosearch PRIVATE COSEARCH_VERSION="${PROJECT_VERSION}"
-  COSEARCH_GIT_REVISION="${COSEARCH_GIT_REVISION}")
+target_compile_definitions(cosearch PRIVATE COSEARCH_VERSION="${PROJECT_VERSION}")
 
 # `cosearch report` runs the source tree's analysis/report.py (Python + matplotlib).
 set_source_files_properties(cmd_report.cpp PROPERTIES COMPILE_DEFINITIONS

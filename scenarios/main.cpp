@@ -9,6 +9,7 @@
 
 #include "des/error.h"
 #include "scenarios/cli.h"
+#include "scenarios/world.h"
 
 namespace {
 
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
     return args.empty() ? 2 : 0;
   }
   if (args[0] == "--version") {
-    fmt::print("cosearch {} ({})\n", COSEARCH_VERSION, COSEARCH_GIT_REVISION);
+    fmt::print("cosearch {} ({})\n", COSEARCH_VERSION, cosearch::scenarios::git_revision());
     return 0;
   }
   const std::string name = args[0];

@@ -9,13 +9,7 @@
 
 #include <filesystem>
 
-#ifndef COSEARCH_GIT_REVISION
-#define COSEARCH_GIT_REVISION "unknown"
-#endif
-
 namespace cosearch::scenarios {
-
-std::string git_revision() { return COSEARCH_GIT_REVISION; }
 
 // ---- RadioUploadLink ----------------------------------------------------------------------
 

@@ -116,7 +116,7 @@ class World {
 analysis::RunInfo make_run_info(const Scenario& scenario, const std::string& kind,
                                 const std::string& spectrum, const std::string& search);
 
-/// The build's `git describe`.
+/// The build's `git describe --dirty`, taken at build time (cmake/GitRevision.cmake).
 std::string git_revision();
 
 }  // namespace cosearch::scenarios
