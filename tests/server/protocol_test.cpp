@@ -200,11 +200,13 @@ TEST(Protocol, DecoderRejectsWrongDtypeShapeAndOffsets) {
 
 // ---- compact steps (protocol version 2) ----------------------------------------------------
 
-std::vector<std::uint8_t> compact_request(std::uint32_t kind, const std::vector<std::int32_t>& actions) {
+std::vector<std::uint8_t> compact_request(std::uint32_t kind,
+                                          const std::vector<std::int32_t>& actions) {
   std::vector<std::uint8_t> p(8 + 4 * actions.size());
   const std::uint32_t fixed[2] = {0, kind};
   std::memcpy(p.data(), fixed, 8);
-  std::memcpy(p.data() + 8, actions.data(), 4 * actions.size());
+  // An empty vector's data() may be null, which memcpy must not see even for 0 bytes.
+  if (!actions.empty()) std::memcpy(p.data() + 8, actions.data(), 4 * actions.size());
   return p;
 }
 
