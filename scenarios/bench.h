@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,10 @@ class BenchReport {
 double thread_cpu_seconds();
 /// CPU seconds used so far by the whole process (all threads).
 double process_cpu_seconds();
+/// Wall-clock seconds since `t0`.
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 /// Options common to every benchmark.
 struct BenchOptions {

@@ -21,8 +21,6 @@
 namespace cosearch::scenarios {
 namespace {
 
-constexpr double kMeanDelayNs = kHoldMeanDelayNs;  // 1 ms mean hold time
-
 struct HoldEvent {
   std::uint64_t token;
 };
@@ -32,18 +30,12 @@ struct HoldHandler {
   des::EventType<HoldEvent> type;
   des::Rng rng;
   void operator()(const HoldEvent& e) {
-    const auto dt = static_cast<std::int64_t>(rng.exponential(kMeanDelayNs));
+    const auto dt = static_cast<std::int64_t>(rng.exponential(kHoldMeanDelayNs));
     kernel->schedule_in(des::Time::from_ns(dt), type, HoldEvent{e.token + 1});
   }
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-using Rate = HoldRate;
-
-Rate best(const Rate& a, const Rate& b) {
+HoldRate best(const HoldRate& a, const HoldRate& b) {
   return {std::max(a.wall, b.wall), std::max(a.cpu, b.cpu)};
 }
 
@@ -55,12 +47,12 @@ constexpr bool kHaveNs3 = false;
 constexpr std::array kNs3Schedulers = {Ns3Scheduler::kHeap, Ns3Scheduler::kPriorityQueue,
                                        Ns3Scheduler::kMap};
 
-Rate run_kernel(std::size_t population, std::uint64_t events) {
+HoldRate run_kernel(std::size_t population, std::uint64_t events) {
   des::Kernel kernel(population + 16);
   HoldHandler h{&kernel, {}, des::SeedTree{1}.stream(kHoldStream)};
   h.type = kernel.register_handler<HoldEvent>(h, "hold");
   for (std::size_t i = 0; i < population; ++i) {
-    const auto dt = static_cast<std::int64_t>(h.rng.exponential(kMeanDelayNs));
+    const auto dt = static_cast<std::int64_t>(h.rng.exponential(kHoldMeanDelayNs));
     kernel.schedule_at(des::Time::from_ns(dt), h.type, HoldEvent{i});
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -70,7 +62,7 @@ Rate run_kernel(std::size_t population, std::uint64_t events) {
   return {static_cast<double>(events) / s, static_cast<double>(events) / cpu};
 }
 
-Rate run_std_pq(std::size_t population, std::uint64_t events) {
+HoldRate run_std_pq(std::size_t population, std::uint64_t events) {
   using Entry = std::pair<std::int64_t, std::uint64_t>;  // (time ns, sequence)
   std::vector<Entry> storage;
   storage.reserve(population + 16);
@@ -79,7 +71,7 @@ Rate run_std_pq(std::size_t population, std::uint64_t events) {
   des::Rng rng = des::SeedTree{1}.stream(kHoldStream);
   std::uint64_t seq = 0;
   for (std::size_t i = 0; i < population; ++i) {
-    pq.emplace(static_cast<std::int64_t>(rng.exponential(kMeanDelayNs)), seq++);
+    pq.emplace(static_cast<std::int64_t>(rng.exponential(kHoldMeanDelayNs)), seq++);
   }
   std::int64_t now = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -87,7 +79,7 @@ Rate run_std_pq(std::size_t population, std::uint64_t events) {
   for (std::uint64_t i = 0; i < events; ++i) {
     now = pq.top().first;
     pq.pop();
-    pq.emplace(now + static_cast<std::int64_t>(rng.exponential(kMeanDelayNs)), seq++);
+    pq.emplace(now + static_cast<std::int64_t>(rng.exponential(kHoldMeanDelayNs)), seq++);
   }
   const double s = seconds_since(t0), cpu = thread_cpu_seconds() - c0;
   if (now < 0) fmt::print(stderr, "impossible\n");  // keeps `now` observable
@@ -115,8 +107,8 @@ int bench_des(const BenchOptions& options) {
   for (std::size_t n : populations) {
     const std::uint64_t events = options.quick ? 200000 : std::max<std::uint64_t>(5000000, 5 * n);
     // Interleave and keep the best of three, so a busy neighbour core hurts neither side more.
-    Rate k, q;
-    std::array<Rate, kNs3Schedulers.size()> ns3{};
+    HoldRate k, q;
+    std::array<HoldRate, kNs3Schedulers.size()> ns3{};
     for (int rep = 0; rep < repetitions; ++rep) {
       k = best(k, run_kernel(n, events));
       q = best(q, run_std_pq(n, events));

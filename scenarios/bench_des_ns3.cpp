@@ -66,10 +66,6 @@ void configure_ns3_once() {
   (void)done;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 }  // namespace
 
 HoldRate run_ns3_hold(Ns3Scheduler scheduler, std::size_t population, std::uint64_t events) {

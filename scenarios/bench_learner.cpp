@@ -26,9 +26,6 @@ namespace cosearch::scenarios {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 // CPU seconds of this process (all threads): on a shared machine, the one-thread figures per
 // CPU second show the speed with the core to ourselves.
 double cpu_seconds() { return process_cpu_seconds(); }
