@@ -19,7 +19,7 @@ namespace {
 
 // ---- C = A B: broadcast-FMA tiles of MR rows x NV vectors of 16 columns ------------------
 // For every k, the NV vectors of B's row k are loaded once and each of the MR values A(i,k)
-// is broadcast against them: MR * NV accumulators (at most 24 of the 32 zmm registers), 
+// is broadcast against them: MR * NV accumulators (at most 26 of the 32 zmm registers),
 // MR*NV FMAs per NV + MR loads. The last vector of a tile may be partial (mask `tail`).
 
 inline __m512 finish(__m512 r, const Epilogue& e, const float* c, const float* bias,
@@ -35,34 +35,47 @@ inline __m512 finish(__m512 r, const Epilogue& e, const float* c, const float* b
   return r;
 }
 
+// The k axis of a tile: `count` blocks of `len` steps; block s starts at A offset off[s]
+// and steps by cas within the block, while B's rows run on through all blocks. A plain
+// product is one block of k steps.
+struct KBlocks {
+  Index count;
+  Index len;
+  const Index* off;
+  Index cas;
+};
+
 template <int MR, int NV>
-void nn_tile(Index k, const float* a, Index ras, Index cas, const float* b, Index ldb,
-             float* c, Index ldc, __mmask16 tail, const Epilogue& e, Index col) {
+void nn_tile(const KBlocks& kb, const float* a, Index ras, const float* b, Index ldb, float* c,
+             Index ldc, __mmask16 tail, const Epilogue& e, const float* gate, Index col) {
   __m512 acc[MR][NV];
 #pragma GCC unroll 32
   for (int i = 0; i < MR; ++i) {
 #pragma GCC unroll 4
     for (int v = 0; v < NV; ++v) acc[i][v] = _mm512_setzero_ps();
   }
-  for (Index kk = 0; kk < k; ++kk) {
-    const float* bk = b + kk * ldb;
-    __m512 bv[NV];
+  const float* bk = b;
+  for (Index s = 0; s < kb.count; ++s) {
+    const float* ak = a + kb.off[s];
+    for (Index kk = 0; kk < kb.len; ++kk, bk += ldb, ak += kb.cas) {
+      __m512 bv[NV];
 #pragma GCC unroll 4
-    for (int v = 0; v < NV; ++v) {
-      bv[v] = v == NV - 1 ? _mm512_maskz_loadu_ps(tail, bk + 16 * v) : _mm512_loadu_ps(bk + 16 * v);
-    }
-    const float* ak = a + kk * cas;
+      for (int v = 0; v < NV; ++v) {
+        bv[v] =
+            v == NV - 1 ? _mm512_maskz_loadu_ps(tail, bk + 16 * v) : _mm512_loadu_ps(bk + 16 * v);
+      }
 #pragma GCC unroll 32
-    for (int i = 0; i < MR; ++i) {
-      const __m512 ai = _mm512_set1_ps(ak[i * ras]);
+      for (int i = 0; i < MR; ++i) {
+        const __m512 ai = _mm512_set1_ps(ak[i * ras]);
 #pragma GCC unroll 4
-      for (int v = 0; v < NV; ++v) acc[i][v] = _mm512_fmadd_ps(ai, bv[v], acc[i][v]);
+        for (int v = 0; v < NV; ++v) acc[i][v] = _mm512_fmadd_ps(ai, bv[v], acc[i][v]);
+      }
     }
   }
 #pragma GCC unroll 32
   for (int i = 0; i < MR; ++i) {
     float* ci = c + i * ldc;
-    const float* gi = e.gate != nullptr ? e.gate + i * e.ldg : nullptr;
+    const float* gi = gate != nullptr ? gate + i * e.ldg : nullptr;
 #pragma GCC unroll 4
     for (int v = 0; v < NV; ++v) {
       const __mmask16 m = v == NV - 1 ? tail : __mmask16(0xFFFF);
@@ -74,40 +87,49 @@ void nn_tile(Index k, const float* a, Index ras, Index cas, const float* b, Inde
   }
 }
 
+// The most rows a tile of NV vectors takes: MR * NV accumulators plus NV vectors of B and
+// one broadcast within the 32 registers. 13 x 2 and 26 x 1 tile a 25-cell row of a
+// convolution in two tiles or one.
 template <int NV>
 constexpr int nn_rows() {
-  return NV == 4 ? 6 : (NV == 3 ? 8 : (NV == 2 ? 12 : 24));
+  return NV == 4 ? 6 : (NV == 3 ? 8 : (NV == 2 ? 13 : 26));
 }
 
-// The remainder rows (fewer than a tile's MR) of one column block.
-template <int NV, int R = nn_rows<NV>() - 1>
-void nn_rest(Index rows, Index k, const float* a, Index ras, Index cas, const float* b, Index ldb,
-             float* c, Index ldc, __mmask16 tail, const Epilogue& e, Index col) {
+// A tile of `rows` rows (1 <= rows <= nn_rows<NV>()), dispatched to its compiled size.
+template <int NV, int R = nn_rows<NV>()>
+void nn_tile_of(Index rows, const KBlocks& kb, const float* a, Index ras, const float* b, Index ldb,
+                float* c, Index ldc, __mmask16 tail, const Epilogue& e, const float* gate,
+                Index col) {
   if constexpr (R > 0) {
     if (rows == R) {
-      nn_tile<R, NV>(k, a, ras, cas, b, ldb, c, ldc, tail, e, col);
+      nn_tile<R, NV>(kb, a, ras, b, ldb, c, ldc, tail, e, gate, col);
     } else {
-      nn_rest<NV, R - 1>(rows, k, a, ras, cas, b, ldb, c, ldc, tail, e, col);
+      nn_tile_of<NV, R - 1>(rows, kb, a, ras, b, ldb, c, ldc, tail, e, gate, col);
     }
   }
 }
 
-// All rows of one column block [col, col + 16 NV) (the last vector masked by `tail`).
+// One column block [col, col + 16 NV) (the last vector masked by `tail`) of every row
+// block: each row block in as few tiles as its size needs, of sizes differing by at most
+// one (25 rows of 2 vectors: 13 + 12, not 13 + 12 + a latency-bound single row).
 template <int NV>
-void nn_block(Index m, Index k, const float* a, Index ras, Index cas, const float* b, Index ldb,
-              float* c, Index ldc, __mmask16 tail, const Epilogue& e, Index col) {
-  constexpr int kMr = nn_rows<NV>();
-  Epilogue ei = e;
-  Index i = 0;
-  for (; i + kMr <= m; i += kMr) {
-    ei.gate = e.gate != nullptr ? e.gate + i * e.ldg + col : nullptr;
-    nn_tile<kMr, NV>(k, a + i * ras, ras, cas, b + col, ldb, c + i * ldc + col, ldc, tail, ei,
-                     col);
-  }
-  if (i < m) {
-    ei.gate = e.gate != nullptr ? e.gate + i * e.ldg + col : nullptr;
-    nn_rest<NV>(m - i, k, a + i * ras, ras, cas, b + col, ldb, c + i * ldc + col, ldc, tail, ei,
-                col);
+void nn_block(Index m, const KBlocks& kb, const float* a, Index rows, const Index* row_off,
+              Index ras, const float* b, Index ldb, float* c, Index ldc, __mmask16 tail,
+              const Epilogue& e, Index col) {
+  constexpr Index kMr = nn_rows<NV>();
+  const Index tiles = (rows + kMr - 1) / kMr;
+  const Index base = rows / tiles;
+  const Index extra = rows % tiles;
+  for (Index r0 = 0; r0 < m; r0 += rows) {
+    const float* ar = a + (row_off != nullptr ? row_off[r0 / rows] : r0 * ras);
+    Index i = 0;
+    for (Index t = 0; t < tiles; ++t) {
+      const Index h = base + (t < extra ? 1 : 0);
+      const Index row = r0 + i;
+      nn_tile_of<NV>(h, kb, ar + i * ras, ras, b + col, ldb, c + row * ldc + col, ldc, tail, e,
+                     e.gate != nullptr ? e.gate + row * e.ldg + col : nullptr, col);
+      i += h;
+    }
   }
 }
 
@@ -213,26 +235,50 @@ void nt_any(Index rows, Index cols, Index k, const float* a, Index lda, const fl
 
 }  // namespace
 
-void nn(Index m, Index n, Index k, const float* a, Index ras, Index cas, const float* b,
-        Index ldb, float* c, Index ldc, const Epilogue& e) {
-  if (m <= 0 || n <= 0) return;
+namespace {
+
+// Every column block of C over the row blocks [0, m) in steps of `rows`.
+void nn_columns(Index m, Index n, const KBlocks& kb, const float* a, Index rows,
+                const Index* row_off, Index ras, const float* b, Index ldb, float* c, Index ldc,
+                const Epilogue& e) {
   if (n % 64 != 0 && n % 48 == 0) {
     // e.g. 144 = 9 Cin columns of a 16-channel im2col: three whole 48-column blocks rather
     // than two of 64 and a thin one of 16.
-    for (Index j = 0; j < n; j += 48) nn_block<3>(m, k, a, ras, cas, b, ldb, c, ldc, 0xFFFF, e, j);
+    for (Index j = 0; j < n; j += 48) {
+      nn_block<3>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j);
+    }
     return;
   }
   Index j = 0;
-  for (; j + 64 <= n; j += 64) nn_block<4>(m, k, a, ras, cas, b, ldb, c, ldc, 0xFFFF, e, j);
-  for (; j + 32 <= n; j += 32) nn_block<2>(m, k, a, ras, cas, b, ldb, c, ldc, 0xFFFF, e, j);
+  for (; j + 64 <= n; j += 64)
+    nn_block<4>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j);
+  for (; j + 32 <= n; j += 32)
+    nn_block<2>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j);
   if (j < n) {
     const Index rest = n - j;
     if (rest > 16) {
-      nn_block<2>(m, k, a, ras, cas, b, ldb, c, ldc, lanes(rest - 16), e, j);
+      nn_block<2>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, lanes(rest - 16), e, j);
     } else {
-      nn_block<1>(m, k, a, ras, cas, b, ldb, c, ldc, lanes(rest), e, j);
+      nn_block<1>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, lanes(rest), e, j);
     }
   }
+}
+
+}  // namespace
+
+void nn(Index m, Index n, Index k, const float* a, Index ras, Index cas, const float* b, Index ldb,
+        float* c, Index ldc, const Epilogue& e) {
+  if (m <= 0 || n <= 0) return;
+  const Index zero = 0;
+  const KBlocks kb{.count = k > 0 ? 1 : 0, .len = k, .off = &zero, .cas = cas};
+  nn_columns(m, n, kb, a, m, nullptr, ras, b, ldb, c, ldc, e);
+}
+
+void nn_gather(Index m, Index n, Index k, const float* a, const Gather& g, const float* b,
+               Index ldb, float* c, Index ldc, const Epilogue& e) {
+  if (m <= 0 || n <= 0) return;
+  const KBlocks kb{.count = k > 0 ? k / g.len : 0, .len = g.len, .off = g.k_off, .cas = g.cas};
+  nn_columns(m, n, kb, a, g.rows, g.row_off, g.ras, b, ldb, c, ldc, e);
 }
 
 void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
@@ -317,6 +363,26 @@ void nn(Index m, Index n, Index k, const float* a, Index ras, Index cas, const f
     s.noalias() = am * bm;
   }
   apply(out, s, m, n, e);
+}
+
+void nn_gather(Index m, Index n, Index k, const float* a, const Gather& g, const float* b,
+               Index ldb, float* c, Index ldc, const Epilogue& e) {
+  if (m <= 0 || n <= 0) return;
+  using Stride = Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>;
+  RowMajor s(g.rows, n);
+  for (Index r0 = 0; r0 < m; r0 += g.rows) {
+    s.setZero();
+    const float* ar = a + g.row_off[r0 / g.rows];
+    for (Index q = 0; q * g.len < k; ++q) {
+      const Strided am(ar + g.k_off[q], g.rows, g.len, Stride(g.ras, g.cas));
+      const Strided bm(b + q * g.len * ldb, g.len, n, Stride(ldb, 1));
+      s.noalias() += am * bm;
+    }
+    Out out(c + r0 * ldc, g.rows, n, Eigen::OuterStride<>(ldc));
+    Epilogue er = e;
+    if (e.gate != nullptr) er.gate = e.gate + r0 * e.ldg;
+    apply(out, s, g.rows, n, er);
+  }
 }
 
 void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,

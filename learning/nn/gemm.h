@@ -29,6 +29,25 @@ struct Epilogue {
 void nn(Index m, Index n, Index k, const float* a, Index ras, Index cas, const float* b,
         Index ldb, float* c, Index ldc, const Epilogue& e = {});
 
+/// How nn_gather finds A in memory: a convolution's im2col matrix read where it lies, in the
+/// padded input, instead of copied out. A(i, k) = a[row_off[i / rows] + (i % rows) * ras +
+/// k_off[k / len] + (k % len) * cas]: the rows come in blocks of `rows` (one row of output
+/// cells, or one kernel tap), the k axis in blocks of `len` (one tap's input channels, or
+/// one row of cells). A tile of the kernels never spans two row blocks.
+struct Gather {
+  Index rows = 0;                  ///< rows per block, > 0; m is a multiple of it
+  const Index* row_off = nullptr;  ///< m / rows offsets
+  Index len = 0;                   ///< k per block, > 0; k is a multiple of it
+  const Index* k_off = nullptr;    ///< k / len offsets
+  Index ras = 0;                   ///< step between the rows of one block
+  Index cas = 0;                   ///< step along k within one block
+};
+
+/// C (m x n, row stride ldc) = A B (see Epilogue) with A gathered as g says and B (k x n)
+/// row-major with row stride ldb: the same fixed-order sum over k per output as nn.
+void nn_gather(Index m, Index n, Index k, const float* a, const Gather& g, const float* b,
+               Index ldb, float* c, Index ldc, const Epilogue& e = {});
+
 /// C (m x n) = A B^T (see Epilogue) with A (m x k) and B (n x k) both row-major (row strides
 /// lda, ldb): dot products of rows, for long k (a wide layer's forward pass).
 void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,

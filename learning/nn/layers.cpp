@@ -95,10 +95,48 @@ void Linear<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx, const Matrix<T>* 
 
 // ---- Conv2d ------------------------------------------------------------------------------
 
-#ifndef COSEARCH_CONV_CHUNK_BYTES
-#define COSEARCH_CONV_CHUNK_BYTES (1 << 20)
-#endif
-constexpr Eigen::Index kConvChunkBytes = COSEARCH_CONV_CHUNK_BYTES;
+namespace {
+
+// The epilogue of a gathered product, in the layer's scalar type (see gemm::Epilogue).
+template <class T>
+struct Finish {
+  bool accumulate = false;
+  const T* bias = nullptr;
+  bool relu = false;
+  const T* gate = nullptr;
+  Eigen::Index ldg = 0;
+};
+
+// C (m x n) = A B with A gathered as g says (gemm::nn_gather): the float kernels, or for
+// double (the gradient checks) the same sums as plain loops.
+template <class T>
+void gathered_product(Eigen::Index m, Eigen::Index n, Eigen::Index k, const T* a,
+                      const gemm::Gather& g, const T* b, Eigen::Index ldb, T* c, Eigen::Index ldc,
+                      const Finish<T>& f) {
+  if constexpr (fast<T>) {
+    gemm::nn_gather(
+        m, n, k, a, g, b, ldb, c, ldc,
+        {.accumulate = f.accumulate, .bias = f.bias, .relu = f.relu, .gate = f.gate, .ldg = f.ldg});
+  } else {
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const T* ai = a + g.row_off[i / g.rows] + (i % g.rows) * g.ras;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        T s{0};
+        for (Eigen::Index q = 0; q < k; ++q) {
+          s += ai[g.k_off[q / g.len] + (q % g.len) * g.cas] * b[q * ldb + j];
+        }
+        T& out = c[i * ldc + j];
+        if (f.accumulate) s += out;
+        if (f.bias != nullptr) s += f.bias[j];
+        if (f.relu) s = std::max(s, T{0});
+        if (f.gate != nullptr && !(f.gate[i * f.ldg + j] > T{0})) s = T{0};
+        out = s;
+      }
+    }
+  }
+}
+
+}  // namespace
 
 template <class T>
 Conv2d<T>::Conv2d(int in_channels, int out_channels, int height, int width)
@@ -106,204 +144,122 @@ Conv2d<T>::Conv2d(int in_channels, int out_channels, int height, int width)
   COSEARCH_LEARNING_ASSERT(cin_ > 0 && cout_ > 0 && h_ > 0 && w_ > 0, "Conv2d: sizes > 0");
   weight.resize(cout_, 9 * cin_);
   bias.resize(1, cout_);
-}
-
-template <class T>
-Eigen::Index Conv2d<T>::chunk_samples() const {
-  // im2col blocks of about kConvChunkBytes: large enough for efficient GEMMs, small enough
-  // to stay in the last-level cache.
-  const Eigen::Index per_sample = Eigen::Index{h_} * w_ * 9 * cin_ * Eigen::Index{sizeof(T)};
-  return std::max<Eigen::Index>(1, kConvChunkBytes / per_sample);
-}
-
-template <class T>
-void Conv2d<T>::im2col(CRef<T> x, Eigen::Index b0, Eigen::Index n, Matrix<T>& cols) const {
-  const Eigen::Index hw = Eigen::Index{h_} * w_;
-  cols.resize(n * hw, 9 * cin_);
-  const std::size_t cbytes = sizeof(T) * static_cast<std::size_t>(cin_);
-  for (Eigen::Index b = 0; b < n; ++b) {
-    const T* src = x.row(b0 + b).data();
-    for (int yy = 0; yy < h_; ++yy) {
-      for (int xx = 0; xx < w_; ++xx) {
-        T* dst = cols.row(b * hw + yy * w_ + xx).data();
-        for (int ky = 0; ky < 3; ++ky) {
-          const int sy = yy + ky - 1;
-          for (int kx = 0; kx < 3; ++kx) {
-            const int sx = xx + kx - 1;
-            T* d = dst + (ky * 3 + kx) * cin_;
-            if (sy < 0 || sy >= h_ || sx < 0 || sx >= w_) {
-              std::memset(d, 0, cbytes);
-            } else {
-              std::memcpy(d, src + (Eigen::Index{sy} * w_ + sx) * cin_, cbytes);
-            }
-          }
-        }
-      }
-    }
+  // In a bordered map of C channels, output cell (y, x) reads window rows y..y+2 and
+  // columns x..x+2: window corner (y*(W+2) + x)*C, tap (ky, kx) at (ky*(W+2) + kx)*C more.
+  const Eigen::Index pw = w_ + 2;
+  for (int yy = 0; yy < h_; ++yy) {
+    row_in_.push_back(yy * pw * cin_);
+    row_out_.push_back(yy * pw * cout_);
   }
+  for (int t = 0; t < 9; ++t) {
+    tap_in_.push_back((t / 3 * pw + t % 3) * cin_);
+    tap_out_.push_back((t / 3 * pw + t % 3) * cout_);
+  }
+  xpad_.setZero(1, (h_ + 2) * pw * cin_);
+  gpad_.setZero(1, (h_ + 2) * pw * cout_);
 }
 
 template <class T>
-void Conv2d<T>::forward_direct(CRef<T> x, Matrix<T>& y) const {
-  // y[p, :] = b + sum over in-map taps k of x[p + off_k] * W[:, k]; the inner loops run over
-  // Cout contiguous outputs (vectorised by the compiler).
-  const Eigen::Index hw = Eigen::Index{h_} * w_;
-  const int co = cout_;
-  y.resize(x.rows(), hw * co);
-  wt_ = weight.value.transpose();  // (9, Cout): one row per tap
-  const T* wt = wt_.data();
-  const T* bias_p = bias.value.data();
-  for (Eigen::Index b = 0; b < x.rows(); ++b) {
-    const T* src = x.row(b).data();
-    T* dst = y.row(b).data();
-    for (int yy = 0; yy < h_; ++yy) {
-      for (int xx = 0; xx < w_; ++xx) {
-        T* out = dst + (Eigen::Index{yy} * w_ + xx) * co;
-        for (int c = 0; c < co; ++c) out[c] = bias_p[c];
-        for (int ky = 0; ky < 3; ++ky) {
-          const int sy = yy + ky - 1;
-          if (sy < 0 || sy >= h_) continue;
-          for (int kx = 0; kx < 3; ++kx) {
-            const int sx = xx + kx - 1;
-            if (sx < 0 || sx >= w_) continue;
-            const T v = src[Eigen::Index{sy} * w_ + sx];
-            const T* wk = wt + (ky * 3 + kx) * co;
-            for (int c = 0; c < co; ++c) out[c] += v * wk[c];
-          }
-        }
-      }
-    }
-  }
-}
-
-template <class T>
-void Conv2d<T>::weight_grad_direct(CRef<T> x, CRef<T> dy) {
-  // dW[:, k] = sum_p dy[p, :] x[p + off_k]; db = sum_p dy[p, :].
-  const int co = cout_;
-  Matrix<T> gt = Matrix<T>::Zero(9, co);  // (9, Cout)
-  Matrix<T> db = Matrix<T>::Zero(1, co);
-  T* gtp = gt.data();
-  T* dbp = db.data();
-  for (Eigen::Index b = 0; b < x.rows(); ++b) {
-    const T* src = x.row(b).data();
-    const T* g = dy.row(b).data();
-    for (int yy = 0; yy < h_; ++yy) {
-      for (int xx = 0; xx < w_; ++xx) {
-        const T* gp = g + (Eigen::Index{yy} * w_ + xx) * co;
-        for (int c = 0; c < co; ++c) dbp[c] += gp[c];
-        for (int ky = 0; ky < 3; ++ky) {
-          const int sy = yy + ky - 1;
-          if (sy < 0 || sy >= h_) continue;
-          for (int kx = 0; kx < 3; ++kx) {
-            const int sx = xx + kx - 1;
-            if (sx < 0 || sx >= w_) continue;
-            const T v = src[Eigen::Index{sy} * w_ + sx];
-            T* gk = gtp + (ky * 3 + kx) * co;
-            for (int c = 0; c < co; ++c) gk[c] += v * gp[c];
-          }
-        }
-      }
-    }
-  }
-  weight.grad = gt.transpose();
-  bias.grad = db;
+void Conv2d<T>::pad(const T* src, int channels, Matrix<T>& dst) const {
+  const Eigen::Index line = Eigen::Index{w_} * channels;
+  const Eigen::Index pline = (Eigen::Index{w_} + 2) * channels;
+  T* d = dst.data() + pline + channels;
+  for (int yy = 0; yy < h_; ++yy) std::copy_n(src + yy * line, line, d + yy * pline);
 }
 
 template <class T>
 void Conv2d<T>::forward(CRef<T> x, Matrix<T>& y, bool relu) const {
+  // Per sample: y (H*W, Cout) = A W^T + b, A the im2col matrix gathered from the bordered
+  // map (row = output cell, k = (tap, input channel)), one block of rows per output row.
   COSEARCH_LEARNING_ASSERT(x.cols() == Eigen::Index{h_} * w_ * cin_, "Conv2d: input width");
-  if (cin_ == 1) {
-    forward_direct(x, y);
-    if (relu) relu_forward(y);
-    return;
-  }
-  const Eigen::Index batch = x.rows();
   const Eigen::Index hw = Eigen::Index{h_} * w_;
-  y.resize(batch, hw * cout_);
-  const Eigen::Index chunk = chunk_samples();
-  if constexpr (fast<T>) {
-    wt_.resize(9 * cin_, cout_);
-    wt_.noalias() = weight.value.transpose();
-  }
-  for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk) {
-    const Eigen::Index n = std::min(chunk, batch - b0);
-    im2col(x, b0, n, cols_);
-    // The rows b0..b0+n of y, seen as (n*H*W, Cout): the same memory, since y is row-major.
-    if constexpr (fast<T>) {
-      gemm::nn(n * hw, cout_, 9 * cin_, cols_.data(), 9 * cin_, 1, wt_.data(), cout_,
-               y.row(b0).data(), cout_, {.bias = bias.value.data(), .relu = relu});
-    } else {
-      Eigen::Map<Matrix<T>> out(y.row(b0).data(), n * hw, cout_);
-      for (Eigen::Index r = 0; r < n * hw; ++r) out.row(r) = bias.value.row(0);
-      out.noalias() += cols_ * weight.value.transpose();
-      if (relu) out = out.cwiseMax(T{0});
-    }
+  y.resize(x.rows(), hw * cout_);
+  wt_.resize(9 * cin_, cout_);
+  wt_.noalias() = weight.value.transpose();
+  const gemm::Gather g{.rows = w_,
+                       .row_off = row_in_.data(),
+                       .len = cin_,
+                       .k_off = tap_in_.data(),
+                       .ras = cin_,
+                       .cas = 1};
+  for (Eigen::Index b = 0; b < x.rows(); ++b) {
+    pad(x.row(b).data(), cin_, xpad_);
+    gathered_product<T>(hw, cout_, 9 * cin_, xpad_.data(), g, wt_.data(), cout_, y.row(b).data(),
+                        cout_, {.bias = bias.value.data(), .relu = relu});
   }
 }
 
 template <class T>
-void Conv2d<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx) {
-  // Per chunk, with Y = cols W^T + b: dW += dY^T cols, db += 1^T dY, dcols = dY W, and
-  // col2im scatters dcols back onto the input cells (the adjoint of im2col).
+void Conv2d<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx, const Matrix<T>* relu_out) {
+  // With Y = A W^T + b per sample (A gathered from the bordered x, see forward):
+  //   dW^T += A^T dY: row (tap, c) of A^T is the bordered x shifted by the tap, read along
+  //     the cells (k) one output row at a time;
+  //   db = 1^T dY;
+  //   dx = the adjoint of the gather: input cell q takes tap (ky, kx) of output cell
+  //     q - (ky-1, kx-1), i.e. a 3x3 convolution of the bordered dY with the kernel flipped
+  //     and its channel axes swapped: Wf[(8 - t)*Cout + o, c] = W[o, t*Cin + c].
   const Eigen::Index batch = x.rows();
   const Eigen::Index hw = Eigen::Index{h_} * w_;
   COSEARCH_LEARNING_ASSERT(dy.outerStride() == hw * cout_, "Conv2d: dy must be contiguous");
-  if (cin_ == 1 && dx == nullptr) {
-    weight_grad_direct(x, dy);
-    return;
-  }
-  weight.grad.setZero();
-  bias.grad.setZero();
-  // The float kernels accumulate dW^T = cols^T dY (9*Cin x Cout): whole tiles of 12 rows x
-  // 32 columns, where dW itself (Cout rows) leaves partial tiles.
-  if constexpr (fast<T>) dwt_.setZero(9 * cin_, cout_);
-  if (dx != nullptr) dx->resize(batch, hw * cin_);
-  const Eigen::Index chunk = chunk_samples();
-  for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk) {
-    const Eigen::Index n = std::min(chunk, batch - b0);
-    im2col(x, b0, n, cols_);
-    Eigen::Map<const Matrix<T>> g(dy.row(b0).data(), n * hw, cout_);
-    add_column_sums<T>(g, bias.grad, true);
-    if constexpr (fast<T>) {
-      gemm::nn(9 * cin_, cout_, n * hw, cols_.data(), 1, 9 * cin_, g.data(), cout_,
-               dwt_.data(), cout_, {.accumulate = true});
-    } else {
-      weight.grad.noalias() += g.transpose() * cols_;
+  bias.grad.setZero(1, cout_);
+  dwt_.setZero(9 * cin_, cout_);
+  if (dx != nullptr) {
+    dx->resize(batch, hw * cin_);
+    if (relu_out != nullptr) {
+      COSEARCH_LEARNING_ASSERT(relu_out->rows() == batch && relu_out->cols() == hw * cin_,
+                               "Conv2d::backward: relu_out shape");
     }
-    if (dx == nullptr) continue;
-    dcols_.resize(n * hw, 9 * cin_);
-    if constexpr (fast<T>) {
-      gemm::nn(n * hw, 9 * cin_, cout_, g.data(), cout_, 1, weight.value.data(), 9 * cin_,
-               dcols_.data(), 9 * cin_);
-    } else {
-      dcols_.noalias() = g * weight.value;
-    }
-    // col2im as a gather: input cell q takes tap (ky, kx) of output cell q - (ky-1, kx-1),
-    // so each input cell is written once (no zero fill, no read-modify-write).
-    const int ci = cin_;
-    for (Eigen::Index b = 0; b < n; ++b) {
-      T* dst = dx->row(b0 + b).data();
-      const T* src = dcols_.row(b * hw).data();
-      const Eigen::Index row = 9 * Eigen::Index{ci};
-      for (int yy = 0; yy < h_; ++yy) {
-        for (int xx = 0; xx < w_; ++xx) {
-          T* d = dst + (Eigen::Index{yy} * w_ + xx) * ci;
-          for (int c = 0; c < ci; ++c) d[c] = T{0};
-          for (int ky = 0; ky < 3; ++ky) {
-            const int py = yy - ky + 1;
-            if (py < 0 || py >= h_) continue;
-            for (int kx = 0; kx < 3; ++kx) {
-              const int px = xx - kx + 1;
-              if (px < 0 || px >= w_) continue;
-              const T* s = src + (Eigen::Index{py} * w_ + px) * row + (ky * 3 + kx) * ci;
-              for (int c = 0; c < ci; ++c) d[c] += s[c];
-            }
-          }
-        }
+    wf_.resize(9 * cout_, cin_);
+    for (int t = 0; t < 9; ++t) {
+      for (int o = 0; o < cout_; ++o) {
+        for (int c = 0; c < cin_; ++c) wf_((8 - t) * cout_ + o, c) = weight.value(o, t * cin_ + c);
       }
     }
   }
-  if constexpr (fast<T>) weight.grad.noalias() = dwt_.transpose();
+  const Eigen::Index zero = 0;
+  // A^T for one input channel: the nine taps of each cell in a row of 9 (a 9-row tile
+  // rather than nine single rows of the gathered form).
+  const gemm::Gather gw1{
+      .rows = 9, .row_off = &zero, .len = hw, .k_off = &zero, .ras = 1, .cas = 9};
+  const gemm::Gather gw{.rows = cin_,
+                        .row_off = tap_in_.data(),
+                        .len = w_,
+                        .k_off = row_in_.data(),
+                        .ras = 1,
+                        .cas = cin_};
+  const gemm::Gather gx{.rows = w_,
+                        .row_off = row_out_.data(),
+                        .len = cout_,
+                        .k_off = tap_out_.data(),
+                        .ras = cout_,
+                        .cas = 1};
+  if (cin_ == 1) taps_.resize(hw, 9);
+  for (Eigen::Index b = 0; b < batch; ++b) {
+    const T* g = dy.data() + b * hw * cout_;
+    add_column_sums<T>(Eigen::Map<const Matrix<T>>(g, hw, cout_), bias.grad, true);
+    pad(x.row(b).data(), cin_, xpad_);
+    if (cin_ == 1) {
+      const T* src = xpad_.data();
+      for (int yy = 0; yy < h_; ++yy) {
+        for (int xx = 0; xx < w_; ++xx) {
+          T* d = taps_.row(Eigen::Index{yy} * w_ + xx).data();
+          const T* s = src + row_in_[static_cast<std::size_t>(yy)] + xx;
+          for (int t = 0; t < 9; ++t) d[t] = s[tap_in_[static_cast<std::size_t>(t)]];
+        }
+      }
+      gathered_product<T>(9, cout_, hw, taps_.data(), gw1, g, cout_, dwt_.data(), cout_,
+                          {.accumulate = true});
+    } else {
+      gathered_product<T>(9 * cin_, cout_, hw, xpad_.data(), gw, g, cout_, dwt_.data(), cout_,
+                          {.accumulate = true});
+    }
+    if (dx == nullptr) continue;
+    pad(g, cout_, gpad_);
+    gathered_product<T>(
+        hw, cin_, 9 * cout_, gpad_.data(), gx, wf_.data(), cin_, dx->row(b).data(), cin_,
+        {.gate = relu_out != nullptr ? relu_out->row(b).data() : nullptr, .ldg = cin_});
+  }
+  weight.grad.noalias() = dwt_.transpose();
 }
 
 // ---- activations -------------------------------------------------------------------------
@@ -373,11 +329,46 @@ void LayerNorm<T>::backward(CRef<T> dy, const State& st, Matrix<T>& dx) {
   }
 }
 
+namespace {
+
+// out[0, W) += the column sums of g's columns [j0, j0 + W), with the W sums kept in a local
+// array (registers) over all rows, four rows per step.
+template <int W, class T>
+void add_column_block(CRef<T> g, Eigen::Index j0, T* out) {
+  T acc[W];
+  for (int j = 0; j < W; ++j) acc[j] = out[j];
+  const Eigen::Index rows = g.rows();
+  const Eigen::Index ld = g.outerStride();
+  const T* p = g.data() + j0;
+  Eigen::Index r = 0;
+  for (; r + 4 <= rows; r += 4, p += 4 * ld) {
+    for (int j = 0; j < W; ++j) acc[j] += (p[j] + p[ld + j]) + (p[2 * ld + j] + p[3 * ld + j]);
+  }
+  for (; r < rows; ++r, p += ld) {
+    for (int j = 0; j < W; ++j) acc[j] += p[j];
+  }
+  for (int j = 0; j < W; ++j) out[j] = acc[j];
+}
+
+}  // namespace
+
 template <class T>
 void add_column_sums(CRef<T> g, Matrix<T>& out, bool accumulate) {
   if (!accumulate) out.setZero(1, g.cols());
   COSEARCH_LEARNING_ASSERT(out.rows() == 1 && out.cols() == g.cols(), "add_column_sums: shape");
-  for (Eigen::Index r = 0; r < g.rows(); ++r) out.row(0) += g.row(r);
+  // Blocks of 32, 16, 8, then single columns: no dependent read-modify-write of out per
+  // row, the chain that bounded this loop for a conv layer's hundreds of thousands of rows.
+  Eigen::Index j = 0;
+  for (; j + 32 <= g.cols(); j += 32) add_column_block<32, T>(g, j, out.data() + j);
+  if (j + 16 <= g.cols()) {
+    add_column_block<16, T>(g, j, out.data() + j);
+    j += 16;
+  }
+  if (j + 8 <= g.cols()) {
+    add_column_block<8, T>(g, j, out.data() + j);
+    j += 8;
+  }
+  for (; j < g.cols(); ++j) add_column_block<1, T>(g, j, out.data() + j);
 }
 
 template <class T>

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <vector>
+
 #include "learning/nn/tensor.h"
 
 namespace cosearch::learning {
@@ -35,10 +37,14 @@ class Linear {
 };
 
 /// 3x3 convolution, stride 1, zero padding 1, on maps stored per sample as one row in HWC
-/// order (row-major cells, channels innermost): x is (B, H*W*Cin), y is (B, H*W*Cout).
-/// Implemented as im2col plus one GEMM per chunk of samples; the weight is
-/// (Cout, 9*Cin) with column index (ky*3 + kx)*Cin + c, as PyTorch's (Cout, Cin, 3, 3)
-/// flattened after moving the channel innermost.
+/// order (row-major cells, channels innermost): x is (B, H*W*Cin), y is (B, H*W*Cout). The
+/// weight is (Cout, 9*Cin) with column index (ky*3 + kx)*Cin + c, as PyTorch's
+/// (Cout, Cin, 3, 3) flattened after moving the channel innermost.
+///
+/// Implemented as an implicit GEMM per sample: the sample is copied once into a zero-bordered
+/// (H+2, W+2, Cin) map, and the product reads the im2col matrix where it lies in that map
+/// (gemm::Gather) instead of copying it out: nine copies of every input and a 9*Cin-wide
+/// workspace saved, at any channel count.
 template <class T>
 class Conv2d {
  public:
@@ -53,8 +59,9 @@ class Conv2d {
   /// y = conv(x) + b, then max(y, 0) when `relu` (a fused ReLU).
   void forward(CRef<T> x, Matrix<T>& y, bool relu = false) const;
   /// Sets the weight and bias gradients; writes dx when not null (it is skipped for a first
-  /// layer, whose input needs no gradient).
-  void backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx);
+  /// layer, whose input needs no gradient), zeroed where `relu_out` (the ReLU output that x
+  /// is, if any) is <= 0: the previous layer's ReLU backward, fused. dy must be contiguous.
+  void backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx, const Matrix<T>* relu_out = nullptr);
   void append_params(ParamList<T>& out) {
     out.push_back(&weight);
     out.push_back(&bias);
@@ -64,22 +71,25 @@ class Conv2d {
   Param<T> bias;
 
  private:
-  /// Direct (loop) convolution for a single input channel, where im2col would copy single
-  /// floats and the GEMM would have K = 9.
-  void forward_direct(CRef<T> x, Matrix<T>& y) const;
-  void weight_grad_direct(CRef<T> x, CRef<T> dy);
-  /// Fills cols (n*H*W, 9*Cin) for samples [b0, b0+n) of x.
-  void im2col(CRef<T> x, Eigen::Index b0, Eigen::Index n, Matrix<T>& cols) const;
-  Eigen::Index chunk_samples() const;
+  /// Copies sample row `src` (H*W*C) into the interior of the bordered map `dst`.
+  void pad(const T* src, int channels, Matrix<T>& dst) const;
 
   int cin_ = 0;
   int cout_ = 0;
   int h_ = 0;
   int w_ = 0;
-  mutable Matrix<T> cols_;   // workspace, reused between calls
-  Matrix<T> dcols_;
-  Matrix<T> dwt_;            // (9*Cin, Cout) weight gradient, transposed (float kernels)
-  mutable Matrix<T> wt_;     // (9*Cin, Cout) transposed weight (direct path, float kernels)
+  // Offsets into a bordered map of Cin (in_) or Cout (out_) channels: of each output row's
+  // first window, and of each of the nine taps from a window's corner.
+  std::vector<Eigen::Index> row_in_, tap_in_, row_out_, tap_out_;
+  // Workspaces, reused between calls: the bordered input (borders stay zero) and output
+  // gradient, W^T (9*Cin, Cout), W^T flipped for the input gradient (9*Cout, Cin), the
+  // weight gradient transposed, and the 9 taps of each cell of a single-channel input.
+  mutable Matrix<T> xpad_;
+  Matrix<T> gpad_;
+  mutable Matrix<T> wt_;
+  Matrix<T> wf_;
+  Matrix<T> dwt_;
+  Matrix<T> taps_;
 };
 
 /// ReLU in place: y = max(y, 0).
@@ -131,7 +141,7 @@ void broadcast_rows(const Matrix<T>& b, Eigen::Index rows, Matrix<T>& y) {
   for (Eigen::Index r = 0; r < rows; ++r) y.row(r) = b.row(0);
 }
 
-/// out (1, g.cols()) [+]= the column sums of g (a bias gradient), summed row after row:
+/// out (1, g.cols()) [+]= the column sums of g (a bias gradient), summed by rows:
 /// contiguous vector adds, where Eigen's colwise() reduction walks a row-major g by columns.
 template <class T>
 void add_column_sums(CRef<T> g, Matrix<T>& out, bool accumulate);

@@ -212,10 +212,10 @@ void Net<T>::backward(CRef<T> x, Cache& c, CRef<T> dout, Matrix<T>* dx) {
         }
       }
       for (std::size_t k = convs_.size(); k-- > 0;) {
-        // The last conv's ReLU was applied above; the others' now, after col2im.
-        if (k + 1 < convs_.size()) relu_backward<T>(c.conv[k], c.conv_grad[k]);
+        // The last conv's ReLU was applied above; each earlier one's in the input gradient
+        // of the layer after it.
         if (k > 0) {
-          convs_[k].backward(c.conv[k - 1], c.conv_grad[k], &c.conv_grad[k - 1]);
+          convs_[k].backward(c.conv[k - 1], c.conv_grad[k], &c.conv_grad[k - 1], &c.conv[k - 1]);
         } else if (dx != nullptr) {
           convs_[0].backward(x.leftCols(spec_.map.size()), c.conv_grad[0], &t);
           dx->leftCols(spec_.map.size()) = t;

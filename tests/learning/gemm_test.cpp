@@ -75,6 +75,76 @@ TEST(Gemm, MatchesADoubleLoopOnRandomShapesAndEpilogues) {
   EXPECT_GT(checked, 100000);
 }
 
+// nn_gather against a double loop over the same addressing: blocks of rows and of k at
+// arbitrary offsets (as a convolution's taps and rows of cells), every tile size of a row
+// block, each epilogue.
+TEST(Gemm, GatherMatchesADoubleLoop) {
+  Rng rng{43};
+  auto draw = [&](std::uint64_t n) { return static_cast<Index>(rng.uniform_int(n)); };
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Index rows = 1 + draw(30);
+    const Index row_blocks = 1 + draw(3);
+    const Index len = 1 + draw(20);
+    const Index k_blocks = trial % 9 == 0 ? 0 : 1 + draw(9);
+    const Index m = rows * row_blocks, k = len * k_blocks;
+    const Index n = 1 + draw(70);
+    const Index ras = 1 + draw(20), cas = 1 + draw(20);
+    const Index ldb = n + draw(3), ldc = n + draw(3);
+    std::vector<Index> row_off(static_cast<std::size_t>(row_blocks));
+    std::vector<Index> k_off(static_cast<std::size_t>(std::max<Index>(k_blocks, 1)));
+    for (Index& o : row_off) o = draw(500);
+    for (Index& o : k_off) o = draw(500);
+    const Index a_size = 500 + rows * ras + 500 + len * cas + 1;
+    std::vector<float> a(static_cast<std::size_t>(a_size));
+    std::vector<float> b(static_cast<std::size_t>(k * ldb + 1));
+    std::vector<float> c(static_cast<std::size_t>(m * ldc)), bias(static_cast<std::size_t>(n));
+    std::vector<float> gate(static_cast<std::size_t>(m * n));
+    for (auto* v : {&a, &b, &c, &bias, &gate}) {
+      for (float& x : *v) x = static_cast<float>(rng.normal());
+    }
+    const std::vector<float> before = c;
+    const Epilogue e{.accumulate = draw(2) == 1,
+                     .bias = draw(2) == 1 ? bias.data() : nullptr,
+                     .relu = draw(2) == 1,
+                     .gate = draw(2) == 1 ? gate.data() : nullptr,
+                     .ldg = n};
+    const Gather g{.rows = rows,
+                   .row_off = row_off.data(),
+                   .len = len,
+                   .k_off = k_off.data(),
+                   .ras = ras,
+                   .cas = cas};
+    nn_gather(m, n, k, a.data(), g, b.data(), ldb, c.data(), ldc, e);
+    for (Index i = 0; i < m; ++i) {
+      for (Index j = 0; j < ldc; ++j) {
+        const auto at = static_cast<std::size_t>(i * ldc + j);
+        if (j >= n) {
+          ASSERT_EQ(c[at], before[at]) << "padding written";
+          continue;
+        }
+        double s = 0, mag = 0;
+        for (Index q = 0; q < k; ++q) {
+          const Index ai = row_off[static_cast<std::size_t>(i / rows)] + (i % rows) * ras +
+                           k_off[static_cast<std::size_t>(q / len)] + (q % len) * cas;
+          const double p = static_cast<double>(a[static_cast<std::size_t>(ai)]) *
+                           b[static_cast<std::size_t>(q * ldb + j)];
+          s += p;
+          mag += std::abs(p);
+        }
+        if (e.accumulate) s += before[at];
+        if (e.bias != nullptr) s += bias[static_cast<std::size_t>(j)];
+        if (e.relu) s = std::max(s, 0.0);
+        if (e.gate != nullptr && !(gate[static_cast<std::size_t>(i * n + j)] > 0)) s = 0;
+        ASSERT_NEAR(c[at], s, 1e-5 * (mag + 4))
+            << "trial " << trial << " (" << i << ", " << j << ") rows " << rows << " n " << n;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 50000);
+}
+
 TEST(Gemm, IsBitForBitRepeatable) {
   Rng rng{5};
   std::vector<float> a(64 * 300), b(300 * 70), c1(64 * 70), c2(64 * 70);

@@ -1,5 +1,7 @@
 #include "learning/nn/layers.h"
 
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "tests/learning/grad_check.h"
@@ -98,9 +100,8 @@ TEST(Conv2d, GradientsMatchFiniteDifferences) {
   EXPECT_LT(max_grad_error(x, dx, loss), kTol);
 }
 
-TEST(Conv2d, ManySamplesSpanSeveralChunksLikeOne) {
-  // 5 samples of a 25x25x16 map take 3 im2col chunks of 1 MB (2 samples each): the batched
-  // result must equal the per-sample one up to float rounding (GEMM blocking differs).
+TEST(Conv2d, BatchedForwardEqualsPerSampleBitForBit) {
+  // Each sample is one gathered product of its own: the batch changes no sum's order.
   Rng rng{3};
   Conv2d<float> conv(16, 8, 25, 25);
   conv.weight.value = random_matrix(8, 144, rng).cast<float>();
@@ -110,8 +111,78 @@ TEST(Conv2d, ManySamplesSpanSeveralChunksLikeOne) {
   for (Eigen::Index b = 0; b < x.rows(); ++b) {
     MatrixF yb;
     conv.forward(x.row(b), yb);
-    EXPECT_LT((yb - y.row(b)).cwiseAbs().maxCoeff(), 1e-4f * y.cwiseAbs().maxCoeff())
-        << "sample " << b;
+    EXPECT_EQ(yb, y.row(b)) << "sample " << b;
+  }
+}
+
+TEST(Conv2d, SingleChannelGradientsMatchFiniteDifferences) {
+  // One input channel takes its own weight-gradient path (the nine taps of each cell
+  // copied out), and the fused ReLU gate of the input gradient must zero exactly the cells
+  // where relu_out <= 0.
+  Rng rng{6};
+  Conv2d<double> conv(1, 5, 6, 7);
+  conv.weight.value = random_matrix(5, 9, rng);
+  conv.bias.value = random_matrix(1, 5, rng);
+  MatrixD x = random_matrix(3, 42, rng);
+  const MatrixD r = random_matrix(3, 42 * 5, rng);
+  MatrixD y, dx, gated;
+  conv.forward(x, y);
+  conv.backward(x, r, &dx);
+  auto loss = [&] {
+    MatrixD out;
+    conv.forward(x, out);
+    return weighted_sum(out, r);
+  };
+  EXPECT_LT(max_grad_error(conv.weight.value, conv.weight.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(conv.bias.value, conv.bias.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(x, dx, loss), kTol);
+  const MatrixD relu_out = random_matrix(3, 42, rng);
+  conv.backward(x, r, &gated, &relu_out);
+  int zeroed = 0;
+  for (Eigen::Index i = 0; i < dx.size(); ++i) {
+    const bool on = relu_out.data()[i] > 0;
+    EXPECT_EQ(gated.data()[i], on ? dx.data()[i] : 0.0) << i;
+    zeroed += on ? 0 : 1;
+  }
+  EXPECT_GT(zeroed, 30);  // about half of the 126 cells
+}
+
+// The float layer (AVX-512 gathered kernels, or Eigen) against the double one (plain loops
+// over the same gather), at the channel counts of the paper's and the light search nets.
+TEST(Conv2d, FloatKernelsMatchTheDoubleLoopsAtSmallChannelCounts) {
+  struct Case {
+    int cin, cout;
+  };
+  for (const Case c : {Case{1, 8}, Case{1, 16}, Case{8, 8}, Case{8, 16}, Case{16, 32}}) {
+    SCOPED_TRACE(std::to_string(c.cin) + " -> " + std::to_string(c.cout));
+    Rng rng{static_cast<std::uint64_t>(100 + c.cin * 64 + c.cout)};
+    Conv2d<double> cd(c.cin, c.cout, 25, 25);
+    Conv2d<float> cf(c.cin, c.cout, 25, 25);
+    cf.weight.value = random_matrix(c.cout, 9 * c.cin, rng).cast<float>();
+    cf.bias.value = random_matrix(1, c.cout, rng).cast<float>();
+    cd.weight.value = cf.weight.value.cast<double>();
+    cd.bias.value = cf.bias.value.cast<double>();
+    const MatrixF xf = random_matrix(3, 625 * c.cin, rng).cast<float>();
+    const MatrixF rf = random_matrix(3, 625 * c.cout, rng).cast<float>();
+    const MatrixF gate = random_matrix(3, 625 * c.cin, rng).cast<float>();
+    const MatrixD xd = xf.cast<double>(), rd = rf.cast<double>(), gd = gate.cast<double>();
+    MatrixF yf, dxf;
+    MatrixD yd, dxd;
+    cf.forward(xf, yf, /*relu=*/true);
+    cd.forward(xd, yd, /*relu=*/true);
+    cf.backward(xf, rf, &dxf, &gate);
+    cd.backward(xd, rd, &dxd, &gd);
+    auto close = [](const MatrixF& f, const MatrixD& d, const char* what) {
+      ASSERT_EQ(f.rows(), d.rows());
+      ASSERT_EQ(f.cols(), d.cols());
+      const double scale = 1.0 + d.cwiseAbs().maxCoeff();
+      EXPECT_LT((f.cast<double>() - d).cwiseAbs().maxCoeff(), 1e-5 * scale) << what;
+    };
+    close(yf, yd, "output");
+    close(dxf, dxd, "input gradient");
+    close(cf.weight.grad, cd.weight.grad, "weight gradient");
+    close(cf.bias.grad, cd.bias.grad, "bias gradient");
+    EXPECT_GT((yd.array() == 0).count(), yd.size() / 4);  // the ReLU did cut
   }
 }
 
@@ -189,9 +260,10 @@ TEST(ConcatColumns, JoinsSideBySide) {
 namespace cosearch::learning {
 namespace {
 
-TEST(Conv2d, SingleChannelDirectPathMatchesTheIm2colPath) {
-  // One input channel takes the direct loop in forward and in the weight gradient; the
-  // same layer with a second, all-zero input channel takes im2col + GEMM: same numbers.
+TEST(Conv2d, SingleChannelPathMatchesTheGatheredPath) {
+  // One input channel takes its own weight-gradient path (the taps of each cell copied
+  // out); the same layer with a second, all-zero input channel reads them in place from
+  // the bordered map: same numbers.
   Rng rng{8};
   Conv2d<double> direct(1, 5, 6, 7), gemm(2, 5, 6, 7);
   direct.weight.value = testing::random_matrix(5, 9, rng);

@@ -63,6 +63,17 @@ TEST(Net, ConvTrunkJoinedWithFlatInputsGradientsMatchFiniteDifferences) {
   check_net(net, 2, 12);
 }
 
+TEST(Net, SingleChannelConvTrunkGradientsMatchFiniteDifferences) {
+  // The light search shape: a one-channel map, conv 1 -> 4 -> 4 (the gathered products of
+  // every pass, the single-channel weight gradient, the fused ReLU gate between convs).
+  Net<double> net(NetSpec{.input_dim = 5 * 4 + 2,
+                          .map = {.height = 5, .width = 4, .channels = 1},
+                          .conv_channels = {4, 4},
+                          .hidden = {6},
+                          .output_dim = 3});
+  check_net(net, 2, 13);
+}
+
 TEST(Net, ConstantWeightForwardIsHandComputed) {
   // 2 inputs -> 2 hidden (ReLU) -> 1 output, all weights 1, biases 0:
   // x = (1, -3): hidden = relu(-2, -2) = 0 -> output 0; x = (2, 1): hidden = (3, 3) -> 6.
@@ -167,6 +178,14 @@ TEST(Net, FloatKernelsMatchTheDoublePath) {
                        .conv_channels = {16, 32},
                        .hidden = {24},
                        .output_dim = 9};
+  // The light search networks (8 then 8 or 16 channels on a one-channel map).
+  const NetSpec light{.input_dim = 7 * 6 + 5,
+                      .map = {.height = 7, .width = 6, .channels = 1},
+                      .conv_channels = {8, 8},
+                      .hidden = {12},
+                      .output_dim = 9};
+  NetSpec light16 = light;
+  light16.conv_channels = {8, 16};
   NetSpec tanh_ln = mlp;
   tanh_ln.activation = Activation::kTanh;
   tanh_ln.layer_norm = true;
@@ -176,6 +195,8 @@ TEST(Net, FloatKernelsMatchTheDoublePath) {
     check_float_matches_double(conv, batch, 2);
     check_float_matches_double(single, batch, 3);
     check_float_matches_double(tanh_ln, batch, 4);
+    check_float_matches_double(light, batch, 5);
+    check_float_matches_double(light16, batch, 6);
   }
 }
 
