@@ -109,23 +109,53 @@ void nn_tile_of(Index rows, const KBlocks& kb, const float* a, Index ras, const 
   }
 }
 
+inline void prefetch(const float* p) {
+  _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
+}
+
 // One column block [col, col + 16 NV) (the last vector masked by `tail`) of every row
 // block: each row block in as few tiles as its size needs, of sizes differing by at most
 // one (25 rows of 2 vectors: 13 + 12, not 13 + 12 + a latency-bound single row).
+//
+// Prefetches: the tiles of a block read the same k x 16 NV panel of B, which for a wide
+// layer (a gradient against 20,000 inputs) is k short pieces of rows 80 KB apart: no
+// hardware prefetcher follows that, and the first tile would wait on each of them. So each
+// tile prefetches its share of the next block's panel (`next`: there is one), and the next
+// tile's rows of C and of the gate, which are as scattered.
 template <int NV>
 void nn_block(Index m, const KBlocks& kb, const float* a, Index rows, const Index* row_off,
               Index ras, const float* b, Index ldb, float* c, Index ldc, __mmask16 tail,
-              const Epilogue& e, Index col) {
+              const Epilogue& e, Index col, bool next) {
   constexpr Index kMr = nn_rows<NV>();
   const Index tiles = (rows + kMr - 1) / kMr;
   const Index base = rows / tiles;
   const Index extra = rows % tiles;
+  const Index k = kb.count * kb.len;
+  const Index all_tiles = m / rows * tiles;
+  const float* panel = b + col + 16 * NV;  // the next block's
+  Index done = 0;
   for (Index r0 = 0; r0 < m; r0 += rows) {
     const float* ar = a + (row_off != nullptr ? row_off[r0 / rows] : r0 * ras);
     Index i = 0;
-    for (Index t = 0; t < tiles; ++t) {
+    for (Index t = 0; t < tiles; ++t, ++done) {
       const Index h = base + (t < extra ? 1 : 0);
       const Index row = r0 + i;
+      if (next) {
+        for (Index q = done * k / all_tiles; q < (done + 1) * k / all_tiles; ++q) {
+#pragma GCC unroll 4
+          for (int v = 0; v < NV; ++v) prefetch(panel + q * ldb + 16 * v);
+        }
+      }
+      const Index after = row + h;  // the next tile's first row, if it has base + 1 rows
+      if (after + base + 1 <= m) {
+        for (Index q = after; q <= after + base; ++q) {
+#pragma GCC unroll 4
+          for (int v = 0; v < NV; ++v) {
+            prefetch(c + q * ldc + col + 16 * v);
+            if (e.gate != nullptr) prefetch(e.gate + q * e.ldg + col + 16 * v);
+          }
+        }
+      }
       nn_tile_of<NV>(h, kb, ar + i * ras, ras, b + col, ldb, c + row * ldc + col, ldc, tail, e,
                      e.gate != nullptr ? e.gate + row * e.ldg + col : nullptr, col);
       i += h;
@@ -245,21 +275,23 @@ void nn_columns(Index m, Index n, const KBlocks& kb, const float* a, Index rows,
     // e.g. 144 = 9 Cin columns of a 16-channel im2col: three whole 48-column blocks rather
     // than two of 64 and a thin one of 16.
     for (Index j = 0; j < n; j += 48) {
-      nn_block<3>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j);
+      nn_block<3>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j, j + 48 < n);
     }
     return;
   }
   Index j = 0;
-  for (; j + 64 <= n; j += 64)
-    nn_block<4>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j);
-  for (; j + 32 <= n; j += 32)
-    nn_block<2>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j);
+  for (; j + 64 <= n; j += 64) {
+    nn_block<4>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j, j + 64 < n);
+  }
+  for (; j + 32 <= n; j += 32) {
+    nn_block<2>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, 0xFFFF, e, j, j + 32 < n);
+  }
   if (j < n) {
     const Index rest = n - j;
     if (rest > 16) {
-      nn_block<2>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, lanes(rest - 16), e, j);
+      nn_block<2>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, lanes(rest - 16), e, j, false);
     } else {
-      nn_block<1>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, lanes(rest), e, j);
+      nn_block<1>(m, kb, a, rows, row_off, ras, b, ldb, c, ldc, lanes(rest), e, j, false);
     }
   }
 }
