@@ -1,5 +1,6 @@
 #include "learning/nn/optim.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "learning/assert.h"
@@ -25,22 +26,34 @@ void Adam<T>::step(const ParamList<T>& params, T grad_scale) {
   const T step = static_cast<T>(config_.lr) / c1;
   const T sqrt_c2 = std::sqrt(c2);
   const T eps = static_cast<T>(config_.eps);
+  // Chunk by chunk, so that the three element-wise passes (m, v, then the parameter) find
+  // the chunk in L1: one trip through memory for a 20 MB layer instead of three, with the
+  // same per-element arithmetic as whole-array passes.
+  using Array = Eigen::Array<T, Eigen::Dynamic, 1>;
+  constexpr Eigen::Index kChunk = 2048;
   for (std::size_t i = 0; i < params.size(); ++i) {
-    auto m = m_[i].array();
-    auto v = v_[i].array();
-    // PyTorch: denom = sqrt(v) / sqrt(c2) + eps; p -= (lr / c1) * m / denom. The clipping
-    // factor is applied as the gradient is read (the same product that scaling the gradient
-    // in place would store), which saves a pass over the large layers' gradients.
-    if (grad_scale != T{1}) {
-      const auto g = params[i]->grad.array() * grad_scale;
-      m = b1 * m + (T{1} - b1) * g;
-      v = b2 * v + (T{1} - b2) * g.square();
-    } else {
-      const auto g = params[i]->grad.array();
-      m = b1 * m + (T{1} - b1) * g;
-      v = b2 * v + (T{1} - b2) * g.square();
+    const Eigen::Index n = m_[i].size();
+    COSEARCH_LEARNING_ASSERT(params[i]->grad.size() == n && params[i]->value.size() == n,
+                             "Adam::step: parameter shape changed");
+    for (Eigen::Index j0 = 0; j0 < n; j0 += kChunk) {
+      const Eigen::Index len = std::min(kChunk, n - j0);
+      Eigen::Map<Array> m(m_[i].data() + j0, len);
+      Eigen::Map<Array> v(v_[i].data() + j0, len);
+      Eigen::Map<Array> p(params[i]->value.data() + j0, len);
+      const Eigen::Map<const Array> grad(params[i]->grad.data() + j0, len);
+      // PyTorch: denom = sqrt(v) / sqrt(c2) + eps; p -= (lr / c1) * m / denom. The clipping
+      // factor is applied as the gradient is read (the same product that scaling the
+      // gradient in place would store), which saves a pass over the large layers' gradients.
+      if (grad_scale != T{1}) {
+        const auto g = grad * grad_scale;
+        m = b1 * m + (T{1} - b1) * g;
+        v = b2 * v + (T{1} - b2) * g.square();
+      } else {
+        m = b1 * m + (T{1} - b1) * grad;
+        v = b2 * v + (T{1} - b2) * grad.square();
+      }
+      p -= step * m / (v.sqrt() / sqrt_c2 + eps);
     }
-    params[i]->value.array() -= step * m / (v.sqrt() / sqrt_c2 + eps);
   }
 }
 
