@@ -5,18 +5,22 @@
 #include "des/error.h"
 #include "learning/error.h"
 #include "mission/tpm.h"
+#include "scenarios/tasks.h"
 
 namespace cosearch::scenarios {
 namespace {
 
-std::unique_ptr<learning::Policy> load_checked(const std::string& path, const std::string& key,
-                                               int agents, int obs_dim, int actions) {
-  std::unique_ptr<learning::Policy> p;
+std::unique_ptr<learning::Policy> load_policy(const std::string& path, const std::string& key) {
   try {
-    p = learning::Policy::load(path);
+    return learning::Policy::load(path);
   } catch (const learning::Error& e) {
     throw InputError(path, key, path, e.what());
   }
+}
+
+std::unique_ptr<learning::Policy> checked(std::unique_ptr<learning::Policy> p,
+                                          const std::string& path, const std::string& key,
+                                          int agents, int obs_dim, int actions) {
   const learning::TaskSpec& s = p->spec();
   if (s.num_agents != agents || s.obs_dim != obs_dim || s.num_actions != actions) {
     throw InputError(path, key, path,
@@ -30,7 +34,7 @@ std::unique_ptr<learning::Policy> load_checked(const std::string& path, const st
 }  // namespace
 
 LearnedChannelPolicy::LearnedChannelPolicy(const std::string& path, int uavs, int channels)
-    : policy_{load_checked(path, "--spectrum", uavs, channels, channels)},
+    : policy_{checked(load_policy(path, "--spectrum"), path, "--spectrum", uavs, channels, channels)},
       obs_(static_cast<std::size_t>(channels)),
       mask_(static_cast<std::size_t>(channels), 1) {}
 
@@ -42,25 +46,19 @@ void LearnedChannelPolicy::choose(const radio::SlotContext& ctx, std::span<int> 
   }
 }
 
-LearnedSearchPolicy::LearnedSearchPolicy(const std::string& path, int uavs, int obs_dim)
-    : policy_{load_checked(path, "--search", uavs, obs_dim, mission::kActionCount)},
-      obs_(static_cast<std::size_t>(obs_dim)),
-      mask_(mission::kActionCount) {}
+LearnedSearchPolicy::LearnedSearchPolicy(const std::string& path, int uavs, const mission::Grid& grid)
+    : mask_(mission::kActionCount) {
+  std::unique_ptr<learning::Policy> p = load_policy(path, "--search");
+  // The layout the checkpoint was trained on, from its map's channel count.
+  obs_kind_ = p->spec().obs_map.channels == 2 ? SearchObs::kEgo : SearchObs::kMap;
+  obs_.resize(static_cast<std::size_t>(SearchTask::observation_size(grid, obs_kind_)));
+  policy_ = checked(std::move(p), path, "--search", uavs, static_cast<int>(obs_.size()),
+                    mission::kActionCount);
+}
 
 void LearnedSearchPolicy::choose(const mission::SearchView& view, std::span<mission::Action> out) {
   for (std::size_t i = 0; i < view.uavs.size(); ++i) {
-    // As SearchTask::write_observation: LTPM as p, the cell normalised, last heading one-hot.
-    const mission::Tpm& ltpm = view.ltpm[i];
-    const std::size_t cells = ltpm.q.size();
-    for (std::size_t k = 0; k < cells; ++k) {
-      obs_[k] = static_cast<float>(mission::probability_from_log_odds(ltpm.q[k]));
-    }
-    const mission::UavState& u = view.uavs[i];
-    obs_[cells] = static_cast<float>(u.cell.x) / static_cast<float>(view.grid.nx);
-    obs_[cells + 1] = static_cast<float>(u.cell.y) / static_cast<float>(view.grid.ny);
-    for (int d = 0; d < mission::kHeadingCount; ++d) {
-      obs_[cells + 2 + static_cast<std::size_t>(d)] = d == u.last_heading ? 1.0f : 0.0f;
-    }
+    SearchTask::write_observation(view.grid, view.model, view.ltpm[i], view.uavs[i], obs_kind_, obs_);
     for (int a = 0; a < mission::kActionCount; ++a) {
       mask_[static_cast<std::size_t>(a)] = view.masks[i].allows(static_cast<mission::Action>(a)) ? 1 : 0;
     }

@@ -7,6 +7,7 @@
 #include "learning/trainer.h"
 #include "mission/policy.h"
 #include "radio/channel_policy.h"
+#include "scenarios/scenario.h"
 
 namespace cosearch::scenarios {
 
@@ -26,14 +27,17 @@ class LearnedChannelPolicy final : public radio::ChannelPolicy {
 };
 
 /// A trained search checkpoint playing greedily as a search policy (observations as in
-/// SearchTask; the mask of SPEC §3 always applies).
+/// SearchTask, in the layout the checkpoint was trained on: its map's channel count tells
+/// `learning.search_obs`; the mask of SPEC §3 always applies).
 class LearnedSearchPolicy final : public mission::SearchPolicy {
  public:
-  LearnedSearchPolicy(const std::string& path, int uavs, int obs_dim);
+  /// Throws InputError when `path` is not a search checkpoint for `uavs` UAVs on `grid`.
+  LearnedSearchPolicy(const std::string& path, int uavs, const mission::Grid& grid);
   void choose(const mission::SearchView& view, std::span<mission::Action> out) override;
 
  private:
   std::unique_ptr<learning::Policy> policy_;
+  SearchObs obs_kind_ = SearchObs::kMap;
   std::vector<float> obs_;
   std::vector<std::uint8_t> mask_;
 };

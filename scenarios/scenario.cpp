@@ -336,6 +336,22 @@ const std::vector<KeyDef>& key_table() {
                          "search nets: 3x3 conv channels on the map (empty: none)"));
     t.push_back(int_list(&LearningConfig::search_hidden, "learning.search_hidden",
                          "search nets: hidden widths after the map"));
+    t.push_back(KeyDef{"learning.search_obs", "text",
+                       "search observation: map (the LTPM as p, the paper) or ego (uncertainty "
+                       "windows centred on the UAV)",
+                       [](Scenario& s, std::string_view v) {
+                         const std::string_view w = trim(v);
+                         if (w == "map") {
+                           s.learning.search_obs = SearchObs::kMap;
+                         } else if (w == "ego") {
+                           s.learning.search_obs = SearchObs::kEgo;
+                         } else {
+                           throw BadValue{"expected one of map, ego"};
+                         }
+                       },
+                       [](const Scenario& s) {
+                         return std::string(s.learning.search_obs == SearchObs::kEgo ? "ego" : "map");
+                       }});
     t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
     t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
     t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));

@@ -21,6 +21,11 @@ struct RunConfig {
   std::string search = "greedy";           ///< search policy (or a checkpoint path)
 };
 
+/// How the search observation shows the UAV's map (`learning.search_obs`).
+/// kMap: the LTPM as a map of p (the paper's o_i). kEgo: the same LTPM seen from the UAV, as
+/// two uncertainty windows centred on its cell (see SearchTask).
+enum class SearchObs : std::uint8_t { kMap, kEgo };
+
 /// [learning]: the networks `cosearch train` builds (SPEC §5 and the paper's shapes).
 struct LearningConfig {
   std::vector<int> spectrum_hidden{64, 64};  ///< actor 16-64-64-16, critic 48-64-64-1
@@ -30,6 +35,7 @@ struct LearningConfig {
   double spectrum_critic_lr = 5e-4;
   double search_actor_lr = 5e-4;
   double search_critic_lr = 5e-3;
+  SearchObs search_obs = SearchObs::kMap;
 };
 
 /// Where a key's value came from, for error messages ("paper.ini:14", "--jammer.count").

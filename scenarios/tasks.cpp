@@ -142,8 +142,12 @@ SearchTask::SearchTask(const Scenario& scenario, double time_cost)
   reset(scenario_.run.seed);
 }
 
-int SearchTask::observation_size(const mission::SearchMission& m) {
-  return m.grid().cells() + 2 + mission::kHeadingCount;
+learning::MapShape SearchTask::observation_map(const mission::Grid& grid, SearchObs obs) {
+  return learning::MapShape{grid.ny, grid.nx, obs == SearchObs::kEgo ? 2 : 1};
+}
+
+int SearchTask::observation_size(const mission::Grid& grid, SearchObs obs) {
+  return observation_map(grid, obs).size() + 2 + mission::kHeadingCount;
 }
 
 learning::TaskSpec SearchTask::spec() const {
@@ -151,10 +155,10 @@ learning::TaskSpec SearchTask::spec() const {
   const int n = scenario_.mission.uav.count;
   learning::TaskSpec s;
   s.num_agents = n;
-  s.obs_dim = observation_size(*mission_);
+  s.obs_dim = observation_size(g, scenario_.learning.search_obs);
   s.state_dim = g.cells() + n * (2 + mission::kHeadingCount);
   s.num_actions = mission::kActionCount;
-  s.obs_map = learning::MapShape{g.ny, g.nx, 1};
+  s.obs_map = observation_map(g, scenario_.learning.search_obs);
   s.state_map = learning::MapShape{g.ny, g.nx, 1};
   s.max_steps = scenario_.mission.max_cycles;
   return s;
@@ -177,23 +181,43 @@ learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<f
   return learning::StepOutcome{r.terminated, r.truncated && !r.terminated};
 }
 
-void SearchTask::write_observation(const mission::SearchMission& m, int agent,
-                                   std::span<float> out) {
-  const mission::Tpm& ltpm = m.ltpms()[static_cast<std::size_t>(agent)];
+void SearchTask::write_observation(const mission::Grid& grid, const mission::TpmModel& model,
+                                   const mission::Tpm& ltpm, const mission::UavState& uav,
+                                   SearchObs obs, std::span<float> out) {
   const std::size_t cells = ltpm.q.size();
-  for (std::size_t k = 0; k < cells; ++k) {
-    out[k] = static_cast<float>(mission::probability_from_log_odds(ltpm.q[k]));
+  std::size_t o = 0;
+  if (obs == SearchObs::kMap) {
+    for (std::size_t k = 0; k < cells; ++k) {
+      out[o++] = static_cast<float>(mission::probability_from_log_odds(ltpm.q[k]));
+    }
+  } else {
+    // Window cell (row, col) sits at offset (col - cx, row - cy) from the UAV; the coarse
+    // channel averages the 2 x 2 block at twice the offset, covering offsets -2c .. 2c + 1.
+    const auto u = [&](int x, int y) {
+      const mission::Cell c{x, y};
+      return grid.contains(c) ? mission::uncertainty(ltpm.q[static_cast<std::size_t>(grid.index(c))], model)
+                              : 0.0;
+    };
+    const int cx = grid.nx / 2, cy = grid.ny / 2;
+    for (int row = 0; row < grid.ny; ++row) {
+      for (int col = 0; col < grid.nx; ++col) {
+        const int dx = col - cx, dy = row - cy;
+        out[o++] = static_cast<float>(u(uav.cell.x + dx, uav.cell.y + dy));
+        const int x0 = uav.cell.x + 2 * dx, y0 = uav.cell.y + 2 * dy;
+        out[o++] = static_cast<float>(
+            0.25 * (u(x0, y0) + u(x0 + 1, y0) + u(x0, y0 + 1) + u(x0 + 1, y0 + 1)));
+      }
+    }
   }
-  const mission::UavState& u = m.uavs()[static_cast<std::size_t>(agent)];
-  out[cells] = static_cast<float>(u.cell.x) / static_cast<float>(m.grid().nx);
-  out[cells + 1] = static_cast<float>(u.cell.y) / static_cast<float>(m.grid().ny);
-  for (int d = 0; d < mission::kHeadingCount; ++d) {
-    out[cells + 2 + static_cast<std::size_t>(d)] = d == u.last_heading ? 1.0f : 0.0f;
-  }
+  out[o++] = static_cast<float>(uav.cell.x) / static_cast<float>(grid.nx);
+  out[o++] = static_cast<float>(uav.cell.y) / static_cast<float>(grid.ny);
+  for (int d = 0; d < mission::kHeadingCount; ++d) out[o++] = d == uav.last_heading ? 1.0f : 0.0f;
 }
 
 void SearchTask::observation(int agent, std::span<float> out) const {
-  write_observation(*mission_, agent, out);
+  const auto i = static_cast<std::size_t>(agent);
+  write_observation(mission_->grid(), mission_->model(), mission_->ltpms()[i], mission_->uavs()[i],
+                    scenario_.learning.search_obs, out);
 }
 
 void SearchTask::action_mask(int agent, std::span<std::uint8_t> out) const {

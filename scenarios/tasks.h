@@ -64,11 +64,17 @@ class SpectrumTask final : public learning::Task {
 
 /// Search collaboration (problem P3): one agent per UAV, one decision per search cycle, with
 /// perfect spectrum collaboration (the paper's training setting).
-/// Observation: the UAV's LTPM as a map of p (N_y x N_x x 1), then its cell (x / N_x, y / N_y)
-/// and its last heading one-hot (8). State: the GTPM map, then every UAV's cell and last
-/// heading. Action: 8 headings and hover under the SPEC §3 mask. Reward (shared): the drop in
-/// total uncertainty, scaled by 1 / (number of UAVs x cells per footprint), minus
-/// `time_cost` per cycle. Terminated when every cell is resolved, truncated at the cycle limit.
+/// Observation (`learning.search_obs`), then the UAV's cell (x / N_x, y / N_y) and its last
+/// heading one-hot (8):
+/// - map: the UAV's LTPM as a map of p (N_y x N_x x 1), the paper's o_i;
+/// - ego: the same LTPM seen from the UAV (N_y x N_x x 2): channel 0 the uncertainty
+///   u = exp(-k_q |Q|) of the cell at offset (col - N_x/2, row - N_y/2) from the UAV, channel 1
+///   the mean u of the 2 x 2 block at twice that offset, so the whole area is always in view;
+///   cells outside the area count 0.
+/// State: the GTPM map of p, then every UAV's cell and last heading. Action: 8 headings and
+/// hover under the SPEC §3 mask. Reward (shared): the drop in total uncertainty, scaled by
+/// 1 / (number of UAVs x cells per footprint), minus `time_cost` per cycle. Terminated when
+/// every cell is resolved, truncated at the cycle limit.
 class SearchTask final : public learning::Task {
  public:
   SearchTask(const Scenario& scenario, double time_cost = 0.0);
@@ -81,9 +87,13 @@ class SearchTask final : public learning::Task {
   void episode_metrics(std::vector<learning::Metric>& out) const override;
 
   mission::SearchMission& mission() { return *mission_; }
-  /// Search observation features for agent `agent` of `mission` (as observation()).
-  static void write_observation(const mission::SearchMission& m, int agent, std::span<float> out);
-  static int observation_size(const mission::SearchMission& m);
+  /// The observation of a UAV with map `ltpm` at state `uav` (as observation()); out holds
+  /// observation_size(grid, obs) floats. Also what a learned search policy plays back.
+  static void write_observation(const mission::Grid& grid, const mission::TpmModel& model,
+                                const mission::Tpm& ltpm, const mission::UavState& uav,
+                                SearchObs obs, std::span<float> out);
+  static learning::MapShape observation_map(const mission::Grid& grid, SearchObs obs);
+  static int observation_size(const mission::Grid& grid, SearchObs obs);
 
  private:
   Scenario scenario_;

@@ -200,8 +200,7 @@ World::World(const Scenario& scenario, std::string spectrum, std::string search)
   try {
     if (std::filesystem::is_regular_file(search)) {
       const mission::Grid g = mission::make_grid(mc.area);
-      search_policy_ = std::make_unique<LearnedSearchPolicy>(
-          search, mc.uav.count, g.cells() + 2 + mission::kHeadingCount);
+      search_policy_ = std::make_unique<LearnedSearchPolicy>(search, mc.uav.count, g);
     } else {
       search_policy_ = mission::make_search_policy(search);
     }

@@ -134,6 +134,55 @@ TEST(SearchTask, ShapesMasksAndSharedReward) {
   EXPECT_FLOAT_EQ(obs[627 + 2], 1.0f);  // heading north
 }
 
+TEST(SearchTask, EgoObservationCentresTwoUncertaintyWindowsOnTheUav) {
+  // 5 x 5 grid, one uncertain cell (Q = 0, u = 1) at (3, 2), every other cell resolved
+  // (Q = 50, u = e^-50). The UAV at (1, 1): the window centre is (2, 2), so the cell sits at
+  // offset (+2, +1), window (row 3, col 4) of the fine channel; the coarse channel's block
+  // at twice offset (+1, 0), window (row 2, col 3), covers x 3..4, y 1..2: a mean of 1/4.
+  const mission::Grid g{5, 5};
+  const mission::TpmModel model{};
+  mission::Tpm ltpm;
+  ltpm.q.assign(25, 50.0);
+  ltpm.q[static_cast<std::size_t>(g.index({3, 2}))] = 0.0;
+  mission::UavState uav;
+  uav.cell = {1, 1};
+  uav.last_heading = 5;
+  EXPECT_EQ(SearchTask::observation_map(g, SearchObs::kEgo), (learning::MapShape{5, 5, 2}));
+  ASSERT_EQ(SearchTask::observation_size(g, SearchObs::kEgo), 50 + 2 + 8);
+  std::vector<float> obs(60, -1.0f);
+  SearchTask::write_observation(g, model, ltpm, uav, SearchObs::kEgo, obs);
+  for (int row = 0; row < 5; ++row) {
+    for (int col = 0; col < 5; ++col) {
+      const auto k = static_cast<std::size_t>((row * 5 + col) * 2);
+      EXPECT_NEAR(obs[k], row == 3 && col == 4 ? 1.0f : 0.0f, 1e-6f) << row << "," << col;
+      EXPECT_NEAR(obs[k + 1], row == 2 && col == 3 ? 0.25f : 0.0f, 1e-6f) << row << "," << col;
+    }
+  }
+  EXPECT_FLOAT_EQ(obs[50], 1.0f / 5.0f);
+  EXPECT_FLOAT_EQ(obs[51], 1.0f / 5.0f);
+  for (int d = 0; d < 8; ++d) EXPECT_EQ(obs[52 + static_cast<std::size_t>(d)], d == 5 ? 1.0f : 0.0f);
+  // The map layout of the same UAV: p = 1/2 at the uncertain cell, the heading after it.
+  ASSERT_EQ(SearchTask::observation_size(g, SearchObs::kMap), 25 + 2 + 8);
+  SearchTask::write_observation(g, model, ltpm, uav, SearchObs::kMap, obs);
+  EXPECT_FLOAT_EQ(obs[static_cast<std::size_t>(g.index({3, 2}))], 0.5f);
+  EXPECT_FLOAT_EQ(obs[25], 1.0f / 5.0f);
+  EXPECT_EQ(obs[27 + 5], 1.0f);
+}
+
+TEST(SearchTask, EgoSpecFromTheScenarioKey) {
+  SearchTask t(Scenario::defaults({{"learning.search_obs", "ego"}}));
+  const learning::TaskSpec s = t.spec();
+  EXPECT_EQ(s.obs_dim, 2 * 625 + 2 + 8);
+  EXPECT_EQ(s.obs_map, (learning::MapShape{25, 25, 2}));
+  EXPECT_EQ(s.state_map, (learning::MapShape{25, 25, 1}));  // the critic's state is unchanged
+  t.reset(5);
+  std::vector<float> obs(static_cast<std::size_t>(s.obs_dim));
+  t.observation(0, obs);
+  // UAV 0 at (0, 0): the window's left columns and bottom rows lie outside the area.
+  EXPECT_EQ(obs[0], 0.0f);
+  EXPECT_FLOAT_EQ(obs[1250], 0.0f);  // x / N_x
+}
+
 TEST(SearchTask, RandomMaskedActionsEndTheEpisodeWithTheRightFlag) {
   Scenario sc = Scenario::defaults({{"run.max_cycles", "40"}});
   SearchTask t(sc);
