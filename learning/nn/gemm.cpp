@@ -171,15 +171,41 @@ __mmask16 lanes(Index n) { return n >= 16 ? __mmask16(0xFFFF) : __mmask16((1u <<
 
 constexpr Index kNtBlock = 1024;
 
-// The sum of the 16 lanes, in a fixed order (halves, quarters, pairs, neighbours). The
-// masked forms with all lanes set: GCC 12 flags the plain ones' undefined source operand.
-inline float lane_sum(__m512 v) {
+// Lane q = the sum of the 16 lanes of v[q] for q < N (N <= 16), by a transposing tree: each
+// step adds two vectors' halves side by side (256-bit halves, 128-bit lanes, pairs, then
+// neighbours), so that 16 sums take 30 shuffles and 15 adds rather than 64 and 64 one by
+// one. The order of each sum is fixed: ((l0 + l8) + (l4 + l12)) + ... as the steps pair them.
+template <int N>
+inline __m512 lane_sums(const __m512* v) {
+  static_assert(N > 0 && N <= 16);
   constexpr __mmask16 kAll = 0xFFFF;
-  v = _mm512_add_ps(v, _mm512_mask_shuffle_f32x4(v, kAll, v, v, 0x4E));
-  v = _mm512_add_ps(v, _mm512_mask_shuffle_f32x4(v, kAll, v, v, 0xB1));
-  v = _mm512_add_ps(v, _mm512_mask_permute_ps(v, kAll, v, 0x4E));
-  v = _mm512_add_ps(v, _mm512_mask_permute_ps(v, kAll, v, 0xB1));
-  return _mm512_cvtss_f32(v);
+  const __m512 zero = _mm512_setzero_ps();
+  __m512 r[8], u[4], x[2];
+#pragma GCC unroll 8
+  for (int p = 0; p < 8; ++p) {
+    const __m512 a = 2 * p < N ? v[2 * p] : zero;
+    const __m512 b = 2 * p + 1 < N ? v[2 * p + 1] : zero;
+    // [a0+a2 | a1+a3 | b0+b2 | b1+b3] in 128-bit lanes: a's half, then b's.
+    r[p] = _mm512_add_ps(_mm512_mask_shuffle_f32x4(a, kAll, a, b, 0x44),
+                         _mm512_mask_shuffle_f32x4(a, kAll, a, b, 0xEE));
+  }
+#pragma GCC unroll 4
+  for (int q = 0; q < 4; ++q) {
+    // 128-bit lane l: the four partial sums of input 4q + l.
+    u[q] = _mm512_add_ps(_mm512_mask_shuffle_f32x4(r[2 * q], kAll, r[2 * q], r[2 * q + 1], 0x88),
+                         _mm512_mask_shuffle_f32x4(r[2 * q], kAll, r[2 * q], r[2 * q + 1], 0xDD));
+  }
+#pragma GCC unroll 2
+  for (int h = 0; h < 2; ++h) {
+    // Lane l: two partial sums of input 8h + l, then two of input 8h + 4 + l.
+    x[h] = _mm512_add_ps(_mm512_mask_shuffle_ps(u[2 * h], kAll, u[2 * h], u[2 * h + 1], 0x44),
+                         _mm512_mask_shuffle_ps(u[2 * h], kAll, u[2 * h], u[2 * h + 1], 0xEE));
+  }
+  // Element 4l + e: input 4e + l; the permutation puts input q at element q.
+  const __m512 z = _mm512_add_ps(_mm512_mask_shuffle_ps(x[0], kAll, x[0], x[1], 0x88),
+                                 _mm512_mask_shuffle_ps(x[0], kAll, x[0], x[1], 0xDD));
+  const __m512i order = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+  return _mm512_mask_permutexvar_ps(z, kAll, order, z);
 }
 
 template <int MR, int NR>
@@ -218,20 +244,31 @@ void nt_tile(Index k, const float* a, Index lda, const float* b, Index ldb, floa
       for (int i = 0; i < MR; ++i) acc[i][j] = _mm512_fmadd_ps(av[i], bj, acc[i][j]);
     }
   }
+  // The MR x NR sums in two vectors (row-major order), then row by row in vector form.
+  static_assert(MR * NR <= 32);
+  constexpr int kN = MR * NR;
+  const __m512* flat = &acc[0][0];
+  const __m512 lo = lane_sums<(kN < 16 ? kN : 16)>(flat);
+  __m512 hi = _mm512_setzero_ps();
+  if constexpr (kN > 16) hi = lane_sums<kN - 16>(flat + 16);
+  const __mmask16 m = __mmask16((1u << NR) - 1u);
+  const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
 #pragma GCC unroll 8
   for (int i = 0; i < MR; ++i) {
-#pragma GCC unroll 8
-    for (int j = 0; j < NR; ++j) {
-      float& out = c[i * ldc + j];
-      float s = lane_sum(acc[i][j]);
-      if (!first || e.accumulate) s = out + s;
-      if (last) {
-        if (e.bias != nullptr) s += e.bias[col + j];
-        if (e.relu) s = std::max(s, 0.0f);
-        if (e.gate != nullptr && !(e.gate[(row + i) * e.ldg + col + j] > 0.0f)) s = 0.0f;
+    float* ci = c + i * ldc;
+    __m512 r = _mm512_permutex2var_ps(lo, _mm512_add_epi32(iota, _mm512_set1_epi32(i * NR)), hi);
+    if (!first || e.accumulate) r = _mm512_add_ps(_mm512_maskz_loadu_ps(m, ci), r);
+    if (last) {
+      if (e.bias != nullptr) r = _mm512_add_ps(r, _mm512_maskz_loadu_ps(m, e.bias + col));
+      if (e.relu) r = _mm512_max_ps(r, _mm512_setzero_ps());
+      if (e.gate != nullptr) {
+        const __mmask16 pos =
+            _mm512_cmp_ps_mask(_mm512_maskz_loadu_ps(m, e.gate + (row + i) * e.ldg + col),
+                               _mm512_setzero_ps(), _CMP_GT_OQ);
+        r = _mm512_maskz_mov_ps(pos, r);
       }
-      out = s;
     }
+    _mm512_mask_storeu_ps(ci, m, r);
   }
 }
 
