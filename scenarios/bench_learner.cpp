@@ -60,6 +60,7 @@ struct Shape {
   learning::PpoConfig ppo;
   int update_steps;   // rollout length of the update benchmark (one environment)
   int update_epochs;  // epochs per timed update (the metric is per epoch)
+  bool rollout = true;  // also time the rollout step
 };
 
 std::vector<Shape> shapes(bool quick) {
@@ -86,6 +87,14 @@ std::vector<Shape> shapes(bool quick) {
   search.ppo.critic = {.conv_channels = {16, 32}, .hidden = {256, 128}};
   search.ppo.critic_lr = 5e-3;
   out.push_back(search);
+  // The same with the light trunk (`--learning.search_conv=8,8`), whose update the small
+  // channel counts dominate: conv 1 -> 8 -> 8, so the flattened map is 5,000 wide.
+  Shape light = search;
+  light.name = "search-light";
+  light.ppo.actor.conv_channels = {8, 8};
+  light.ppo.critic.conv_channels = {8, 8};
+  light.rollout = false;
+  out.push_back(light);
   return out;
 }
 
@@ -121,7 +130,7 @@ int bench_learner(const BenchOptions& options) {
     for (int t : {1, 2}) {
       learning::set_num_threads(t);
       const std::string suffix = fmt::format("/{}t", t);
-      const bool rollout_wanted = wanted(sh.name + "/rollout" + suffix);
+      const bool rollout_wanted = sh.rollout && wanted(sh.name + "/rollout" + suffix);
       const bool update_wanted = wanted(sh.name + "/update" + suffix);
       if (!rollout_wanted && !update_wanted) continue;
       const int n = sh.task.num_agents;
