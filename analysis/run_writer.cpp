@@ -224,9 +224,14 @@ std::int64_t insert_run_row(Connection& c, const RunInfo& info, RunStatus status
 }
 
 std::int64_t RunWriter::commit(Store& store, const Progress& progress) {
+  return commit(store, RunStatus::kDone, "", progress);
+}
+
+std::int64_t RunWriter::commit(Store& store, RunStatus status, std::string_view error,
+                               const Progress& progress) {
   finish_times();
   const std::int64_t run_id = store.write_transaction([&](Connection& c) {
-    const std::int64_t id = insert_run_row(c, info_, RunStatus::kDone, "");
+    const std::int64_t id = insert_run_row(c, info_, status, error);
     ProgressCounter pc{progress};
 
     {

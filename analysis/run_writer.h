@@ -64,6 +64,10 @@ class RunWriter {
   /// transaction rolls back (nothing of the run is stored) and StoreError propagates; the
   /// buffers are kept, so the caller may then call abandon(). Clears the buffers on success.
   std::int64_t commit(Store& store, const Progress& progress = {});
+  /// As commit(), with the runs row's status set to `status` and `error` (a training run
+  /// stopped by a signal keeps its curve and checkpoint: status 'interrupted').
+  std::int64_t commit(Store& store, RunStatus status, std::string_view error,
+                      const Progress& progress = {});
 
   /// Records only the runs row, with `status` (kFailed or kInterrupted) and `error`, and
   /// drops every buffered row. Returns the run_id.

@@ -236,6 +236,10 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
       write_checkpoint(cfg.checkpoint_path, cfg.algorithm, &ppo, nullptr);
       while (next_save <= res.episodes) next_save += cfg.save_every;
     }
+    if (cfg.stop_requested && res.episodes < cfg.episodes && cfg.stop_requested()) {
+      res.stopped = true;
+      break;
+    }
   }
   if (!cfg.checkpoint_path.empty()) write_checkpoint(cfg.checkpoint_path, cfg.algorithm, &ppo, nullptr);
   res.wall_s = wall();
@@ -331,6 +335,10 @@ TrainResult train_qmix(const TaskFactory& factory, const TrainerConfig& cfg,
         write_checkpoint(cfg.checkpoint_path, cfg.algorithm, nullptr, &qmix);
         next_save += cfg.save_every;
       }
+    }
+    if (cfg.stop_requested && res.episodes < cfg.episodes && cfg.stop_requested()) {
+      res.stopped = true;
+      break;
     }
   }
   if (!cfg.checkpoint_path.empty()) write_checkpoint(cfg.checkpoint_path, cfg.algorithm, nullptr, &qmix);

@@ -34,6 +34,9 @@ struct TrainerConfig {
   int save_every = 0;           ///< episodes between checkpoints (0: only at the end)
   PpoConfig ppo{};
   QmixConfig qmix{};
+  /// Asked after every update (PPO) or episode (QMIX/IQL): true ends training early, with
+  /// the checkpoint written as at the end and TrainResult::stopped set (e.g. on a signal).
+  std::function<bool()> stop_requested{};
 };
 
 /// One finished episode, passed to the per-episode callback.
@@ -54,6 +57,7 @@ struct TrainResult {
   std::int64_t env_steps = 0;  ///< steps summed over environments
   std::int64_t updates = 0;
   double wall_s = 0;
+  bool stopped = false;  ///< ended early by config.stop_requested
 };
 
 /// Trains `config.algorithm` on tasks from `factory` until config.episodes episodes have

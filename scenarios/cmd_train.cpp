@@ -37,6 +37,10 @@ double metric(const std::vector<learning::Metric>& ms, const std::string& name, 
   return dflt;
 }
 
+// SIGINT/SIGTERM: finish the update in hand, write the checkpoint, keep the curve so far.
+std::atomic<bool> g_train_stop{false};
+extern "C" void on_train_interrupt(int) { g_train_stop.store(true); }
+
 }  // namespace
 
 int cmd_train(const std::vector<std::string>& args) {
@@ -191,18 +195,38 @@ int cmd_train(const std::vector<std::string>& args) {
     progress.update(static_cast<std::uint64_t>(r.episode + 1), status);
   };
   learning::TrainResult res;
+  g_train_stop.store(false);
+  cfg.stop_requested = [] { return g_train_stop.load(); };
+  auto old_int = std::signal(SIGINT, on_train_interrupt);
+  auto old_term = std::signal(SIGTERM, on_train_interrupt);
+  const auto restore_signals = [&] {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+  };
   try {
     res = learning::train(factory, cfg, on_episode, store.get());
+    restore_signals();
   } catch (const std::exception& e) {
+    restore_signals();
     try {
       writer.abandon(results, analysis::RunStatus::kFailed, e.what());
     } catch (...) {
     }
     throw;
   }
-  progress.finish(fmt::format("{} env steps, {} updates", res.env_steps, res.updates));
   writer.add_param("env_steps", std::to_string(res.env_steps));
   writer.add_param("updates", std::to_string(res.updates));
+  if (res.stopped) {
+    progress.finish(fmt::format("interrupted after {} episodes", res.episodes));
+    const std::int64_t run_id = writer.commit(
+        results, analysis::RunStatus::kInterrupted,
+        fmt::format("interrupted by a signal after {} of {} episodes", res.episodes, episodes));
+    fmt::print(stderr, "interrupted: {} episodes trained; checkpoint {}; curve so far: run {} in {} "
+                       "(status interrupted)\n",
+               res.episodes, out, run_id, db);
+    return 130;
+  }
+  progress.finish(fmt::format("{} env steps, {} updates", res.env_steps, res.updates));
   const std::int64_t run_id = writer.commit(results);
   fmt::print(stderr, "trained {} episodes in {:.1f} s; checkpoint {}; curve: run {} in {} "
                      "(cosearch query {} training_curve)\n",
