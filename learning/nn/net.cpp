@@ -156,23 +156,26 @@ void Net<T>::forward(CRef<T> x, Cache& c) const {
 
 template <class T>
 void Net<T>::backward(CRef<T> x, Cache& c, CRef<T> dout, Matrix<T>* dx) {
-  Matrix<T>& g = c.grad_a;  // gradient w.r.t. the current layer's output
-  Matrix<T>& t = c.grad_b;
-  g = dout;
+  const std::size_t nh = fcs_.size() - 1;
+  c.grad.resize(nh);
+  if (spec_.layer_norm) c.norm_grad.resize(nh);
   // Without LayerNorm, a ReLU's backward (zero where its output is 0) is fused into the
   // product that computes the gradient w.r.t. its output.
   const bool fuse = spec_.activation == Activation::kReLU && !spec_.layer_norm;
   for (std::size_t l = fcs_.size(); l-- > 0;) {
+    // The gradient w.r.t. layer l's product (before its activation).
+    const CRef<T> g = l == nh ? dout : CRef<T>(c.grad[l]);
     if (l > 0) {
       const Matrix<T>& in = spec_.layer_norm ? c.norm[l - 1] : c.act[l - 1];
-      fcs_[l].backward(in, g, &t, fuse ? &c.act[l - 1] : nullptr);
+      Matrix<T>& d = c.grad[l - 1];
       // Back through LayerNorm (if any) and the activation of hidden layer l-1.
       if (spec_.layer_norm) {
-        norms_[l - 1].backward(t, c.norm_state[l - 1], g);
+        fcs_[l].backward(in, g, &c.norm_grad[l - 1]);
+        norms_[l - 1].backward(c.norm_grad[l - 1], c.norm_state[l - 1], d);
       } else {
-        g.swap(t);
+        fcs_[l].backward(in, g, &d, fuse ? &c.act[l - 1] : nullptr);
       }
-      if (!fuse) activate_backward(spec_.activation, c.act[l - 1], g);
+      if (!fuse) activate_backward(spec_.activation, c.act[l - 1], d);
     } else if (convs_.empty()) {
       fcs_[0].backward(x, g, dx);
     } else {
@@ -188,13 +191,14 @@ void Net<T>::backward(CRef<T> x, Cache& c, CRef<T> dout, Matrix<T>* dx) {
       if constexpr (std::is_same_v<T, float>) {
         // dW = g^T [conv | flat], written in place into the two column blocks of the
         // gradient; d conv = g W_conv, zeroed where the last conv's ReLU output was 0.
-        gemm::nn(outs, conv_out_dim_, rows, g.data(), 1, g.cols(), conv.data(), conv_out_dim_,
+        const Eigen::Index ldg = g.outerStride();
+        gemm::nn(outs, conv_out_dim_, rows, g.data(), 1, ldg, conv.data(), conv_out_dim_,
                  fc.weight.grad.data(), width);
         if (flat_dim_ > 0) {
-          gemm::nn(outs, flat_dim_, rows, g.data(), 1, g.cols(), x.data() + spec_.map.size(),
+          gemm::nn(outs, flat_dim_, rows, g.data(), 1, ldg, x.data() + spec_.map.size(),
                    x.outerStride(), fc.weight.grad.data() + conv_out_dim_, width);
         }
-        gemm::nn(rows, conv_out_dim_, outs, g.data(), g.cols(), 1, fc.weight.value.data(), width,
+        gemm::nn(rows, conv_out_dim_, outs, g.data(), ldg, 1, fc.weight.value.data(), width,
                  d.data(), conv_out_dim_, {.gate = conv.data(), .ldg = conv_out_dim_});
       } else {
         const auto w = fc.weight.value.leftCols(conv_out_dim_);
@@ -217,8 +221,8 @@ void Net<T>::backward(CRef<T> x, Cache& c, CRef<T> dout, Matrix<T>* dx) {
         if (k > 0) {
           convs_[k].backward(c.conv[k - 1], c.conv_grad[k], &c.conv_grad[k - 1], &c.conv[k - 1]);
         } else if (dx != nullptr) {
-          convs_[0].backward(x.leftCols(spec_.map.size()), c.conv_grad[0], &t);
-          dx->leftCols(spec_.map.size()) = t;
+          convs_[0].backward(x.leftCols(spec_.map.size()), c.conv_grad[0], &c.map_grad);
+          dx->leftCols(spec_.map.size()) = c.map_grad;
         } else {
           convs_[0].backward(x.leftCols(spec_.map.size()), c.conv_grad[0], nullptr);
         }

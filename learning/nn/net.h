@@ -51,8 +51,13 @@ class Net {
     std::vector<Matrix<T>> norm;    ///< hidden outputs after LayerNorm (when enabled)
     std::vector<typename LayerNorm<T>::State> norm_state;
     Matrix<T> out;                  ///< the output (B, output_dim)
-    Matrix<T> grad_a, grad_b;       ///< backward workspaces
+    // Backward workspaces, one per layer so that none changes size between calls: the
+    // gradient w.r.t. each hidden layer's output (then its pre-activation), w.r.t. each
+    // LayerNorm's output, each conv layer's output, and the map part of the input.
+    std::vector<Matrix<T>> grad;
+    std::vector<Matrix<T>> norm_grad;
     std::vector<Matrix<T>> conv_grad;
+    Matrix<T> map_grad;
   };
 
   Net() = default;
