@@ -14,8 +14,9 @@ void masked_log_softmax(CRef<T> logits, const MaskMatrix& mask, Matrix<T>& logp)
   COSEARCH_LEARNING_ASSERT((mask.array() != 0).rowwise().any().all(),
                            "masked_log_softmax: row without allowed action");
   // Branch-free, so that Eigen vectorises it: z = logits + (mask - 1) * 1e30 is the logit
-  // where allowed and about -1e30 where masked; logp = z - max - log sum exp(z - max), with
-  // exp(masked) = 0 exactly.
+  // where allowed and about -1e30 where masked; logp = z - max - log sum exp(z - max). A
+  // masked exp is 0, or with Eigen's SSE exp (which clamps its argument at about -708) at
+  // most 1e-307 next to the allowed terms' sum of at least 1: it never reaches the sum.
   logp = logits.array() + (mask.template cast<T>().array() - T{1}) * -kMaskedLogit<T>;
   const Eigen::Matrix<T, Eigen::Dynamic, 1> mx = logp.rowwise().maxCoeff();
   logp.colwise() -= mx;
@@ -26,8 +27,9 @@ void masked_log_softmax(CRef<T> logits, const MaskMatrix& mask, Matrix<T>& logp)
 template <class T>
 void masked_entropy(CRef<T> logp, const MaskMatrix& mask,
                     Eigen::Matrix<T, Eigen::Dynamic, 1>& h) {
-  (void)mask;  // masked entries have p = 0 exactly, so they add 0 * (-1e30) = 0
-  h = -(logp.array().exp() * logp.array()).rowwise().sum();
+  // p is zeroed where masked: Eigen's exp may give 1e-308 at -1e30 (see above), and
+  // 1e-308 * -1e30 is not 0.
+  h = -(logp.array().exp() * mask.template cast<T>().array() * logp.array()).rowwise().sum();
 }
 
 template <class T>
@@ -63,9 +65,9 @@ void masked_categorical_backward(CRef<T> logp, const MaskMatrix& mask,
                                  const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& c_ent,
                                  Matrix<T>& dlogits) {
   // log p_j = z_j - lse(z): d log p_a / dz_j = 1[j=a] - p_j.
-  // H = -sum p log p: dH/dz_j = -p_j (log p_j + H). Masked entries have p = 0: gradient 0.
-  (void)mask;
-  dlogits = logp.array().exp();  // p
+  // H = -sum p log p: dH/dz_j = -p_j (log p_j + H). Masked entries have p = 0 (zeroed
+  // explicitly, as in masked_entropy): gradient exactly 0.
+  dlogits = logp.array().exp() * mask.template cast<T>().array();  // p
   const Eigen::Matrix<T, Eigen::Dynamic, 1> h =
       -(dlogits.array() * logp.array()).rowwise().sum();
   // dlogits = -p (c_logp + c_ent (log p + H)), then + c_logp at the taken action.
