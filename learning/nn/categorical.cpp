@@ -27,9 +27,10 @@ void masked_log_softmax(CRef<T> logits, const MaskMatrix& mask, Matrix<T>& logp)
 template <class T>
 void masked_entropy(CRef<T> logp, const MaskMatrix& mask,
                     Eigen::Matrix<T, Eigen::Dynamic, 1>& h) {
-  // p is zeroed where masked: Eigen's exp may give 1e-308 at -1e30 (see above), and
-  // 1e-308 * -1e30 is not 0.
-  h = -(logp.array().exp() * mask.template cast<T>().array() * logp.array()).rowwise().sum();
+  // Masked entries have p = 0 natively, so they add 0 * (-1e30) = 0. With Eigen's SSE exp
+  // p may be 1e-308 (see above), which adds about 1e-278 to H: below any rounding of H.
+  (void)mask;
+  h = -(logp.array().exp() * logp.array()).rowwise().sum();
 }
 
 template <class T>
@@ -65,9 +66,10 @@ void masked_categorical_backward(CRef<T> logp, const MaskMatrix& mask,
                                  const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, 1>>& c_ent,
                                  Matrix<T>& dlogits) {
   // log p_j = z_j - lse(z): d log p_a / dz_j = 1[j=a] - p_j.
-  // H = -sum p log p: dH/dz_j = -p_j (log p_j + H). Masked entries have p = 0 (zeroed
-  // explicitly, as in masked_entropy): gradient exactly 0.
-  dlogits = logp.array().exp() * mask.template cast<T>().array();  // p
+  // H = -sum p log p: dH/dz_j = -p_j (log p_j + H). Masked entries have p = 0: gradient 0,
+  // set explicitly at the end because Eigen's SSE exp gives 1e-308 there (see above), and
+  // 1e-308 times the -1e30 offset is not 0.
+  dlogits = logp.array().exp();  // p
   const Eigen::Matrix<T, Eigen::Dynamic, 1> h =
       -(dlogits.array() * logp.array()).rowwise().sum();
   // dlogits = -p (c_logp + c_ent (log p + H)), then + c_logp at the taken action.
@@ -75,7 +77,12 @@ void masked_categorical_backward(CRef<T> logp, const MaskMatrix& mask,
   g.array().colwise() *= c_ent.array();
   g.array().colwise() += c_logp.array();
   dlogits.array() *= -g.array();
-  for (Eigen::Index b = 0; b < logp.rows(); ++b) dlogits(b, actions(b)) += c_logp(b);
+  for (Eigen::Index b = 0; b < logp.rows(); ++b) {
+    dlogits(b, actions(b)) += c_logp(b);
+    for (Eigen::Index a = 0; a < logp.cols(); ++a) {
+      if (mask(b, a) == 0) dlogits(b, a) = T{0};
+    }
+  }
 }
 
 #define COSEARCH_INSTANTIATE(T)                                                              \
