@@ -72,9 +72,15 @@ void decode(const void* blob, int bytes, float* inout, std::size_t width, learni
   learning::apply_delta(d, {inout, width});
 }
 
+// SQLITE_STATIC: SQLite reads the bytes in place, without a copy; every caller keeps them
+// alive and unchanged until the statement has run.
 template <class T>
 void bind_array(Statement& st, int col, const T* data, std::size_t count) {
-  sqlite3_bind_blob(st.raw(), col, data, static_cast<int>(count * sizeof(T)), SQLITE_TRANSIENT);
+  sqlite3_bind_blob(st.raw(), col, data, static_cast<int>(count * sizeof(T)), SQLITE_STATIC);
+}
+
+void bind_bytes(Statement& st, int col, const std::string& bytes) {
+  sqlite3_bind_blob(st.raw(), col, bytes.data(), static_cast<int>(bytes.size()), SQLITE_STATIC);
 }
 
 template <class T>
@@ -93,6 +99,7 @@ SqliteTraceStore::SqliteTraceStore(const std::string& path, std::string trace)
   conn_.exec("PRAGMA journal_mode = WAL");
   conn_.exec("PRAGMA synchronous = NORMAL");
   conn_.exec("PRAGMA busy_timeout = 60000");
+  conn_.exec("PRAGMA wal_autocheckpoint = 16384");
   conn_.exec(kTraceSchema);
   Statement& st = conn_.cached("SELECT count(*) FROM trace_rollouts WHERE trace = ?1");
   st.reset();
@@ -146,13 +153,13 @@ std::int64_t SqliteTraceStore::write_rollout(const learning::Rollout& r) {
         "INSERT INTO trace_steps VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)");
     std::vector<float> zero_obs(obs_w, 0.0f), zero_state(state_w, 0.0f);
     learning::Delta d;
-    std::string blob;
+    std::string obs_blob, state_blob;
     for (int t = 0; t < r.steps; ++t) {
       for (int e = 0; e < r.envs; ++e) {
         const std::size_t ei = r.env_index(t, e);
         const std::size_t ai = r.agent_index(t, e, 0);
         st.reset();
-        st.bind_text(1, trace_);
+        sqlite3_bind_text(st.raw(), 1, trace_.data(), static_cast<int>(trace_.size()), SQLITE_STATIC);
         st.bind_int(2, id);
         st.bind_int(3, t);
         st.bind_int(4, e);
@@ -160,18 +167,18 @@ std::int64_t SqliteTraceStore::write_rollout(const learning::Rollout& r) {
         const float* prev_obs = t == 0 ? zero_obs.data()
                                        : r.obs.data() + r.agent_index(t - 1, e, 0) * static_cast<std::size_t>(s.obs_dim);
         learning::encode_delta({prev_obs, obs_w}, {obs, obs_w}, d);
-        encode(d, obs, obs_w, blob);
-        sqlite3_bind_blob(st.raw(), 5, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+        encode(d, obs, obs_w, obs_blob);
+        bind_bytes(st, 5, obs_blob);
         const float* state = r.state.data() + ei * state_w;
         if (state_w == obs_w && std::memcmp(state, obs, 4 * state_w) == 0) {
-          blob.assign(1, kObsConcat);
+          state_blob.assign(1, kObsConcat);
         } else {
           const float* prev_state =
               t == 0 ? zero_state.data() : r.state.data() + r.env_index(t - 1, e) * state_w;
           learning::encode_delta({prev_state, state_w}, {state, state_w}, d);
-          encode(d, state, state_w, blob);
+          encode(d, state, state_w, state_blob);
         }
-        sqlite3_bind_blob(st.raw(), 6, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+        bind_bytes(st, 6, state_blob);
         bind_array(st, 7, r.mask.data() + ai * static_cast<std::size_t>(s.num_actions), mask_w);
         bind_array(st, 8, r.action.data() + ai, n);
         bind_array(st, 9, r.log_prob.data() + ai, n);
