@@ -17,6 +17,24 @@ constexpr double kTol = 1e-6;
 // L = sum(R .* y): dL/dy = R, so backward(dy = R) must match finite differences of L.
 double weighted_sum(const MatrixD& y, const MatrixD& r) { return y.cwiseProduct(r).sum(); }
 
+// A layer's forward on x, its backward from dy = R, then its weight, bias and input
+// gradients against finite differences of L. Returns the input gradient.
+template <class Layer>
+MatrixD expect_gradients_match_finite_differences(Layer& layer, MatrixD& x, const MatrixD& r) {
+  MatrixD y, dx;
+  layer.forward(x, y);
+  layer.backward(x, r, &dx);
+  auto loss = [&] {
+    MatrixD out;
+    layer.forward(x, out);
+    return weighted_sum(out, r);
+  };
+  EXPECT_LT(max_grad_error(layer.weight.value, layer.weight.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(layer.bias.value, layer.bias.grad, loss), kTol);
+  EXPECT_LT(max_grad_error(x, dx, loss), kTol);
+  return dx;
+}
+
 TEST(Linear, ConstantWeightForwardIsHandComputed) {
   // W = all 0.5 (2 outputs, 3 inputs), b = (1, -1), x = (1, 2, 3):
   // y = 0.5 * 6 + b = (4, 2).
@@ -38,17 +56,7 @@ TEST(Linear, GradientsMatchFiniteDifferences) {
   fc.bias.value = random_matrix(1, 4, rng);
   MatrixD x = random_matrix(3, 5, rng);
   const MatrixD r = random_matrix(3, 4, rng);
-  MatrixD y, dx;
-  fc.forward(x, y);
-  fc.backward(x, r, &dx);
-  auto loss = [&] {
-    MatrixD out;
-    fc.forward(x, out);
-    return weighted_sum(out, r);
-  };
-  EXPECT_LT(max_grad_error(fc.weight.value, fc.weight.grad, loss), kTol);
-  EXPECT_LT(max_grad_error(fc.bias.value, fc.bias.grad, loss), kTol);
-  EXPECT_LT(max_grad_error(x, dx, loss), kTol);
+  expect_gradients_match_finite_differences(fc, x, r);
 }
 
 TEST(Conv2d, ConstantWeightForwardCountsNeighbours) {
@@ -87,17 +95,7 @@ TEST(Conv2d, GradientsMatchFiniteDifferences) {
   conv.bias.value = random_matrix(1, 4, rng);
   MatrixD x = random_matrix(2, 5 * 4 * 3, rng);
   const MatrixD r = random_matrix(2, 5 * 4 * 4, rng);
-  MatrixD y, dx;
-  conv.forward(x, y);
-  conv.backward(x, r, &dx);
-  auto loss = [&] {
-    MatrixD out;
-    conv.forward(x, out);
-    return weighted_sum(out, r);
-  };
-  EXPECT_LT(max_grad_error(conv.weight.value, conv.weight.grad, loss), kTol);
-  EXPECT_LT(max_grad_error(conv.bias.value, conv.bias.grad, loss), kTol);
-  EXPECT_LT(max_grad_error(x, dx, loss), kTol);
+  expect_gradients_match_finite_differences(conv, x, r);
 }
 
 TEST(Conv2d, BatchedForwardEqualsPerSampleBitForBit) {
@@ -125,17 +123,8 @@ TEST(Conv2d, SingleChannelGradientsMatchFiniteDifferences) {
   conv.bias.value = random_matrix(1, 5, rng);
   MatrixD x = random_matrix(3, 42, rng);
   const MatrixD r = random_matrix(3, 42 * 5, rng);
-  MatrixD y, dx, gated;
-  conv.forward(x, y);
-  conv.backward(x, r, &dx);
-  auto loss = [&] {
-    MatrixD out;
-    conv.forward(x, out);
-    return weighted_sum(out, r);
-  };
-  EXPECT_LT(max_grad_error(conv.weight.value, conv.weight.grad, loss), kTol);
-  EXPECT_LT(max_grad_error(conv.bias.value, conv.bias.grad, loss), kTol);
-  EXPECT_LT(max_grad_error(x, dx, loss), kTol);
+  const MatrixD dx = expect_gradients_match_finite_differences(conv, x, r);
+  MatrixD gated;
   const MatrixD relu_out = random_matrix(3, 42, rng);
   conv.backward(x, r, &gated, &relu_out);
   int zeroed = 0;
