@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "des/error.h"
@@ -53,6 +54,10 @@ struct TpmConfig {
   double prior_error_sigma = 0.0;      ///< Gaussian offset of the prior centres, cells
   bool freeze_resolved = true;         ///< resolved cells take no further updates
   bool retain_unsent_updates = false;  ///< a failed upload's increments wait for the next one
+  /// Unset: a new target layout every episode, from the episode's seed (SPEC §5). Set: every
+  /// episode searches the one layout drawn from this seed (the paper trains its search
+  /// policies from "the same initial environment"); sensor readings still vary per episode.
+  std::optional<std::uint64_t> layout_seed{};
 };
 
 /// [timing]: the search cycle T_S and the stage offsets inside it (SPEC §2). Each stage runs

@@ -60,7 +60,8 @@ des::Time SearchMission::stage_time(std::uint64_t cycle, des::Time offset) const
 }
 
 void SearchMission::start_episode(const des::SeedTree& seeds) {
-  des::Rng rng = seeds.stream("mission.targets");
+  des::Rng rng = cfg_.tpm.layout_seed ? des::SeedTree(*cfg_.tpm.layout_seed).stream("mission.targets")
+                                      : seeds.stream("mission.targets");
   start_episode(seeds, draw_layout(grid_, cfg_.tpm, rng));
 }
 

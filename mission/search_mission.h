@@ -82,7 +82,8 @@ class SearchMission {
   SearchMission& operator=(const SearchMission&) = delete;
 
   /// Starts an episode at kernel.now() with a new target layout from `seeds` (streams
-  /// "mission.targets", "mission.prior_error", "mission.sensor/uav=i"). Cancels a running one.
+  /// "mission.targets", "mission.prior_error", "mission.sensor/uav=i"), or with the layout of
+  /// SeedTree(tpm.layout_seed) when that is set. Cancels a running one.
   void start_episode(const des::SeedTree& seeds);
   /// The same with a given ground truth (tests, scenario files).
   void start_episode(const des::SeedTree& seeds, TargetLayout layout);

@@ -190,6 +190,15 @@ const std::vector<KeyDef>& key_table() {
                               "allow targets on border cells"));
     t.push_back(COSEARCH_REAL("tpm.prior_error_sigma", mission.tpm.prior_error_sigma, "cells",
                               "Gaussian error of the prior centres"));
+    t.push_back(KeyDef{"tpm.layout_seed", "integer",
+                       "empty: a new target layout per episode; a seed: every episode searches "
+                       "the layout drawn from it (the paper's fixed training environment)",
+                       [](Scenario& s, std::string_view v) {
+                         if (trim(v).empty()) s.mission.tpm.layout_seed.reset(); else s.mission.tpm.layout_seed = to_uint64(v);
+                       },
+                       [](const Scenario& s) {
+                         return s.mission.tpm.layout_seed ? fmt::format("{}", *s.mission.tpm.layout_seed) : std::string();
+                       }});
     t.push_back(COSEARCH_BOOL("tpm.freeze_resolved", mission.tpm.freeze_resolved,
                               "resolved cells take no further updates"));
     t.push_back(COSEARCH_BOOL("tpm.retain_unsent_updates", mission.tpm.retain_unsent_updates,

@@ -1,6 +1,7 @@
 #include "mission/search_mission.h"
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -191,6 +192,27 @@ TEST(SearchMission, SameSeedSameEpisodeOtherSeedAnother) {
   };
   EXPECT_EQ(run(4), run(4));
   EXPECT_NE(run(4).second, run(5).second);
+}
+
+TEST(SearchMission, LayoutSeedFixesTheTargetsButNotTheReadings) {
+  auto run = [](std::uint64_t seed, std::optional<std::uint64_t> layout_seed) {
+    des::Kernel kernel;
+    PerfectUploadLink link;
+    auto greedy = make_search_policy("greedy");
+    MissionConfig cfg;
+    cfg.tpm.layout_seed = layout_seed;
+    SearchMission m(kernel, cfg, link, *greedy);
+    m.start_episode(des::SeedTree{seed});
+    std::vector<Cell> targets = m.layout().targets;
+    m.run_episode();
+    return std::make_pair(targets, m.gtpm().q);
+  };
+  // Without it each episode seed draws its own layout; with it every episode searches the
+  // layout that an episode of seed 7 would, under its own sensor readings.
+  EXPECT_NE(run(4, std::nullopt).first, run(5, std::nullopt).first);
+  EXPECT_EQ(run(4, 7).first, run(7, std::nullopt).first);
+  EXPECT_EQ(run(5, 7).first, run(7, std::nullopt).first);
+  EXPECT_NE(run(4, 7).second, run(5, 7).second);
 }
 
 // Greedy and lawnmower (and spiral) finish the paper scenario with perfect collaboration.

@@ -92,8 +92,17 @@ TEST(Scenario, WrongTypeNamesWhatIsExpected) {
   EXPECT_EQ(error_of("[uav]\ncount = 2.5\n"), "t.ini:2: uav.count = \"2.5\": expected a whole number");
   EXPECT_EQ(error_of("[tpm]\nfreeze_resolved = maybe\n"),
             "t.ini:2: tpm.freeze_resolved = \"maybe\": expected true or false");
+  EXPECT_EQ(error_of("[tpm]\nlayout_seed = -3\n"),
+            "t.ini:2: tpm.layout_seed = \"-3\": expected a whole number in [0, 2^64)");
   EXPECT_EQ(error_of("[run]\ntrace = everything\n"),
             "t.ini:2: run.trace = \"everything\": expected one of summary, cycles, full");
+}
+
+TEST(Scenario, LayoutSeedIsUnsetByDefaultAndWhenEmpty) {
+  EXPECT_FALSE(Scenario::defaults().mission.tpm.layout_seed.has_value());
+  const Scenario fixed = Scenario::parse("[tpm]\nlayout_seed = 12\n", "t.ini");
+  EXPECT_EQ(fixed.mission.tpm.layout_seed, std::optional<std::uint64_t>{12});
+  EXPECT_FALSE(Scenario::parse("[tpm]\nlayout_seed =\n", "t.ini").mission.tpm.layout_seed);
 }
 
 TEST(Scenario, ProbabilityOutsideItsRange) {
