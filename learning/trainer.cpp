@@ -1,5 +1,6 @@
 #include "learning/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 
@@ -194,6 +195,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   std::int64_t next_save = cfg.save_every;
   std::vector<int> ended;
   ended.reserve(static_cast<std::size_t>(envs.count()));
+  PpoStats last{};
   while (res.episodes < cfg.episodes) {
     for (int t = 0; t < steps; ++t) {
       const std::size_t base = r.agent_index(t, 0, 0);
@@ -219,6 +221,8 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
       }
       for (int e : ended) {
         EpisodeReport rep = envs.finish(e, r.terminated[r.env_index(t, e)] != 0, res.episodes, wall());
+        rep.updates = res.updates;
+        rep.ppo = last;
         if (res.episodes < cfg.episodes && on_episode) on_episode(rep);
         ++res.episodes;
       }
@@ -227,9 +231,9 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
     if (store != nullptr) {
       const std::int64_t id = store->write_rollout(r);
       store->read_rollout(id, back);
-      ppo.update(back);
+      last = ppo.update(back);
     } else {
-      ppo.update(r);
+      last = ppo.update(r);
     }
     ++res.updates;
     if (cfg.save_every > 0 && !cfg.checkpoint_path.empty() && res.episodes >= next_save) {
@@ -267,6 +271,7 @@ TrainResult train_qmix(const TaskFactory& factory, const TrainerConfig& cfg,
   Rollout back;
   TrainResult res;
   std::int64_t next_save = cfg.save_every;
+  double td_loss = 0;
   auto grow = [&](Rollout& x) {
     // Past the task's limit (a task without max_steps): double the capacity.
     Rollout bigger;
@@ -323,13 +328,18 @@ TrainResult train_qmix(const TaskFactory& factory, const TrainerConfig& cfg,
       }
       x.steps = 0;
       EpisodeReport rep = envs.finish(e, o.terminated, res.episodes, wall());
+      rep.updates = res.updates;
+      rep.td_loss = td_loss;
+      rep.epsilon = qmix.epsilon();
       if (res.episodes < cfg.episodes && on_episode) on_episode(rep);
       ++res.episodes;
       if (qmix.buffered_episodes() >= static_cast<std::size_t>(cfg.qmix.batch_episodes)) {
+        double sum = 0;
         for (int u = 0; u < cfg.qmix.updates_per_episode; ++u) {
-          qmix.train_step();
+          sum += qmix.train_step();
           ++res.updates;
         }
+        td_loss = sum / std::max(1, cfg.qmix.updates_per_episode);
       }
       if (cfg.save_every > 0 && !cfg.checkpoint_path.empty() && res.episodes >= next_save) {
         write_checkpoint(cfg.checkpoint_path, cfg.algorithm, nullptr, &qmix);

@@ -49,6 +49,13 @@ struct EpisodeReport {
   bool terminated = false;   ///< false: truncated at max_steps
   double wall_s = 0;         ///< since train() started
   std::vector<Metric> metrics;  ///< the task's episode_metrics()
+  /// The learner's state when the episode ended: updates done so far and the figures of the
+  /// latest one (PPO: `ppo`; QMIX/IQL: `td_loss`, the mean TD loss of the latest episode's
+  /// train steps, and `epsilon`). Both are meaningless while `updates` is 0.
+  std::int64_t updates = 0;
+  PpoStats ppo{};
+  double td_loss = 0;
+  double epsilon = 0;
 };
 using EpisodeCallback = std::function<void(const EpisodeReport&)>;
 

@@ -45,7 +45,7 @@ extern "C" void on_train_interrupt(int) { g_train_stop.store(true); }
 
 int cmd_train(const std::vector<std::string>& args) {
   std::string algo = "mappo", db = "results.db", out, replay, trace_store = "sqlite";
-  int episodes = 1000, threads = 1, envs = 1, save_every = 0, slots = 1000;
+  int episodes = 1000, threads = 1, envs = 1, save_every = 0, slots = 1000, rollout_steps = 0;
   std::uint64_t seed = 1;
   bool json = false, quiet = false;
   double time_cost = 0;
@@ -61,6 +61,8 @@ int cmd_train(const std::vector<std::string>& args) {
       "seed", po::value(&seed)->default_value(seed), "learner and episode seed")(
       "threads", po::value(&threads)->default_value(threads), "worker threads")(
       "envs", po::value(&envs)->default_value(envs), "parallel environments per rollout")(
+      "rollout-steps", po::value(&rollout_steps)->default_value(rollout_steps),
+      "PPO: steps per environment between updates (0: the task's episode limit)")(
       "db", po::value(&db)->default_value(db), "results database: the trace and the curve")(
       "trace-store", po::value(&trace_store)->default_value(trace_store),
       "where rollouts go between collection and update: sqlite|memory|none")(
@@ -83,6 +85,9 @@ int cmd_train(const std::vector<std::string>& args) {
   if (slots < 1) throw InputError("", "--slots", std::to_string(slots), "must be >= 1");
   if (threads < 1) throw InputError("", "--threads", std::to_string(threads), "must be >= 1");
   if (envs < 1) throw InputError("", "--envs", std::to_string(envs), "must be >= 1");
+  if (rollout_steps < 0) {
+    throw InputError("", "--rollout-steps", std::to_string(rollout_steps), "must be >= 0");
+  }
   if (trace_store != "sqlite" && trace_store != "memory" && trace_store != "none") {
     throw InputError("", "--trace-store", trace_store, "expected sqlite, memory or none");
   }
@@ -99,6 +104,7 @@ int cmd_train(const std::vector<std::string>& args) {
   }
   cfg.episodes = episodes;
   cfg.num_envs = envs;
+  cfg.rollout_steps = rollout_steps;
   cfg.seed = seed;
   cfg.threads = threads;
   cfg.checkpoint_path = out;
@@ -153,6 +159,8 @@ int cmd_train(const std::vector<std::string>& args) {
   writer.add_param("checkpoint", out);
   writer.add_param("trace_store", trace_store);
   writer.add_param("trace", trace);
+  writer.add_param("envs", std::to_string(envs));
+  writer.add_param("rollout_steps", std::to_string(rollout_steps));
   if (task == "spectrum") writer.add_param("slots", std::to_string(slots));
 
   Progress progress(fmt::format("train {} {}", task, algo), static_cast<std::uint64_t>(episodes),
@@ -168,6 +176,23 @@ int cmd_train(const std::vector<std::string>& args) {
     row.reward = r.reward;
     row.steps = r.steps;
     row.wall_s = r.wall_s;
+    // The learner's figures after the latest update (none before the first).
+    const bool ppo = algo == "mappo" || algo == "ippo";
+    std::string learner = "{}";
+    if (r.updates > 0 && ppo) {
+      row.policy_loss = r.ppo.policy_loss;
+      row.value_loss = r.ppo.value_loss;
+      row.entropy = r.ppo.entropy;
+      learner = fmt::format(
+          "{{\"updates\": {}, \"policy_loss\": {}, \"value_loss\": {}, \"entropy\": {}, "
+          "\"approx_kl\": {}, \"clip_fraction\": {}}}",
+          r.updates, r.ppo.policy_loss, r.ppo.value_loss, r.ppo.entropy, r.ppo.approx_kl,
+          r.ppo.clip_fraction);
+    } else if (r.updates > 0) {
+      row.value_loss = r.td_loss;
+      learner = fmt::format("{{\"updates\": {}, \"td_loss\": {}, \"epsilon\": {}}}", r.updates,
+                            r.td_loss, r.epsilon);
+    }
     std::string status;
     const double rate = r.wall_s > 0 ? double(steps_total) / r.wall_s : 0;
     if (task == "spectrum") {
@@ -176,8 +201,9 @@ int cmd_train(const std::vector<std::string>& args) {
                            *row.genie_fraction, rate);
       if (json) {
         fmt::print("{{\"episode\": {}, \"reward\": {}, \"mean_reward\": {}, \"steps\": {}, "
-                   "\"wall_s\": {}, \"genie_fraction\": {}}}\n",
-                   r.episode, r.reward, r.mean_reward, r.steps, r.wall_s, *row.genie_fraction);
+                   "\"wall_s\": {}, \"genie_fraction\": {}, \"learner\": {}}}\n",
+                   r.episode, r.reward, r.mean_reward, r.steps, r.wall_s, *row.genie_fraction,
+                   learner);
       }
     } else {
       row.cycles = static_cast<std::int64_t>(metric(r.metrics, "cycles"));
@@ -186,10 +212,11 @@ int cmd_train(const std::vector<std::string>& args) {
                            *row.cycles, *row.coverage, rate);
       if (json) {
         fmt::print("{{\"episode\": {}, \"reward\": {}, \"steps\": {}, \"wall_s\": {}, "
-                   "\"cycles\": {}, \"coverage\": {}}}\n",
-                   r.episode, r.reward, r.steps, r.wall_s, *row.cycles, *row.coverage);
+                   "\"cycles\": {}, \"coverage\": {}, \"learner\": {}}}\n",
+                   r.episode, r.reward, r.steps, r.wall_s, *row.cycles, *row.coverage, learner);
       }
     }
+    if (r.updates > 0 && ppo) status += fmt::format(", entropy {:.2f}", r.ppo.entropy);
     if (json) std::fflush(stdout);
     writer.add_train_episode(std::move(row));
     progress.update(static_cast<std::uint64_t>(r.episode + 1), status);
