@@ -146,6 +146,10 @@ learning::MapShape SearchTask::observation_map(const mission::Grid& grid, Search
   return learning::MapShape{grid.ny, grid.nx, obs == SearchObs::kEgo ? 2 : 1};
 }
 
+learning::MapShape SearchTask::state_map(const mission::Grid& grid, SearchObs obs, int uavs) {
+  return learning::MapShape{grid.ny, grid.nx, obs == SearchObs::kEgo ? 2 * uavs : 1};
+}
+
 int SearchTask::observation_size(const mission::Grid& grid, SearchObs obs) {
   return observation_map(grid, obs).size() + 2 + mission::kHeadingCount;
 }
@@ -156,10 +160,10 @@ learning::TaskSpec SearchTask::spec() const {
   learning::TaskSpec s;
   s.num_agents = n;
   s.obs_dim = observation_size(g, scenario_.learning.search_obs);
-  s.state_dim = g.cells() + n * (2 + mission::kHeadingCount);
+  s.state_map = state_map(g, scenario_.learning.search_obs, n);
+  s.state_dim = s.state_map.size() + n * (2 + mission::kHeadingCount);
   s.num_actions = mission::kActionCount;
   s.obs_map = observation_map(g, scenario_.learning.search_obs);
-  s.state_map = learning::MapShape{g.ny, g.nx, 1};
   s.max_steps = scenario_.mission.max_cycles;
   return s;
 }
@@ -181,37 +185,59 @@ learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<f
   return learning::StepOutcome{r.terminated, r.truncated && !r.terminated};
 }
 
+namespace {
+
+// The ego view of `tpm` from `cell` into channels c0, c0 + 1 of an HWC map with `channels`
+// channels: window cell (row, col) sits at offset (col - cx, row - cy) from the UAV; the
+// coarse channel averages the 2 x 2 block at twice the offset, covering offsets -2c .. 2c + 1.
+// A cell shows the work left in it: 0 once resolved (or outside the area), else
+// 0.5 + u / 2, so that every unresolved cell stands out from the resolved ones (u alone
+// would not: a resolved filler cell has u = 0.053, a blob's corner cell 0.062).
+void write_ego_view(const mission::Grid& grid, const mission::TpmModel& model,
+                    const mission::Tpm& tpm, mission::Cell cell, int channels, int c0,
+                    std::span<float> out) {
+  const auto u = [&](int x, int y) {
+    const mission::Cell c{x, y};
+    if (!grid.contains(c)) return 0.0;
+    const double q = tpm.q[static_cast<std::size_t>(grid.index(c))];
+    return mission::is_resolved(q, model) ? 0.0 : 0.5 + 0.5 * mission::uncertainty(q, model);
+  };
+  const int cx = grid.nx / 2, cy = grid.ny / 2;
+  std::size_t o = static_cast<std::size_t>(c0);
+  for (int row = 0; row < grid.ny; ++row) {
+    for (int col = 0; col < grid.nx; ++col, o += static_cast<std::size_t>(channels)) {
+      const int dx = col - cx, dy = row - cy;
+      out[o] = static_cast<float>(u(cell.x + dx, cell.y + dy));
+      const int x0 = cell.x + 2 * dx, y0 = cell.y + 2 * dy;
+      out[o + 1] = static_cast<float>(
+          0.25 * (u(x0, y0) + u(x0 + 1, y0) + u(x0, y0 + 1) + u(x0 + 1, y0 + 1)));
+    }
+  }
+}
+
+// A UAV's cell (x / N_x, y / N_y) and last heading one-hot; returns the index after them.
+std::size_t write_pose(const mission::Grid& grid, const mission::UavState& uav, std::size_t o,
+                       std::span<float> out) {
+  out[o++] = static_cast<float>(uav.cell.x) / static_cast<float>(grid.nx);
+  out[o++] = static_cast<float>(uav.cell.y) / static_cast<float>(grid.ny);
+  for (int d = 0; d < mission::kHeadingCount; ++d) out[o++] = d == uav.last_heading ? 1.0f : 0.0f;
+  return o;
+}
+
+}  // namespace
+
 void SearchTask::write_observation(const mission::Grid& grid, const mission::TpmModel& model,
                                    const mission::Tpm& ltpm, const mission::UavState& uav,
                                    SearchObs obs, std::span<float> out) {
   const std::size_t cells = ltpm.q.size();
-  std::size_t o = 0;
   if (obs == SearchObs::kMap) {
     for (std::size_t k = 0; k < cells; ++k) {
-      out[o++] = static_cast<float>(mission::probability_from_log_odds(ltpm.q[k]));
+      out[k] = static_cast<float>(mission::probability_from_log_odds(ltpm.q[k]));
     }
   } else {
-    // Window cell (row, col) sits at offset (col - cx, row - cy) from the UAV; the coarse
-    // channel averages the 2 x 2 block at twice the offset, covering offsets -2c .. 2c + 1.
-    const auto u = [&](int x, int y) {
-      const mission::Cell c{x, y};
-      return grid.contains(c) ? mission::uncertainty(ltpm.q[static_cast<std::size_t>(grid.index(c))], model)
-                              : 0.0;
-    };
-    const int cx = grid.nx / 2, cy = grid.ny / 2;
-    for (int row = 0; row < grid.ny; ++row) {
-      for (int col = 0; col < grid.nx; ++col) {
-        const int dx = col - cx, dy = row - cy;
-        out[o++] = static_cast<float>(u(uav.cell.x + dx, uav.cell.y + dy));
-        const int x0 = uav.cell.x + 2 * dx, y0 = uav.cell.y + 2 * dy;
-        out[o++] = static_cast<float>(
-            0.25 * (u(x0, y0) + u(x0 + 1, y0) + u(x0, y0 + 1) + u(x0 + 1, y0 + 1)));
-      }
-    }
+    write_ego_view(grid, model, ltpm, uav.cell, 2, 0, out);
   }
-  out[o++] = static_cast<float>(uav.cell.x) / static_cast<float>(grid.nx);
-  out[o++] = static_cast<float>(uav.cell.y) / static_cast<float>(grid.ny);
-  for (int d = 0; d < mission::kHeadingCount; ++d) out[o++] = d == uav.last_heading ? 1.0f : 0.0f;
+  write_pose(grid, uav, static_cast<std::size_t>(observation_map(grid, obs).size()), out);
 }
 
 void SearchTask::observation(int agent, std::span<float> out) const {
@@ -228,17 +254,22 @@ void SearchTask::action_mask(int agent, std::span<std::uint8_t> out) const {
 }
 
 void SearchTask::state(std::span<float> out) const {
+  const mission::Grid& grid = mission_->grid();
   const mission::Tpm& g = mission_->gtpm();
-  const std::size_t cells = g.q.size();
-  for (std::size_t k = 0; k < cells; ++k) {
-    out[k] = static_cast<float>(mission::probability_from_log_odds(g.q[k]));
+  const auto& uavs = mission_->uavs();
+  if (scenario_.learning.search_obs == SearchObs::kMap) {
+    for (std::size_t k = 0; k < g.q.size(); ++k) {
+      out[k] = static_cast<float>(mission::probability_from_log_odds(g.q[k]));
+    }
+  } else {
+    const int channels = 2 * static_cast<int>(uavs.size());
+    for (std::size_t i = 0; i < uavs.size(); ++i) {
+      write_ego_view(grid, mission_->model(), g, uavs[i].cell, channels, 2 * static_cast<int>(i), out);
+    }
   }
-  std::size_t o = cells;
-  for (const mission::UavState& u : mission_->uavs()) {
-    out[o++] = static_cast<float>(u.cell.x) / static_cast<float>(mission_->grid().nx);
-    out[o++] = static_cast<float>(u.cell.y) / static_cast<float>(mission_->grid().ny);
-    for (int d = 0; d < mission::kHeadingCount; ++d) out[o++] = d == u.last_heading ? 1.0f : 0.0f;
-  }
+  std::size_t o = static_cast<std::size_t>(state_map(grid, scenario_.learning.search_obs,
+                                                     static_cast<int>(uavs.size())).size());
+  for (const mission::UavState& u : uavs) o = write_pose(grid, u, o, out);
 }
 
 void SearchTask::episode_metrics(std::vector<learning::Metric>& out) const {

@@ -71,7 +71,10 @@ class SpectrumTask final : public learning::Task {
 ///   u = exp(-k_q |Q|) of the cell at offset (col - N_x/2, row - N_y/2) from the UAV, channel 1
 ///   the mean u of the 2 x 2 block at twice that offset, so the whole area is always in view;
 ///   cells outside the area count 0.
-/// State: the GTPM map of p, then every UAV's cell and last heading. Action: 8 headings and
+/// State: the GTPM, then every UAV's cell and last heading. The GTPM follows the observation:
+/// - map: a map of p (N_y x N_x x 1), the paper's GTPM*;
+/// - ego: every UAV's ego view of it, stacked (N_y x N_x x 2N; channels 2i, 2i + 1 are UAV i's),
+///   so the critics see each UAV's surroundings as its actor does. Action: 8 headings and
 /// hover under the SPEC §3 mask. Reward (shared): the drop in total uncertainty, scaled by
 /// 1 / (number of UAVs x cells per footprint), minus `time_cost` per cycle. Terminated when
 /// every cell is resolved, truncated at the cycle limit.
@@ -94,6 +97,7 @@ class SearchTask final : public learning::Task {
                                 SearchObs obs, std::span<float> out);
   static learning::MapShape observation_map(const mission::Grid& grid, SearchObs obs);
   static int observation_size(const mission::Grid& grid, SearchObs obs);
+  static learning::MapShape state_map(const mission::Grid& grid, SearchObs obs, int uavs);
 
  private:
   Scenario scenario_;

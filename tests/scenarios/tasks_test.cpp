@@ -1,5 +1,6 @@
 #include "scenarios/tasks.h"
 
+#include <cmath>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -134,16 +135,20 @@ TEST(SearchTask, ShapesMasksAndSharedReward) {
   EXPECT_FLOAT_EQ(obs[627 + 2], 1.0f);  // heading north
 }
 
-TEST(SearchTask, EgoObservationCentresTwoUncertaintyWindowsOnTheUav) {
-  // 5 x 5 grid, one uncertain cell (Q = 0, u = 1) at (3, 2), every other cell resolved
-  // (Q = 50, u = e^-50). The UAV at (1, 1): the window centre is (2, 2), so the cell sits at
-  // offset (+2, +1), window (row 3, col 4) of the fine channel; the coarse channel's block
-  // at twice offset (+1, 0), window (row 2, col 3), covers x 3..4, y 1..2: a mean of 1/4.
+TEST(SearchTask, EgoObservationCentresTwoWindowsOfTheWorkLeftOnTheUav) {
+  // 5 x 5 grid of resolved filler cells at eta_0 (Q = ln 19, u = 1/19: shown as 0) with two
+  // unresolved cells, shown as 0.5 + u / 2: (3, 2) at Q = 0 (u = 1, shown 1) and (1, 2) at
+  // Q = 2 (shown 0.5 + e^-2 / 2 = 0.567668). The UAV at (1, 1): the window centre is (2, 2),
+  // so (3, 2) sits at offset (+2, +1), fine window (row 3, col 4), and (1, 2) at (0, +1),
+  // (row 3, col 2). The coarse block at twice offset (dx, dy) covers x 1 + 2dx .. 2 + 2dx:
+  // (3, 2) falls in the block of (1, 0), window (row 2, col 3), a mean of 1/4; (1, 2) in the
+  // block of (0, 0), window (row 2, col 2), 0.567668 / 4 = 0.141917.
   const mission::Grid g{5, 5};
-  const mission::TpmModel model{};
+  const mission::TpmModel model = mission::make_tpm_model({}, {});  // eta_0 0.05, eta_1 0.95
   mission::Tpm ltpm;
-  ltpm.q.assign(25, 50.0);
+  ltpm.q.assign(25, std::log(19.0));
   ltpm.q[static_cast<std::size_t>(g.index({3, 2}))] = 0.0;
+  ltpm.q[static_cast<std::size_t>(g.index({1, 2}))] = 2.0;
   mission::UavState uav;
   uav.cell = {1, 1};
   uav.last_heading = 5;
@@ -151,17 +156,23 @@ TEST(SearchTask, EgoObservationCentresTwoUncertaintyWindowsOnTheUav) {
   ASSERT_EQ(SearchTask::observation_size(g, SearchObs::kEgo), 50 + 2 + 8);
   std::vector<float> obs(60, -1.0f);
   SearchTask::write_observation(g, model, ltpm, uav, SearchObs::kEgo, obs);
+  const auto fine = [](int row, int col) {
+    return row == 3 && col == 4 ? 1.0f : row == 3 && col == 2 ? 0.567668f : 0.0f;
+  };
+  const auto coarse = [](int row, int col) {
+    return row == 2 && col == 3 ? 0.25f : row == 2 && col == 2 ? 0.141917f : 0.0f;
+  };
   for (int row = 0; row < 5; ++row) {
     for (int col = 0; col < 5; ++col) {
       const auto k = static_cast<std::size_t>((row * 5 + col) * 2);
-      EXPECT_NEAR(obs[k], row == 3 && col == 4 ? 1.0f : 0.0f, 1e-6f) << row << "," << col;
-      EXPECT_NEAR(obs[k + 1], row == 2 && col == 3 ? 0.25f : 0.0f, 1e-6f) << row << "," << col;
+      EXPECT_NEAR(obs[k], fine(row, col), 1e-6f) << row << "," << col;
+      EXPECT_NEAR(obs[k + 1], coarse(row, col), 1e-6f) << row << "," << col;
     }
   }
   EXPECT_FLOAT_EQ(obs[50], 1.0f / 5.0f);
   EXPECT_FLOAT_EQ(obs[51], 1.0f / 5.0f);
   for (int d = 0; d < 8; ++d) EXPECT_EQ(obs[52 + static_cast<std::size_t>(d)], d == 5 ? 1.0f : 0.0f);
-  // The map layout of the same UAV: p = 1/2 at the uncertain cell, the heading after it.
+  // The map layout of the same UAV: p = 1/2 at the Q = 0 cell, the heading after the map.
   ASSERT_EQ(SearchTask::observation_size(g, SearchObs::kMap), 25 + 2 + 8);
   SearchTask::write_observation(g, model, ltpm, uav, SearchObs::kMap, obs);
   EXPECT_FLOAT_EQ(obs[static_cast<std::size_t>(g.index({3, 2}))], 0.5f);
@@ -174,13 +185,40 @@ TEST(SearchTask, EgoSpecFromTheScenarioKey) {
   const learning::TaskSpec s = t.spec();
   EXPECT_EQ(s.obs_dim, 2 * 625 + 2 + 8);
   EXPECT_EQ(s.obs_map, (learning::MapShape{25, 25, 2}));
-  EXPECT_EQ(s.state_map, (learning::MapShape{25, 25, 1}));  // the critic's state is unchanged
+  EXPECT_EQ(s.state_map, (learning::MapShape{25, 25, 6}));  // every UAV's ego view
+  EXPECT_EQ(s.state_dim, 6 * 625 + 3 * 10);
   t.reset(5);
   std::vector<float> obs(static_cast<std::size_t>(s.obs_dim));
   t.observation(0, obs);
   // UAV 0 at (0, 0): the window's left columns and bottom rows lie outside the area.
   EXPECT_EQ(obs[0], 0.0f);
   EXPECT_FLOAT_EQ(obs[1250], 0.0f);  // x / N_x
+}
+
+TEST(SearchTask, EgoStateStacksEveryUavsViewOfTheFusedMap) {
+  // With perfect uploads every LTPM equals the GTPM after the broadcast, so channels 2i and
+  // 2i + 1 of the state are UAV i's observation, and the poses follow the map.
+  SearchTask t(Scenario::defaults({{"learning.search_obs", "ego"}}));
+  const learning::TaskSpec s = t.spec();
+  t.reset(5);
+  std::vector<float> r(3);
+  t.step(std::vector<int>{1, 2, 3}, r);
+  std::vector<float> state(static_cast<std::size_t>(s.state_dim));
+  t.state(state);
+  std::vector<float> obs(static_cast<std::size_t>(s.obs_dim));
+  int nonzero = 0;
+  for (int i = 0; i < 3; ++i) {
+    t.observation(i, obs);
+    for (std::size_t k = 0; k < 625; ++k) {
+      ASSERT_EQ(state[k * 6 + 2 * static_cast<std::size_t>(i)], obs[2 * k]) << i << " " << k;
+      ASSERT_EQ(state[k * 6 + 2 * static_cast<std::size_t>(i) + 1], obs[2 * k + 1]) << i << " " << k;
+      nonzero += obs[2 * k] > 0;
+    }
+    for (std::size_t k = 0; k < 10; ++k) {
+      EXPECT_EQ(state[3750 + 10 * static_cast<std::size_t>(i) + k], obs[1250 + k]) << i << " " << k;
+    }
+  }
+  EXPECT_GT(nonzero, 100);  // the blobs show: about 135 unresolved cells, seen three times
 }
 
 TEST(SearchTask, RandomMaskedActionsEndTheEpisodeWithTheRightFlag) {
