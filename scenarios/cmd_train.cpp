@@ -48,7 +48,6 @@ int cmd_train(const std::vector<std::string>& args) {
   int episodes = 1000, threads = 1, envs = 1, save_every = 0, slots = 1000, rollout_steps = 0;
   std::uint64_t seed = 1;
   bool json = false, quiet = false;
-  double time_cost = 0;
   po::options_description desc(
       "cosearch train spectrum|search [SCENARIO] [options] [--section.key=value ...]\n\n"
       "Trains the task's agents on the co-simulation (SPEC §5) and writes a checkpoint that\n"
@@ -57,7 +56,6 @@ int cmd_train(const std::vector<std::string>& args) {
       "algo", po::value(&algo)->default_value(algo), "mappo|ippo|qmix|iql")(
       "episodes", po::value(&episodes)->default_value(episodes), "training episodes")(
       "slots", po::value(&slots)->default_value(slots), "spectrum: slots per episode")(
-      "time-cost", po::value(&time_cost)->default_value(time_cost), "search: reward cost per cycle")(
       "seed", po::value(&seed)->default_value(seed), "learner and episode seed")(
       "threads", po::value(&threads)->default_value(threads), "worker threads")(
       "envs", po::value(&envs)->default_value(envs), "parallel environments per rollout")(
@@ -127,7 +125,7 @@ int cmd_train(const std::vector<std::string>& args) {
 
   learning::TaskFactory factory = [&](int /*env*/) -> std::unique_ptr<learning::Task> {
     if (task == "spectrum") return std::make_unique<SpectrumTask>(sc, slots);
-    return std::make_unique<SearchTask>(sc, time_cost);
+    return std::make_unique<SearchTask>(sc);
   };
 
   if (!replay.empty()) {

@@ -361,6 +361,8 @@ const std::vector<KeyDef>& key_table() {
                        [](const Scenario& s) {
                          return std::string(s.learning.search_obs == SearchObs::kEgo ? "ego" : "map");
                        }});
+    t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
+                              "search reward cost per cycle (SPEC §5's optional time cost)"));
     t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
     t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
     t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));
@@ -519,6 +521,10 @@ void validate_all(Scenario& s, const std::string& name) {
                          std::pair{"learning.search_actor_lr", s.learning.search_actor_lr},
                          std::pair{"learning.search_critic_lr", s.learning.search_critic_lr}}) {
     if (!(v > 0 && v < 1)) problems.push_back({lr_key, fmt_real(v), "must be in (0, 1)"});
+  }
+  if (!(s.learning.search_time_cost >= 0 && std::isfinite(s.learning.search_time_cost))) {
+    problems.push_back({"learning.search_time_cost", fmt_real(s.learning.search_time_cost),
+                        "must be a finite number >= 0"});
   }
   if (s.learning.spectrum_hidden.empty()) {
     problems.push_back({"learning.spectrum_hidden", "", "needs at least one hidden layer"});

@@ -22,8 +22,8 @@ struct RunConfig {
 };
 
 /// How the search observation shows the UAV's map (`learning.search_obs`).
-/// kMap: the LTPM as a map of p (the paper's o_i). kEgo: the same LTPM seen from the UAV, as
-/// two uncertainty windows centred on its cell (see SearchTask).
+/// kMap: the LTPM as a map of p (the paper's o_i). kEgo (the default): the same LTPM seen
+/// from the UAV, as two windows of the work left, centred on its cell (see SearchTask).
 enum class SearchObs : std::uint8_t { kMap, kEgo };
 
 /// [learning]: the networks `cosearch train` builds (SPEC §5 and the paper's shapes).
@@ -35,7 +35,10 @@ struct LearningConfig {
   double spectrum_critic_lr = 5e-4;
   double search_actor_lr = 5e-4;
   double search_critic_lr = 5e-3;
-  SearchObs search_obs = SearchObs::kMap;
+  SearchObs search_obs = SearchObs::kEgo;  ///< kMap: the paper's layout (README, model notes)
+  /// Subtracted from the search reward per cycle (SPEC §5's optional time cost; 0: the
+  /// paper's reward). The default makes finishing sooner pay (README, model notes).
+  double search_time_cost = 0.003;
 };
 
 /// Where a key's value came from, for error messages ("paper.ini:14", "--jammer.count").

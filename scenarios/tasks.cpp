@@ -131,8 +131,11 @@ void SpectrumTask::episode_metrics(std::vector<learning::Metric>& out) const {
 
 // ---- SearchTask -----------------------------------------------------------------------------
 
-SearchTask::SearchTask(const Scenario& scenario, double time_cost)
-    : scenario_{scenario}, time_cost_{time_cost}, reward_scale_{1.0}, kernel_{1024} {
+SearchTask::SearchTask(const Scenario& scenario)
+    : scenario_{scenario},
+      time_cost_{scenario.learning.search_time_cost},
+      reward_scale_{1.0},
+      kernel_{1024} {
   mission_ = std::make_unique<mission::SearchMission>(kernel_, scenario_.mission, link_, policy_);
   // A UAV's footprint holds |footprint| cells, each worth at most 1 of uncertainty: scale the
   // team's drop so one full footprint of fresh information is worth about 1.

@@ -76,11 +76,12 @@ class SpectrumTask final : public learning::Task {
 /// - ego: every UAV's ego view of it, stacked (N_y x N_x x 2N; channels 2i, 2i + 1 are UAV i's),
 ///   so the critics see each UAV's surroundings as its actor does. Action: 8 headings and
 /// hover under the SPEC §3 mask. Reward (shared): the drop in total uncertainty, scaled by
-/// 1 / (number of UAVs x cells per footprint), minus `time_cost` per cycle. Terminated when
+/// 1 / (number of UAVs x cells per footprint), minus `learning.search_time_cost` per cycle.
+/// Terminated when
 /// every cell is resolved, truncated at the cycle limit.
 class SearchTask final : public learning::Task {
  public:
-  SearchTask(const Scenario& scenario, double time_cost = 0.0);
+  explicit SearchTask(const Scenario& scenario);
   learning::TaskSpec spec() const override;
   void reset(std::uint64_t seed) override;
   learning::StepOutcome step(std::span<const int> actions, std::span<float> rewards) override;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -13,10 +14,11 @@
 namespace cosearch::scenarios::server {
 namespace {
 
-/// Per-reset options of a task beyond the scenario ("slots", "time_cost").
+/// Per-reset options of a task beyond the scenario ("slots"; "time_cost" overrides the
+/// scenario's learning.search_time_cost).
 struct TaskOptions {
   int slots = 1000;
-  double time_cost = 0.0;
+  std::optional<double> time_cost{};
 };
 
 /// One servable task: how to build it and what its step info holds. A joint task is one
@@ -53,7 +55,10 @@ const std::array<TaskKind, 2> kTasks = {{
      }},
     {"search",
      [](const Scenario& s, const TaskOptions& o) -> std::unique_ptr<learning::Task> {
-       return std::make_unique<SearchTask>(s, o.time_cost);
+       if (!o.time_cost) return std::make_unique<SearchTask>(s);
+       Scenario with_cost = s;
+       with_cost.learning.search_time_cost = *o.time_cost;
+       return std::make_unique<SearchTask>(with_cost);
      },
      [](learning::Task& t, std::vector<learning::Metric>& out) {
        const mission::EpisodeSummary s = static_cast<SearchTask&>(t).mission().summary();
@@ -195,7 +200,8 @@ void Session::reset(const Message& request, MessageWriter& out) {
   }
   // The key that decides whether the current task instance can be reused.
   key_scratch_.clear();
-  fmt::format_to(std::back_inserter(key_scratch_), "{}\n{}\n{}\n", kind, opt.slots, opt.time_cost);
+  fmt::format_to(std::back_inserter(key_scratch_), "{}\n{}\n{}\n", kind, opt.slots,
+                 opt.time_cost ? fmt::format("{}", *opt.time_cost) : std::string("scenario"));
   JsonView ov = h;
   const bool has_overrides = h.find("overrides", ov);
   if (has_overrides) {

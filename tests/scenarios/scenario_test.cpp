@@ -172,9 +172,13 @@ TEST(Scenario, LearningNetworksAreKeys) {
             "t.ini:2: learning.search_hidden = \"32, 0\": expected positive layer widths, \"64, 64\"");
   EXPECT_EQ(error_of("[learning]\nsearch_critic_lr = 2\n"),
             "t.ini:2: learning.search_critic_lr = \"2\": must be in (0, 1)");
-  EXPECT_EQ(Scenario::parse("[learning]\nsearch_obs = ego\n", "t.ini").learning.search_obs, SearchObs::kEgo);
+  EXPECT_EQ(Scenario::defaults().learning.search_obs, SearchObs::kEgo);
+  EXPECT_EQ(Scenario::parse("[learning]\nsearch_obs = map\n", "t.ini").learning.search_obs, SearchObs::kMap);
+  EXPECT_EQ(Scenario::defaults().learning.search_time_cost, 0.003);
   EXPECT_EQ(error_of("[learning]\nsearch_obs = egocentric\n"),
             "t.ini:2: learning.search_obs = \"egocentric\": expected one of map, ego");
+  EXPECT_EQ(error_of("[learning]\nsearch_time_cost = -0.01\n"),
+            "t.ini:2: learning.search_time_cost = \"-0.01\": must be a finite number >= 0");
 }
 
 TEST(Scenario, UnreadableFile) {

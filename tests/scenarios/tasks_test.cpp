@@ -116,7 +116,7 @@ TEST(SpectrumTask, ResetWithTheSameSeedReplaysTheEpisode) {
 }
 
 TEST(SearchTask, ShapesMasksAndSharedReward) {
-  SearchTask t(Scenario::defaults());
+  SearchTask t(Scenario::defaults({{"learning.search_obs", "map"}}));  // the paper's layout
   const learning::TaskSpec s = t.spec();
   EXPECT_EQ(s.num_agents, 3);
   EXPECT_EQ(s.obs_dim, 625 + 2 + 8);
@@ -180,8 +180,8 @@ TEST(SearchTask, EgoObservationCentresTwoWindowsOfTheWorkLeftOnTheUav) {
   EXPECT_EQ(obs[27 + 5], 1.0f);
 }
 
-TEST(SearchTask, EgoSpecFromTheScenarioKey) {
-  SearchTask t(Scenario::defaults({{"learning.search_obs", "ego"}}));
+TEST(SearchTask, EgoSpecIsTheDefault) {
+  SearchTask t(Scenario::defaults());
   const learning::TaskSpec s = t.spec();
   EXPECT_EQ(s.obs_dim, 2 * 625 + 2 + 8);
   EXPECT_EQ(s.obs_map, (learning::MapShape{25, 25, 2}));
@@ -198,7 +198,7 @@ TEST(SearchTask, EgoSpecFromTheScenarioKey) {
 TEST(SearchTask, EgoStateStacksEveryUavsViewOfTheFusedMap) {
   // With perfect uploads every LTPM equals the GTPM after the broadcast, so channels 2i and
   // 2i + 1 of the state are UAV i's observation, and the poses follow the map.
-  SearchTask t(Scenario::defaults({{"learning.search_obs", "ego"}}));
+  SearchTask t(Scenario::defaults());
   const learning::TaskSpec s = t.spec();
   t.reset(5);
   std::vector<float> r(3);
@@ -222,7 +222,7 @@ TEST(SearchTask, EgoStateStacksEveryUavsViewOfTheFusedMap) {
 }
 
 TEST(SearchTask, RandomMaskedActionsEndTheEpisodeWithTheRightFlag) {
-  Scenario sc = Scenario::defaults({{"run.max_cycles", "40"}});
+  Scenario sc = Scenario::defaults({{"run.max_cycles", "40"}, {"learning.search_time_cost", "0"}});
   SearchTask t(sc);
   t.reset(11);
   des::Rng rng(2);
@@ -252,6 +252,23 @@ TEST(SearchTask, RandomMaskedActionsEndTheEpisodeWithTheRightFlag) {
   t.episode_metrics(m);
   EXPECT_EQ(m[0].name, "cycles");
   EXPECT_EQ(m[0].value, 40.0);
+}
+
+TEST(SearchTask, TimeCostIsSubtractedFromEveryCycle) {
+  // The same episode (seed, actions) with and without the cost: each reward drops by it.
+  auto rewards = [](const char* cost) {
+    SearchTask t(Scenario::defaults({{"learning.search_time_cost", cost}}));
+    t.reset(3);
+    std::vector<float> r(3), all;
+    for (int k = 0; k < 5; ++k) {
+      t.step(std::vector<int>{2, 2, 2}, r);  // north, allowed from every start cell
+      all.push_back(r[0]);
+    }
+    return all;
+  };
+  const std::vector<float> free = rewards("0"), taxed = rewards("0.25");
+  ASSERT_EQ(free.size(), taxed.size());
+  for (std::size_t k = 0; k < free.size(); ++k) EXPECT_FLOAT_EQ(taxed[k], free[k] - 0.25f) << k;
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   const std::string file = argv[3];
   int slots = 1000;
   double time_cost = 0;
+  bool time_cost_given = false;
   std::vector<Override> overrides;
   for (int k = 4; k < argc; ++k) {
     const std::string a = argv[k];
@@ -33,16 +34,18 @@ int main(int argc, char** argv) {
       slots = std::atoi(a.c_str() + 6);
     } else if (a.rfind("time_cost=", 0) == 0) {
       time_cost = std::atof(a.c_str() + 10);
+      time_cost_given = true;
     } else {
       overrides.push_back(parse_override(a));
     }
   }
-  const Scenario sc = Scenario::defaults(overrides);
+  Scenario sc = Scenario::defaults(overrides);
+  if (time_cost_given) sc.learning.search_time_cost = time_cost;
   std::unique_ptr<cosearch::learning::Task> task;
   if (task_name == "spectrum") {
     task = std::make_unique<SpectrumTask>(sc, slots);
   } else if (task_name == "search") {
-    task = std::make_unique<SearchTask>(sc, time_cost);
+    task = std::make_unique<SearchTask>(sc);
   } else {
     fmt::print(stderr, "unknown task {}\n", task_name);
     return 2;
