@@ -346,8 +346,8 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(int_list(&LearningConfig::search_hidden, "learning.search_hidden",
                          "search nets: hidden widths after the map"));
     t.push_back(KeyDef{"learning.search_obs", "text",
-                       "search observation: map (the LTPM as p, the paper) or ego (uncertainty "
-                       "windows centred on the UAV)",
+                       "search observation: ego (windows of the work left centred on the UAV) "
+                       "or map (the LTPM as p, the paper's)",
                        [](Scenario& s, std::string_view v) {
                          const std::string_view w = trim(v);
                          if (w == "map") {

@@ -29,7 +29,9 @@ enum class SearchObs : std::uint8_t { kMap, kEgo };
 /// [learning]: the networks `cosearch train` builds (SPEC §5 and the paper's shapes).
 struct LearningConfig {
   std::vector<int> spectrum_hidden{64, 64};  ///< actor 16-64-64-16, critic 48-64-64-1
-  std::vector<int> search_conv{16, 32};      ///< two 3x3 conv layers on the map, no pooling
+  /// Two 3x3 conv layers on the map, no pooling. The paper's 16, 32 learns no better over the
+  /// full schedule and takes 3.4x as long (README, Speed), so the light 8, 8 is the default.
+  std::vector<int> search_conv{8, 8};
   std::vector<int> search_hidden{256, 128};  ///< then fully connected, actor 9 / critic 1 out
   double spectrum_actor_lr = 5e-4;
   double spectrum_critic_lr = 5e-4;

@@ -175,6 +175,7 @@ TEST(Scenario, LearningNetworksAreKeys) {
   EXPECT_EQ(Scenario::defaults().learning.search_obs, SearchObs::kEgo);
   EXPECT_EQ(Scenario::parse("[learning]\nsearch_obs = map\n", "t.ini").learning.search_obs, SearchObs::kMap);
   EXPECT_EQ(Scenario::defaults().learning.search_time_cost, 0.003);
+  EXPECT_EQ(Scenario::defaults().learning.search_conv, (std::vector<int>{8, 8}));
   EXPECT_EQ(error_of("[learning]\nsearch_obs = egocentric\n"),
             "t.ini:2: learning.search_obs = \"egocentric\": expected one of map, ego");
   EXPECT_EQ(error_of("[learning]\nsearch_time_cost = -0.01\n"),
