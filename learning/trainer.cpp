@@ -246,6 +246,8 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
     }
   }
   if (!cfg.checkpoint_path.empty()) write_checkpoint(cfg.checkpoint_path, cfg.algorithm, &ppo, nullptr);
+  // The last rollout may end more episodes than asked for; they are trained on, not reported.
+  res.episodes = std::min<std::int64_t>(res.episodes, cfg.episodes);
   res.wall_s = wall();
   return res;
 }
@@ -352,6 +354,8 @@ TrainResult train_qmix(const TaskFactory& factory, const TrainerConfig& cfg,
     }
   }
   if (!cfg.checkpoint_path.empty()) write_checkpoint(cfg.checkpoint_path, cfg.algorithm, nullptr, &qmix);
+  // The last rollout may end more episodes than asked for; they are trained on, not reported.
+  res.episodes = std::min<std::int64_t>(res.episodes, cfg.episodes);
   res.wall_s = wall();
   return res;
 }

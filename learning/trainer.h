@@ -60,7 +60,7 @@ struct EpisodeReport {
 using EpisodeCallback = std::function<void(const EpisodeReport&)>;
 
 struct TrainResult {
-  std::int64_t episodes = 0;
+  std::int64_t episodes = 0;   ///< reported to the callback (at most config.episodes)
   std::int64_t env_steps = 0;  ///< steps summed over environments
   std::int64_t updates = 0;
   double wall_s = 0;

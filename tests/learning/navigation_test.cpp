@@ -107,7 +107,7 @@ TEST(Navigation, PpoThroughConvLayersLearnsShortestPaths) {
   cfg.ppo.epochs = 4;
   cfg.ppo.minibatches = 4;
   const TrainResult res = train([](int) { return std::make_unique<GridGoalTask>(); }, cfg);
-  EXPECT_GE(res.episodes, cfg.episodes);
+  EXPECT_EQ(res.episodes, cfg.episodes);  // reported, though the last rollout ends more
   auto policy = Policy::load(ckpt);
   const double trained = shortest_path_fraction(*policy);
   // The untrained network of the same seed, for scale.
