@@ -427,13 +427,16 @@ void set_key(Scenario& s, const std::string& key, std::string_view value, const 
   }
   try {
     // Every value must read back from the resolved text as written: no control characters,
-    // and no leading comment character (overrides bypass the file's comment rule).
+    // and no # or ; where the file reader would take it for a comment (overrides bypass that
+    // rule): at the start, or after a space, a tab or an `=`.
     const std::string_view v = trim(value);
-    for (char c : v) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const char c = v[i];
       if (static_cast<unsigned char>(c) < 0x20 && c != '\t') throw BadValue{"control character in the value"};
-    }
-    if (!v.empty() && (v.front() == '#' || v.front() == ';')) {
-      throw BadValue{"a value may not begin with # or ; (they start comments)"};
+      if ((c == '#' || c == ';') && (i == 0 || v[i - 1] == ' ' || v[i - 1] == '\t' || v[i - 1] == '=')) {
+        throw BadValue{"a value may not hold # or ; at its start or after a space or = (they "
+                       "start comments)"};
+      }
     }
     def->set(s, value);
   } catch (const BadValue& e) {

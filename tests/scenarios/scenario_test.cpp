@@ -62,8 +62,15 @@ TEST(Scenario, ACommentCharacterRightAfterTheEqualsSignStartsAComment) {
 TEST(Scenario, OverrideValuesMustReadBackFromTheResolvedText) {
   // Found by the fuzzer: an override value "#x" was stored and then read back as a comment.
   EXPECT_EQ(error_of("", {{"run.spectrum", "#x"}}),
-            "--run.spectrum: run.spectrum = \"#x\": a value may not begin with # or ; (they start "
-            "comments)");
+            "--run.spectrum: run.spectrum = \"#x\": a value may not hold # or ; at its start or "
+            "after a space or = (they start comments)");
+  // Found by the fuzzer too: inside the value, "=;" read back as the start of a comment.
+  EXPECT_EQ(error_of("", {{"run.spectrum", ":g grsectrum =;ran4"}}),
+            "--run.spectrum: run.spectrum = \":g grsectrum =;ran4\": a value may not hold # or ; "
+            "at its start or after a space or = (they start comments)");
+  EXPECT_NE(error_of("", {{"run.search", "a #b"}}).find("start comments"), std::string::npos);
+  // A ; inside a list, as in "x,y; x,y", is not a comment and reads back.
+  EXPECT_EQ(Scenario::defaults({{"jammer.positions_m", "100,100;900,900;2000,2000"}}).radio.jammer.positions_m.size(), 3u);
   EXPECT_NE(error_of("", {{"run.search", "a\nb"}}).find("control character"), std::string::npos);
 }
 
