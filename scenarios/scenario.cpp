@@ -27,6 +27,14 @@ std::string_view trim(std::string_view s) {
   return s.substr(b, e - b + 1);
 }
 
+// The file reader's comment rule: a `#` or `;` at the start of `text` or right after a space,
+// a tab or an `=` starts a comment, so that no value begins with a comment character.
+bool starts_comment(std::string_view text, std::size_t i) {
+  const char c = text[i];
+  if (c != '#' && c != ';') return false;
+  return i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '=';
+}
+
 double to_real(std::string_view s, std::string_view unit = {}) {
   s = trim(s);
   double v = 0;
@@ -427,13 +435,12 @@ void set_key(Scenario& s, const std::string& key, std::string_view value, const 
   }
   try {
     // Every value must read back from the resolved text as written: no control characters,
-    // and no # or ; where the file reader would take it for a comment (overrides bypass that
-    // rule): at the start, or after a space, a tab or an `=`.
+    // and no # or ; where the file reader would take it for a comment (overrides bypass it).
     const std::string_view v = trim(value);
     for (std::size_t i = 0; i < v.size(); ++i) {
       const char c = v[i];
       if (static_cast<unsigned char>(c) < 0x20 && c != '\t') throw BadValue{"control character in the value"};
-      if ((c == '#' || c == ';') && (i == 0 || v[i - 1] == ' ' || v[i - 1] == '\t' || v[i - 1] == '=')) {
+      if (starts_comment(v, i)) {
         throw BadValue{"a value may not hold # or ; at its start or after a space or = (they "
                        "start comments)"};
       }
@@ -456,11 +463,9 @@ void apply_text(Scenario& s, std::string_view text, const std::string& name) {
     pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
     ++line_no;
     const std::string where = fmt::format("{}:{}", name, line_no);
-    // Comments: whole-line, or `#`/`;` after whitespace or right after the `=` (so that no
-    // value begins with a comment character and every value reads back as written).
+    // Comments: whole-line, or after whitespace or right after the `=` (starts_comment).
     for (std::size_t i = 0; i < line.size(); ++i) {
-      if ((line[i] == '#' || line[i] == ';') &&
-          (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t' || line[i - 1] == '=')) {
+      if (starts_comment(line, i)) {
         line = line.substr(0, i);
         break;
       }
