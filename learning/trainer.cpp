@@ -30,12 +30,12 @@ std::string_view algorithm_name(Algorithm a) {
   return "?";
 }
 
+bool is_ppo(Algorithm a) { return a == Algorithm::kMappo || a == Algorithm::kIppo; }
+
 namespace {
 
 constexpr char kHeaderTag[] = "cosearch-learner";
 constexpr std::uint64_t kEpisodeSeedBase = 0x5EED0000ULL;
-
-bool is_ppo(Algorithm a) { return a == Algorithm::kMappo || a == Algorithm::kIppo; }
 
 PpoConfig ppo_config(const TrainerConfig& c) {
   PpoConfig p = c.ppo;

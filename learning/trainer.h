@@ -20,6 +20,8 @@ enum class Algorithm : std::uint8_t { kMappo, kIppo, kQmix, kIql };
 /// "mappo" | "ippo" | "qmix" | "iql"; throws learning::Error for anything else.
 Algorithm parse_algorithm(std::string_view name);
 std::string_view algorithm_name(Algorithm a);
+/// MAPPO or IPPO (policy gradient), as against QMIX or IQL (value based).
+bool is_ppo(Algorithm a);
 
 /// What train() runs. The algorithm's own settings come from `ppo` (MAPPO/IPPO: the
 /// critic input follows the algorithm) or `qmix` (QMIX/IQL: the mixer follows it).

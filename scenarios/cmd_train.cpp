@@ -175,7 +175,7 @@ int cmd_train(const std::vector<std::string>& args) {
     row.steps = r.steps;
     row.wall_s = r.wall_s;
     // The learner's figures after the latest update (none before the first).
-    const bool ppo = algo == "mappo" || algo == "ippo";
+    const bool ppo = learning::is_ppo(cfg.algorithm);
     std::string learner = "{}";
     if (r.updates > 0 && ppo) {
       row.policy_loss = r.ppo.policy_loss;
