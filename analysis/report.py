@@ -335,10 +335,10 @@ class Report:
                 cp.read(c, encoding="utf-8")
                 if cp.has_option("radio", "switch_penalty"):
                     return cp.get("radio", "switch_penalty").strip(), f"from {path}"
-                return "0.1", f"SPEC default; {path} does not set it"
+                return "0.1", f"model default; {path} does not set it"
             except configparser.Error:
                 break
-        return "0.1", "SPEC default; scenario file not found"
+        return "0.1", "model default; scenario file not found"
 
     def channel_choices(self) -> Figure:
         from matplotlib.patches import Patch, Rectangle
