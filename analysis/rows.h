@@ -12,18 +12,14 @@
 #include <string>
 #include <string_view>
 
+#include "des/trace_level.h"
+
 namespace cosearch::analysis {
 
-/// How much of a run is stored. Each level includes the ones before it:
-/// kSummary: runs, run_params, episodes, train_episodes;
-/// kCycles (the default): + cycles, uav_cycles, targets, tpm (initial and final maps);
-/// kFull: + slots, jammer_slots, events, event_types.
-enum class TraceLevel { kSummary = 0, kCycles = 1, kFull = 2 };
-
-/// "summary", "cycles" or "full".
-std::string_view trace_level_name(TraceLevel level);
-/// The level named `name`, or nullopt when it is none of "summary", "cycles", "full".
-std::optional<TraceLevel> trace_level_from_name(std::string_view name);
+/// How much of a run is stored (des/trace_level.h, where the scenario reader can name it).
+using des::TraceLevel;
+using des::trace_level_from_name;
+using des::trace_level_name;
 
 /// How a run ended. Only kDone runs have rows outside `runs`.
 enum class RunStatus { kDone, kFailed, kInterrupted };

@@ -60,25 +60,6 @@ void insert_rows(Connection& c, const std::string& head, int columns, const std:
 
 }  // namespace
 
-std::string_view trace_level_name(TraceLevel level) {
-  switch (level) {
-    case TraceLevel::kSummary:
-      return "summary";
-    case TraceLevel::kCycles:
-      return "cycles";
-    case TraceLevel::kFull:
-      return "full";
-  }
-  return "cycles";
-}
-
-std::optional<TraceLevel> trace_level_from_name(std::string_view name) {
-  if (name == "summary") return TraceLevel::kSummary;
-  if (name == "cycles") return TraceLevel::kCycles;
-  if (name == "full") return TraceLevel::kFull;
-  return std::nullopt;
-}
-
 std::string_view run_status_name(RunStatus status) {
   switch (status) {
     case RunStatus::kDone:

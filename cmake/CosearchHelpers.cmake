@@ -52,11 +52,16 @@ endfunction()
 
 # cosearch_add_test(radio path_loss [LIBS ...]) builds tests/radio/path_loss_test.cpp as
 # test binary radio_path_loss_test, linked against cosearch::radio, and registers its cases.
+# A room of the top floor is named by its path: cosearch_add_test(scenarios/config scenario)
+# builds tests/scenarios/config/scenario_test.cpp as scenarios_config_scenario_test, linked
+# against cosearch::config.
 function(cosearch_add_test module unit)
   cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
-  set(target ${module}_${unit}_test)
+  string(REPLACE "/" "_" prefix ${module})
+  get_filename_component(library ${module} NAME)
+  set(target ${prefix}_${unit}_test)
   add_executable(${target} ${PROJECT_SOURCE_DIR}/tests/${module}/${unit}_test.cpp)
-  target_link_libraries(${target} PRIVATE cosearch::${module} ${T_LIBS} GTest::gtest_main
+  target_link_libraries(${target} PRIVATE cosearch::${library} ${T_LIBS} GTest::gtest_main
     cosearch_warnings)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   if(NOT T_LABELS)

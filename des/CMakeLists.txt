@@ -1,3 +1,3 @@
 cosearch_add_module(NAME des
-  SOURCES error.cpp kernel.cpp periodic.cpp random.cpp time.cpp
+  SOURCES error.cpp kernel.cpp periodic.cpp random.cpp time.cpp trace_level.cpp
   LIBS fmt::fmt)

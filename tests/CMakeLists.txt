@@ -6,7 +6,7 @@ target_link_libraries(cosearch_test_allocation_counter PRIVATE cosearch_warnings
 
 # One test binary per unit file: tests/<module>/<unit>_test.cpp (see cmake/CosearchHelpers.cmake).
 # Each module's tests are listed in tests/<module>/CMakeLists.txt.
-foreach(module des radio mission learning analysis scenarios server)
+foreach(module des radio mission learning analysis scenarios)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
@@ -20,12 +20,26 @@ endif()
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
   -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 set_tests_properties(layering PROPERTIES LABELS unit)
-# ...and the check itself must catch a violation (a fixture tree with two bad includes).
+# ...and the check itself must catch a violation: a fixture tree with one bad include per
+# layer and per room rule of scenarios/, and a source file outside the rooms. The files are
+# visited in sorted order within each layer, so the messages come in this order.
 add_test(NAME layering_detects_violation COMMAND ${CMAKE_COMMAND}
   -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/layering_bad
   -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
+string(CONCAT layering_expected
+  "layer 'radio' includes 'mission'"
+  ".*layer 'learning' includes 'des'"
+  ".*room 'scenarios/bench' includes room 'scenarios/cli'"
+  ".*room 'scenarios/cli' includes a header outside the rooms"
+  ".*room 'scenarios/config' includes layer 'analysis'"
+  ".*scenarios/loose.h: source file outside the rooms"
+  ".*room 'scenarios/server' includes room 'scenarios/cli'"
+  ".*room 'scenarios/server' includes room 'scenarios/bench'"
+  ".*room 'scenarios/tasks' includes room 'scenarios/world'"
+  ".*room 'scenarios/world' includes room 'scenarios/server'"
+  ".*10 layering violation")
 set_tests_properties(layering_detects_violation PROPERTIES LABELS unit
-  PASS_REGULAR_EXPRESSION "layer 'radio' includes 'mission'.*layer 'learning' includes 'des'.*2 layering violation")
+  PASS_REGULAR_EXPRESSION "${layering_expected}")
 
 # Regression scenarios: each scenarios/regression/NAME.ini runs with its fixed seed and its
 # summary rows must equal scenarios/regression/expected/NAME.csv. `make regression-update`
@@ -37,14 +51,6 @@ foreach(ini IN LISTS regression_scenarios)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regression.sh $<TARGET_FILE:cosearch> ${ini}
       ${PROJECT_SOURCE_DIR}/scenarios/regression/expected/${name}.csv)
   set_tests_properties(regression_${name} PROPERTIES LABELS regression)
-endforeach()
-
-# The command line end to end: views agree with the printed table, runs are reproducible,
-# bad input exits 2 and writes nothing, a killed run leaves no partial rows.
-foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep cli_train)
-  add_test(NAME ${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${script}.sh
-    $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(${script} PROPERTIES LABELS cli)
 endforeach()
 
 # `cosearch report`: every figure from a small database (runs, a tiny sweep and fake training

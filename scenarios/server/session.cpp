@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "des/error.h"
-#include "scenarios/tasks.h"
+#include "scenarios/tasks/tasks.h"
 
 namespace cosearch::scenarios::server {
 namespace {

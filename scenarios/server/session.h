@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "learning/task.h"
-#include "scenarios/scenario.h"
+#include "scenarios/config/scenario.h"
 #include "scenarios/server/protocol.h"
 
 namespace cosearch::scenarios::server {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "des/error.h"
-#include "scenarios/scenario.h"
+#include "scenarios/config/scenario.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view input(reinterpret_cast<const char*>(data), size);

@@ -1,0 +1,231 @@
+// `cosearch bench learner`: the learner's speed on the paper's two network shapes, for one
+// and two threads. Rollout: one whole step of three agents at batch 1 (three actor forwards,
+// masked sampling, three critic forwards) = Ppo::act on one environment. Update: one PPO
+// update (Ppo::update) on a rollout of random inputs, in agent-sample-epochs per second.
+// GFLOP/s counts 2 flops per multiply-add of the layers (Net::forward_macs/backward_macs).
+// The machine's read bandwidth is measured by summing a 256 MB array; the search step is
+// memory-bound (every step streams the first-layer weights of six networks), so its floor is
+// the bytes of all weights over that bandwidth.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <fmt/format.h>
+
+#include "learning/algo/ppo.h"
+#include "learning/parallel.h"
+#include "scenarios/bench/bench.h"
+
+namespace cosearch::scenarios {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+// CPU seconds of this process (all threads): on a shared machine, the one-thread figures per
+// CPU second show the speed with the core to ourselves.
+double cpu_seconds() { return process_cpu_seconds(); }
+
+// Best of `trials` read passes over a 256 MB array (well beyond the last-level cache), split
+// over `threads`; Eigen's vectorised sum reads faster here than a plain multi-lane loop.
+double read_bandwidth_gb_per_s(int threads, int trials) {
+  const std::size_t n = std::size_t{64} << 20;  // 64 Mi floats = 256 MB
+  std::vector<float> a(n, 1.0f);
+  double best = 0;
+  volatile float sink = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const auto t0 = Clock::now();
+    float total = 0;
+#pragma omp parallel for num_threads(threads) reduction(+ : total) schedule(static)
+    for (int part = 0; part < threads; ++part) {
+      const std::size_t len = n / static_cast<std::size_t>(threads);
+      total += Eigen::Map<const Eigen::VectorXf>(a.data() + len * static_cast<std::size_t>(part),
+                                                 static_cast<Eigen::Index>(len))
+                   .sum();
+    }
+    const double s = seconds_since(t0);
+    sink = sink + total;
+    best = std::max(best, static_cast<double>(n * sizeof(float)) / s / 1e9);
+  }
+  return best;
+}
+
+struct Shape {
+  std::string name;
+  learning::TaskSpec task;
+  learning::PpoConfig ppo;
+  int update_steps;   // rollout length of the update benchmark (one environment)
+  int update_epochs;  // epochs per timed update (the metric is per epoch)
+  bool rollout = true;  // also time the rollout step
+};
+
+std::vector<Shape> shapes(bool quick) {
+  using learning::MapShape;
+  std::vector<Shape> out;
+  // Spectrum (SPEC §5): obs = 16 channels' RSSI, state = 3 x 16, 16 actions; 64-64 MLPs.
+  Shape spectrum{.name = "spectrum",
+                 .task = {.num_agents = 3, .obs_dim = 16, .state_dim = 48, .num_actions = 16,
+                          .max_steps = 1000},
+                 .ppo = {},
+                 .update_steps = quick ? 200 : 1000,
+                 .update_epochs = 15};
+  out.push_back(spectrum);
+  // Search: obs = 25x25 local TPM + position (2) + last heading one-hot (9); state = 25x25
+  // GTPM + all positions (6) + all headings (27); two 3x3 convs (16, 32), then 256-128.
+  Shape search{.name = "search",
+               .task = {.num_agents = 3, .obs_dim = 625 + 11, .state_dim = 625 + 33,
+                        .num_actions = 9, .obs_map = {25, 25, 1}, .state_map = {25, 25, 1},
+                        .max_steps = 500},
+               .ppo = {},
+               .update_steps = quick ? 16 : 128,
+               .update_epochs = quick ? 1 : 3};
+  search.ppo.actor = {.conv_channels = {16, 32}, .hidden = {256, 128}};
+  search.ppo.critic = {.conv_channels = {16, 32}, .hidden = {256, 128}};
+  search.ppo.critic_lr = 5e-3;
+  out.push_back(search);
+  // The same with the light trunk (`--learning.search_conv=8,8`), whose update the small
+  // channel counts dominate: conv 1 -> 8 -> 8, so the flattened map is 5,000 wide.
+  Shape light = search;
+  light.name = "search-light";
+  light.ppo.actor.conv_channels = {8, 8};
+  light.ppo.critic.conv_channels = {8, 8};
+  light.rollout = false;
+  out.push_back(light);
+  return out;
+}
+
+void fill_random(std::vector<float>& v, learning::Rng& rng) {
+  for (float& x : v) x = static_cast<float>(rng.uniform());
+}
+
+}  // namespace
+
+int bench_learner(const BenchOptions& options) {
+  BenchReport report("learner", options.json);
+  // `cosearch bench learner spectrum/update search/rollout/2t`: only the cases whose name
+  // contains one of the arguments (the bandwidth is always measured: the floor needs it).
+  auto wanted = [&](const std::string& name) {
+    if (options.extra.empty()) return true;
+    return std::any_of(options.extra.begin(), options.extra.end(),
+                       [&](const std::string& a) { return name.find(a) != std::string::npos; });
+  };
+  const int trials = options.quick ? 2 : 5;
+  // The machine is shared: the 1-minute load average before and after, beside the figures.
+  auto load1 = [] {
+    double l[1] = {0};
+    return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+  };
+  report.add("machine/load", "load1_start", load1(), "runnable");
+  double bandwidth[3] = {0, 0, 0};
+  for (int t : {1, 2}) {
+    bandwidth[t] = read_bandwidth_gb_per_s(t, trials);
+    report.add(t == 1 ? "machine/read_bandwidth" : "machine/read_bandwidth/2t", "gb_per_s",
+               bandwidth[t], "GB/s");
+  }
+  for (const Shape& sh : shapes(options.quick)) {
+    for (int t : {1, 2}) {
+      learning::set_num_threads(t);
+      const std::string suffix = fmt::format("/{}t", t);
+      const bool rollout_wanted = sh.rollout && wanted(sh.name + "/rollout" + suffix);
+      const bool update_wanted = wanted(sh.name + "/update" + suffix);
+      if (!rollout_wanted && !update_wanted) continue;
+      const int n = sh.task.num_agents;
+      learning::Rng rng{7};
+
+      // --- rollout: one step of all agents at batch 1 ---
+      std::vector<float> obs(static_cast<std::size_t>(n * sh.task.obs_dim));
+      std::vector<float> state(static_cast<std::size_t>(sh.task.state_dim));
+      std::vector<std::uint8_t> mask(static_cast<std::size_t>(n * sh.task.num_actions), 1);
+      mask[0] = 0;  // one forbidden action, so the masked path runs
+      fill_random(obs, rng);
+      fill_random(state, rng);
+      std::vector<std::int32_t> actions(static_cast<std::size_t>(n));
+      std::vector<float> logp(static_cast<std::size_t>(n)), values(static_cast<std::size_t>(n));
+      const learning::StepBatch batch{1, obs, mask, state};
+      const bool big = !sh.task.obs_map.empty();
+      const int reps = options.quick ? (big ? 5 : 2000) : (big ? 40 : 20000);
+      if (rollout_wanted) {
+        learning::Ppo ppo(sh.task, sh.ppo, 1);
+        for (int w = 0; w < std::max(2, reps / 10); ++w) ppo.act(batch, actions, logp, values);
+        double best = 1e30, best_cpu = 1e30;
+        for (int trial = 0; trial < trials; ++trial) {
+          const auto t0 = Clock::now();
+          const double c0 = cpu_seconds();
+          for (int r = 0; r < reps; ++r) ppo.act(batch, actions, logp, values);
+          best = std::min(best, seconds_since(t0) / reps);
+          best_cpu = std::min(best_cpu, (cpu_seconds() - c0) / reps);
+        }
+        const double step_macs =
+            static_cast<double>(n) *
+            static_cast<double>(ppo.actor(0).forward_macs() + ppo.critic(0).forward_macs());
+        report.add(sh.name + "/rollout" + suffix, "latency_us", best * 1e6, "us");
+        if (t == 1)
+          report.add(sh.name + "/rollout" + suffix, "cpu_latency_us", best_cpu * 1e6, "CPU us");
+        report.add(sh.name + "/rollout" + suffix, "gflops", 2 * step_macs / best / 1e9, "GFLOP/s");
+        if (big) {
+          const double bytes =
+              4.0 * n *
+              static_cast<double>(ppo.actor(0).num_parameters() + ppo.critic(0).num_parameters());
+          const double floor_s = bytes / (bandwidth[t] * 1e9);
+          report.add(sh.name + "/rollout" + suffix, "floor_us", floor_s * 1e6, "us");
+          report.add(sh.name + "/rollout" + suffix, "vs_floor", best / floor_s, "x");
+        }
+      }
+      if (!update_wanted) continue;
+
+      // --- update: one PPO update on a rollout of random inputs ---
+      learning::PpoConfig cfg = sh.ppo;
+      cfg.epochs = sh.update_epochs;
+      learning::Ppo learner(sh.task, cfg, 2);
+      learning::Rollout roll;
+      roll.resize(sh.update_steps, 1, sh.task);
+      fill_random(roll.obs, rng);
+      fill_random(roll.state, rng);
+      fill_random(roll.reward, rng);
+      fill_random(roll.next_value, rng);
+      std::fill(roll.mask.begin(), roll.mask.end(), std::uint8_t{1});
+      for (std::size_t s = 0; s < roll.action.size(); ++s) {
+        roll.action[s] = static_cast<std::int32_t>(
+            rng.uniform_int(static_cast<std::uint64_t>(sh.task.num_actions)));
+        roll.log_prob[s] = -std::log(static_cast<float>(sh.task.num_actions));
+      }
+      learner.update(roll);  // warm-up: sizes every workspace
+      const int ureps = big ? 1 : (options.quick ? 3 : 10);
+      double ubest = 1e30, ubest_cpu = 1e30;
+      for (int trial = 0; trial < (big ? std::min(trials, 3) : trials); ++trial) {
+        const auto t0 = Clock::now();
+        const double c0 = cpu_seconds();
+        for (int r = 0; r < ureps; ++r) learner.update(roll);
+        ubest = std::min(ubest, seconds_since(t0) / ureps);
+        ubest_cpu = std::min(ubest_cpu, (cpu_seconds() - c0) / ureps);
+      }
+      const double sample_epochs = static_cast<double>(sh.update_steps) * n * cfg.epochs;
+      const double per_sample_macs =
+          static_cast<double>(learner.actor(0).forward_macs() + learner.actor(0).backward_macs() +
+                              learner.critic(0).forward_macs() + learner.critic(0).backward_macs());
+      const double sps = sample_epochs / ubest;
+      report.add(sh.name + "/update" + suffix, "samples_per_s", sps, "agent-sample-epochs/s");
+      report.add(sh.name + "/update" + suffix, "gflops", 2 * per_sample_macs * sps / 1e9,
+                 "GFLOP/s");
+      if (t == 1) {
+        report.add(sh.name + "/update" + suffix, "samples_per_cpu_s", sample_epochs / ubest_cpu,
+                   "agent-sample-epochs/CPU-s");
+      }
+    }
+  }
+  learning::set_num_threads(1);
+  report.add("machine/load", "load1_end", load1(), "runnable");
+  report.note(
+      "rollout = Ppo::act for 3 agents at batch 1; update = Ppo::update, 1 minibatch; "
+      "search update batch = " +
+      std::to_string(shapes(options.quick)[1].update_steps) +
+      " steps x 3 agents; best of several trials, wall clock (cpu_*: per CPU second, "
+      "1 thread)");
+  return 0;
+}
+
+}  // namespace cosearch::scenarios

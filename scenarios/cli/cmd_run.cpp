@@ -1,0 +1,179 @@
+// `cosearch run`: episodes of the co-simulation for one scenario, stored as one run in the
+// results database, with a summary table on stdout.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include <boost/program_options.hpp>
+#include <fmt/format.h>
+
+#include "analysis/query.h"
+#include "analysis/run_writer.h"
+#include "analysis/store.h"
+#include "des/error.h"
+#include "scenarios/cli/cli.h"
+#include "scenarios/cli/options.h"
+#include "scenarios/cli/progress.h"
+#include "scenarios/config/scenario.h"
+#include "scenarios/world/world.h"
+
+namespace po = boost::program_options;
+
+namespace cosearch::scenarios {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_interrupt(int) { g_stop.store(true); }
+
+analysis::ResultTable summary_table(const std::vector<EpisodeStats>& eps, bool perfect) {
+  analysis::ResultTable t;
+  t.columns = {"episode", "cycles", "completed", "coverage", "found", "wrongly_cleared",
+               "throughput_mbps", "genie_fraction", "upload_success"};
+  auto add = [&](analysis::Value label, const EpisodeStats& e, double cycles, double completed) {
+    std::vector<analysis::Value> row;
+    row.push_back(std::move(label));
+    row.push_back(cycles);
+    row.push_back(completed);
+    row.push_back(e.search.final_coverage);
+    row.push_back(double(e.search.targets_found));
+    row.push_back(double(e.search.targets_wrongly_cleared));
+    if (perfect) {
+      row.push_back(std::monostate{});
+      row.push_back(std::monostate{});
+    } else {
+      row.push_back(e.mean_sum_rate_bps() / 1e6);
+      row.push_back(e.genie_fraction());
+    }
+    row.push_back(e.upload_success());
+    t.rows.push_back(std::move(row));
+  };
+  EpisodeStats mean;
+  double cycles = 0, completed = 0, found = 0, wrong = 0, cov = 0;
+  for (std::size_t k = 0; k < eps.size(); ++k) {
+    const EpisodeStats& e = eps[k];
+    add(static_cast<std::int64_t>(k), e, double(e.search.cycles),
+        e.search.cycles_to_completion ? 1.0 : 0.0);
+    cycles += double(e.search.cycles);
+    completed += e.search.cycles_to_completion ? 1.0 : 0.0;
+    found += e.search.targets_found;
+    wrong += e.search.targets_wrongly_cleared;
+    cov += e.search.final_coverage;
+    mean.slots += e.slots;
+    mean.sum_rate_bps_total += e.sum_rate_bps_total;
+    mean.genie_rate_bps_total += e.genie_rate_bps_total;
+    mean.uav_cycles += e.uav_cycles;
+    mean.uploads_ok += e.uploads_ok;
+  }
+  if (eps.size() > 1) {
+    const double n = double(eps.size());
+    mean.search.final_coverage = cov / n;
+    std::vector<analysis::Value> row;
+    add(std::string("mean"), mean, cycles / n, completed / n);
+    t.rows.back()[4] = found / n;
+    t.rows.back()[5] = wrong / n;
+  }
+  return t;
+}
+
+}  // namespace
+
+int cmd_run(const std::vector<std::string>& args) {
+  std::string scenario_path, spectrum, search, db = "results.db", trace;
+  int episodes = 0;
+  std::uint64_t seed = 0;
+  bool json = false, quiet = false;
+  po::options_description desc(
+      "cosearch run [SCENARIO] [options] [--section.key=value ...]\n\n"
+      "Runs episodes of the co-simulation and stores them as one run (one transaction).\n"
+      "SCENARIO defaults to the built-in SPEC defaults (= scenarios/paper.ini).\n"
+      "Any scenario key can be overridden: --jammer.count=5 --radio.rssi_model=uav\n\n"
+      "options");
+  desc.add_options()("help,h", "show this help")(
+      "spectrum", po::value(&spectrum),
+      "channel policy: perfect|genie|random|fixed|round-robin|sense-avoid|sweep-predict "
+      "(default: run.spectrum)")(
+      "search", po::value(&search), "search policy: lawnmower|spiral|greedy (default: run.search)")(
+      "episodes", po::value(&episodes), "episodes (default: run.episodes)")(
+      "seed", po::value(&seed), "scenario seed (default: run.seed)")(
+      "trace", po::value(&trace), "summary|cycles|full (default: run.trace)")(
+      "db", po::value(&db)->default_value(db), "results database (SQLite)")(
+      "json", po::bool_switch(&json), "one JSON object per summary row on stdout")(
+      "quiet,q", po::bool_switch(&quiet), "no progress on stderr");
+  ParsedCommand cmd = parse_command(args, desc, {"scenario"});
+  if (cmd.vm.count("help")) {
+    std::cout << desc << "\n";
+    return 0;
+  }
+  if (!cmd.positional.empty()) scenario_path = cmd.positional[0];
+  std::vector<Override> overrides = cmd.overrides;
+  if (cmd.vm.count("episodes")) overrides.push_back({"run.episodes", std::to_string(episodes)});
+  if (cmd.vm.count("seed")) overrides.push_back({"run.seed", std::to_string(seed)});
+  if (cmd.vm.count("trace")) overrides.push_back({"run.trace", trace});
+  if (cmd.vm.count("spectrum")) overrides.push_back({"run.spectrum", spectrum});
+  if (cmd.vm.count("search")) overrides.push_back({"run.search", search});
+  const Scenario sc = scenario_path.empty() ? Scenario::defaults(overrides)
+                                            : Scenario::load(scenario_path, overrides);
+
+  // Everything that can fail on input fails before the database is touched.
+  World world(sc, sc.run.spectrum, sc.run.search);
+  analysis::Store store(db);
+  analysis::RunWriter writer(make_run_info(sc, "run", sc.run.spectrum, sc.run.search));
+
+  g_stop.store(false);
+  auto old_int = std::signal(SIGINT, on_interrupt);
+  auto old_term = std::signal(SIGTERM, on_interrupt);
+  std::vector<EpisodeStats> eps;
+  std::int64_t run_id = -1;
+  try {
+    Progress progress("run", static_cast<std::uint64_t>(sc.run.episodes), "episodes");
+    progress.set_enabled(!quiet);
+    for (int e = 0; e < sc.run.episodes; ++e) {
+      EpisodeStats st;
+      if (!world.run_episode(e, &writer, st, &g_stop)) break;
+      eps.push_back(st);
+      progress.update(static_cast<std::uint64_t>(e + 1),
+                      fmt::format("coverage {:.3f}, cycles {}", st.search.final_coverage,
+                                  st.search.cycles));
+      if (g_stop.load()) break;
+    }
+    if (g_stop.load()) {
+      progress.finish("interrupted");
+      run_id = writer.abandon(store, analysis::RunStatus::kInterrupted, "interrupted by a signal");
+      std::signal(SIGINT, old_int);
+      std::signal(SIGTERM, old_term);
+      fmt::print(stderr, "interrupted: run {} recorded as interrupted in {}, no rows kept\n",
+                 run_id, db);
+      return 130;
+    }
+    progress.finish();
+    writer.add_param("fingerprint", fmt::format("{:016x}", world.fingerprint()));
+    writer.add_param("events", std::to_string(world.kernel().events_processed()));
+    run_id = writer.commit(store);
+  } catch (const std::exception& e) {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    try {
+      writer.abandon(store, analysis::RunStatus::kFailed, e.what());
+    } catch (...) {
+    }
+    throw;
+  }
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+
+  const analysis::ResultTable table = summary_table(eps, world.perfect_spectrum());
+  if (json) {
+    std::fputs(analysis::format_result(table, analysis::OutputFormat::kJson).c_str(), stdout);
+  } else {
+    fmt::print("scenario {} | spectrum {} | search {} | seed {} | {} episode(s)\n",
+               sc.path.empty() ? "(defaults)" : sc.path, sc.run.spectrum, sc.run.search,
+               sc.run.seed, eps.size());
+    std::fputs(analysis::format_result(table, analysis::OutputFormat::kTable).c_str(), stdout);
+  }
+  fmt::print(stderr, "results: run {} in {} (sqlite3 {} \"select * from throughput where run_id = {}\")\n",
+             run_id, db, db, run_id);
+  return 0;
+}
+
+}  // namespace cosearch::scenarios

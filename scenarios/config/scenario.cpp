@@ -1,0 +1,633 @@
+#include "scenarios/config/scenario.h"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "des/error.h"
+#include "radio/channel_model.h"
+
+namespace cosearch::scenarios {
+namespace {
+
+// ---- value parsing: strict, whole-string, with messages that say what is expected ----------
+
+struct BadValue {
+  std::string what;
+};
+
+std::string_view trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+// The file reader's comment rule: a `#` or `;` at the start of `text` or right after a space,
+// a tab or an `=` starts a comment, so that no value begins with a comment character.
+bool starts_comment(std::string_view text, std::size_t i) {
+  const char c = text[i];
+  if (c != '#' && c != ';') return false;
+  return i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '=';
+}
+
+double to_real(std::string_view s, std::string_view unit = {}) {
+  s = trim(s);
+  double v = 0;
+  const auto* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (s.empty() || ec != std::errc{} || p != end || !std::isfinite(v)) {
+    throw BadValue{unit.empty() ? "expected a number" : fmt::format("expected a number in {}", unit)};
+  }
+  return v;
+}
+
+std::int64_t to_int64(std::string_view s) {
+  s = trim(s);
+  std::int64_t v = 0;
+  const auto* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (s.empty() || ec != std::errc{} || p != end) throw BadValue{"expected a whole number"};
+  return v;
+}
+
+int to_int(std::string_view s) {
+  const std::int64_t v = to_int64(s);
+  if (v < -1000000000 || v > 1000000000) throw BadValue{"expected a whole number of sensible size"};
+  return static_cast<int>(v);
+}
+
+std::uint64_t to_uint64(std::string_view s) {
+  s = trim(s);
+  std::uint64_t v = 0;
+  const auto* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (s.empty() || ec != std::errc{} || p != end) {
+    throw BadValue{"expected a whole number in [0, 2^64)"};
+  }
+  return v;
+}
+
+bool to_bool(std::string_view s) {
+  s = trim(s);
+  if (s == "true" || s == "1" || s == "yes" || s == "on") return true;
+  if (s == "false" || s == "0" || s == "no" || s == "off") return false;
+  throw BadValue{"expected true or false"};
+}
+
+std::vector<std::string_view> split(std::string_view s, char sep) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  for (;;) {
+    const auto p = s.find(sep, start);
+    out.push_back(trim(s.substr(start, p == std::string_view::npos ? s.npos : p - start)));
+    if (p == std::string_view::npos) break;
+    start = p + 1;
+  }
+  if (out.size() == 1 && out[0].empty()) out.clear();
+  return out;
+}
+
+/// "x,y; x,y; ..." as pairs.
+template <class T, class F>
+std::vector<T> to_pairs(std::string_view s, F make) {
+  std::vector<T> out;
+  for (std::string_view item : split(s, ';')) {
+    const auto xy = split(item, ',');
+    if (xy.size() != 2) throw BadValue{"expected a list of pairs \"x,y; x,y; ...\""};
+    out.push_back(make(xy[0], xy[1]));
+  }
+  return out;
+}
+
+std::string fmt_real(double v) { return fmt::format("{}", v); }
+std::string fmt_bool(bool v) { return v ? "true" : "false"; }
+
+template <class E>
+std::string enum_choices(std::initializer_list<E> all) {
+  std::string out;
+  for (E e : all) {
+    if (!out.empty()) out += ", ";
+    out += std::string(radio::to_string(e));
+  }
+  return out;
+}
+
+// ---- the key table --------------------------------------------------------------------------
+
+struct KeyDef {
+  std::string key;
+  std::string kind;
+  std::string help;
+  std::function<void(Scenario&, std::string_view)> set;
+  std::function<std::string(const Scenario&)> get;
+};
+
+#define COSEARCH_REAL(KEY, FIELD, UNIT, HELP)                                               \
+  KeyDef {                                                                                  \
+    KEY, "real", HELP, [](Scenario& s, std::string_view v) { s.FIELD = to_real(v, UNIT); }, \
+        [](const Scenario& s) { return fmt_real(s.FIELD); }                                 \
+  }
+#define COSEARCH_INT(KEY, FIELD, HELP)                                               \
+  KeyDef {                                                                           \
+    KEY, "integer", HELP, [](Scenario& s, std::string_view v) { s.FIELD = to_int(v); }, \
+        [](const Scenario& s) { return fmt::format("{}", s.FIELD); }                 \
+  }
+#define COSEARCH_BOOL(KEY, FIELD, HELP)                                              \
+  KeyDef {                                                                           \
+    KEY, "bool", HELP, [](Scenario& s, std::string_view v) { s.FIELD = to_bool(v); }, \
+        [](const Scenario& s) { return fmt_bool(s.FIELD); }                          \
+  }
+
+std::string cells_text(const std::vector<mission::Cell>& cells) {
+  std::string out;
+  for (const auto& c : cells) out += fmt::format("{}{},{}", out.empty() ? "" : "; ", c.x, c.y);
+  return out;
+}
+
+const std::vector<KeyDef>& key_table() {
+  static const std::vector<KeyDef> table = [] {
+    std::vector<KeyDef> t;
+    // [area]
+    t.push_back(KeyDef{"area.size_m", "real", "side of a square area (sets width_m and height_m)",
+                       [](Scenario& s, std::string_view v) {
+                         s.mission.area.width_m = s.mission.area.height_m = to_real(v, "metres");
+                       },
+                       nullptr});
+    t.push_back(COSEARCH_REAL("area.width_m", mission.area.width_m, "metres", "area extent along x"));
+    t.push_back(COSEARCH_REAL("area.height_m", mission.area.height_m, "metres", "area extent along y"));
+    t.push_back(COSEARCH_REAL("area.cell_m", mission.area.cell_m, "metres",
+                              "grid cell side L = distance flown in one search cycle"));
+    // [uav]
+    t.push_back(COSEARCH_INT("uav.count", mission.uav.count, "number of UAVs N"));
+    t.push_back(COSEARCH_REAL("uav.altitude_m", mission.uav.altitude_m, "metres", "altitude H"));
+    t.push_back(COSEARCH_REAL("uav.speed_mps", mission.uav.speed_mps, "m/s", "speed v"));
+    t.push_back(KeyDef{"uav.start_cells", "list",
+                       "start cells \"x,y; x,y; ...\" (empty: spread along the south edge)",
+                       [](Scenario& s, std::string_view v) {
+                         s.mission.uav.start_cells = to_pairs<mission::Cell>(
+                             v, [](std::string_view x, std::string_view y) {
+                               return mission::Cell{to_int(x), to_int(y)};
+                             });
+                       },
+                       [](const Scenario& s) { return cells_text(s.mission.uav.start_cells); }});
+    t.push_back(COSEARCH_INT("uav.start_heading", mission.uav.start_heading,
+                             "initial heading 0..7 counter-clockwise from east (2 = north)"));
+    // [sensor]
+    t.push_back(COSEARCH_REAL("sensor.radius_m", mission.sensor.radius_m, "metres",
+                              "detection radius r_c (horizontal)"));
+    t.push_back(COSEARCH_REAL("sensor.p_d", mission.sensor.p_d, "", "detection probability P_d"));
+    t.push_back(COSEARCH_REAL("sensor.p_f", mission.sensor.p_f, "", "false-alarm probability P_f"));
+    // [tpm]
+    t.push_back(COSEARCH_REAL("tpm.eta_0", mission.tpm.eta_0, "", "absence threshold"));
+    t.push_back(COSEARCH_REAL("tpm.eta_1", mission.tpm.eta_1, "", "presence threshold"));
+    t.push_back(COSEARCH_REAL("tpm.q_clamp", mission.tpm.q_clamp, "", "log-odds bound |Q|"));
+    t.push_back(COSEARCH_REAL("tpm.k_q", mission.tpm.k_q, "", "uncertainty exp(-k_q |Q|)"));
+    t.push_back(COSEARCH_REAL("tpm.sigma_0_cells", mission.tpm.sigma_0_cells, "cells",
+                              "prior spread along x (Eq. 47)"));
+    t.push_back(COSEARCH_REAL("tpm.sigma_1_cells", mission.tpm.sigma_1_cells, "cells",
+                              "prior spread along y (Eq. 47)"));
+    t.push_back(COSEARCH_INT("tpm.targets", mission.tpm.targets, "stationary targets"));
+    t.push_back(COSEARCH_INT("tpm.min_target_separation", mission.tpm.min_target_separation,
+                             "Chebyshev distance between targets, cells"));
+    t.push_back(COSEARCH_BOOL("tpm.targets_on_border", mission.tpm.targets_on_border,
+                              "allow targets on border cells"));
+    t.push_back(COSEARCH_REAL("tpm.prior_error_sigma", mission.tpm.prior_error_sigma, "cells",
+                              "Gaussian error of the prior centres"));
+    t.push_back(KeyDef{"tpm.layout_seed", "integer",
+                       "empty: a new target layout per episode; a seed: every episode searches "
+                       "the layout drawn from it (the paper's fixed training environment)",
+                       [](Scenario& s, std::string_view v) {
+                         if (trim(v).empty()) s.mission.tpm.layout_seed.reset(); else s.mission.tpm.layout_seed = to_uint64(v);
+                       },
+                       [](const Scenario& s) {
+                         return s.mission.tpm.layout_seed ? fmt::format("{}", *s.mission.tpm.layout_seed) : std::string();
+                       }});
+    t.push_back(COSEARCH_BOOL("tpm.freeze_resolved", mission.tpm.freeze_resolved,
+                              "resolved cells take no further updates"));
+    t.push_back(COSEARCH_BOOL("tpm.retain_unsent_updates", mission.tpm.retain_unsent_updates,
+                              "a failed upload's increments wait for the next upload"));
+    // [timing]
+    t.push_back(COSEARCH_REAL("timing.cycle_s", mission.timing.cycle_s, "seconds",
+                              "search decision cycle T_S"));
+    t.push_back(COSEARCH_REAL("timing.sense_offset_s", mission.timing.sense_offset_s, "seconds",
+                              "T1 sense, after the cycle start"));
+    t.push_back(COSEARCH_REAL("timing.upload_offset_s", mission.timing.upload_offset_s, "seconds",
+                              "T2 upload window start"));
+    t.push_back(COSEARCH_REAL("timing.fuse_offset_s", mission.timing.fuse_offset_s, "seconds",
+                              "T3 fusion at the GCS"));
+    t.push_back(COSEARCH_REAL("timing.broadcast_offset_s", mission.timing.broadcast_offset_s,
+                              "seconds", "T4 broadcast of the GTPM"));
+    t.push_back(COSEARCH_REAL("timing.decide_offset_s", mission.timing.decide_offset_s, "seconds",
+                              "heading decision and move"));
+    // [radio]
+    t.push_back(COSEARCH_INT("radio.channels", radio.channels, "channels M"));
+    t.push_back(COSEARCH_REAL("radio.carrier_hz", radio.carrier_hz, "Hz", "carrier f_c"));
+    t.push_back(COSEARCH_REAL("radio.bandwidth_hz", radio.bandwidth_hz, "Hz", "channel bandwidth B"));
+    t.push_back(COSEARCH_REAL("radio.tx_power_dbm", radio.tx_power_dbm, "dBm", "UAV power P_u"));
+    t.push_back(COSEARCH_REAL("radio.noise_psd_dbm_per_mhz", radio.noise_psd_dbm_per_mhz,
+                              "dBm/MHz", "noise power spectral density sigma^2"));
+    t.push_back(COSEARCH_REAL("radio.b1", radio.b1, "", "LoS S-curve slope b"));
+    t.push_back(COSEARCH_REAL("radio.b2", radio.b2, "", "LoS S-curve offset a"));
+    t.push_back(COSEARCH_REAL("radio.los_excess_db", radio.los_excess_db, "dB", "LoS excess loss"));
+    t.push_back(COSEARCH_REAL("radio.nlos_excess_db", radio.nlos_excess_db, "dB",
+                              "NLoS excess loss psi_NLoS"));
+    t.push_back(KeyDef{
+        "radio.environment", "text",
+        "air-to-ground constants: paper, suburban, urban, dense_urban, high_rise",
+        [](Scenario& s, std::string_view v) {
+          auto e = radio::parse_environment(trim(v));
+          if (!e) throw BadValue{"expected one of " + enum_choices({radio::Environment::kPaper, radio::Environment::kSuburban, radio::Environment::kUrban, radio::Environment::kDenseUrban, radio::Environment::kHighRise})};
+          s.radio.environment = *e;
+        },
+        [](const Scenario& s) { return std::string(radio::to_string(s.radio.environment)); }});
+    t.push_back(KeyDef{"radio.loss_average", "text",
+                       "mean path loss averaged in dB (the paper) or linear powers",
+                       [](Scenario& s, std::string_view v) {
+                         auto e = radio::parse_loss_average(trim(v));
+                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::LossAverage::kDb, radio::LossAverage::kLinear})};
+                         s.radio.loss_average = *e;
+                       },
+                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.loss_average)); }});
+    t.push_back(KeyDef{"radio.rssi_model", "text", "RSSI seen by a UAV: gcs (the paper) or uav",
+                       [](Scenario& s, std::string_view v) {
+                         auto e = radio::parse_rssi_model(trim(v));
+                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::RssiModel::kGcs, radio::RssiModel::kUav})};
+                         s.radio.rssi_model = *e;
+                       },
+                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.rssi_model)); }});
+    t.push_back(COSEARCH_REAL("radio.tau_0", radio.tau_0, "", "upload success threshold (relative)"));
+    t.push_back(COSEARCH_REAL("radio.switch_penalty", radio.switch_penalty, "",
+                              "channel-switch penalty varsigma_0"));
+    t.push_back(COSEARCH_REAL("radio.slot_s", radio.slot_s, "seconds", "spectrum slot length"));
+    t.push_back(COSEARCH_INT("radio.upload_slots", radio.upload_slots,
+                             "spectrum slots N_c in the upload window T2"));
+    t.push_back(KeyDef{"radio.gcs_x_m", "real", "GCS position x (empty: the area centre)",
+                       [](Scenario& s, std::string_view v) {
+                         if (trim(v).empty()) s.radio.gcs_x_m.reset(); else s.radio.gcs_x_m = to_real(v, "metres");
+                       },
+                       [](const Scenario& s) { return s.radio.gcs_x_m ? fmt_real(*s.radio.gcs_x_m) : std::string(); }});
+    t.push_back(KeyDef{"radio.gcs_y_m", "real", "GCS position y (empty: the area centre)",
+                       [](Scenario& s, std::string_view v) {
+                         if (trim(v).empty()) s.radio.gcs_y_m.reset(); else s.radio.gcs_y_m = to_real(v, "metres");
+                       },
+                       [](const Scenario& s) { return s.radio.gcs_y_m ? fmt_real(*s.radio.gcs_y_m) : std::string(); }});
+    // [jammer]
+    t.push_back(COSEARCH_INT("jammer.count", radio.jammer.count, "ground jammers"));
+    t.push_back(KeyDef{"jammer.pattern", "text", "sweep (the paper), random or reactive",
+                       [](Scenario& s, std::string_view v) {
+                         auto e = radio::parse_jammer_pattern(trim(v));
+                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::JammerPattern::kSweep, radio::JammerPattern::kRandom, radio::JammerPattern::kReactive})};
+                         s.radio.jammer.pattern = *e;
+                       },
+                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.pattern)); }});
+    t.push_back(COSEARCH_REAL("jammer.power_dbm", radio.jammer.power_dbm, "dBm", "jammer power P_J"));
+    t.push_back(COSEARCH_REAL("jammer.dwell_slots", radio.jammer.dwell_slots, "slots",
+                              "time on one channel"));
+    t.push_back(COSEARCH_REAL("jammer.hop_offset_slots", radio.jammer.hop_offset_slots, "slots",
+                              "hop phase offset against the slot clock"));
+    t.push_back(KeyDef{"jammer.direction", "text", "sweep direction: up or down",
+                       [](Scenario& s, std::string_view v) {
+                         auto e = radio::parse_sweep_direction(trim(v));
+                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::SweepDirection::kUp, radio::SweepDirection::kDown})};
+                         s.radio.jammer.direction = *e;
+                       },
+                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.direction)); }});
+    t.push_back(KeyDef{"jammer.phase", "text",
+                       "start channels: random (from the seed), aligned, spread or explicit",
+                       [](Scenario& s, std::string_view v) {
+                         auto e = radio::parse_jammer_phase(trim(v));
+                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::JammerPhase::kRandom, radio::JammerPhase::kAligned, radio::JammerPhase::kSpread, radio::JammerPhase::kExplicit})};
+                         s.radio.jammer.phase = *e;
+                       },
+                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.phase)); }});
+    t.push_back(KeyDef{"jammer.start_channels", "list",
+                       "with phase = explicit: one start channel per jammer, \"3, 7, 11\"",
+                       [](Scenario& s, std::string_view v) {
+                         s.radio.jammer.start_channels.clear();
+                         for (auto item : split(v, ',')) s.radio.jammer.start_channels.push_back(to_int(item));
+                       },
+                       [](const Scenario& s) { return fmt::format("{}", fmt::join(s.radio.jammer.start_channels, ", ")); }});
+    t.push_back(KeyDef{"jammer.positions_m", "list",
+                       "jammer ground positions \"x,y; x,y\" (empty: drawn from the seed)",
+                       [](Scenario& s, std::string_view v) {
+                         s.radio.jammer.positions_m = to_pairs<radio::Point>(
+                             v, [](std::string_view x, std::string_view y) {
+                               return radio::Point{to_real(x, "metres"), to_real(y, "metres")};
+                             });
+                       },
+                       [](const Scenario& s) {
+                         std::string out;
+                         for (const auto& p : s.radio.jammer.positions_m) {
+                           out += fmt::format("{}{},{}", out.empty() ? "" : "; ", p.x_m, p.y_m);
+                         }
+                         return out;
+                       }});
+    t.push_back(COSEARCH_REAL("jammer.min_gcs_distance_m", radio.jammer.min_gcs_distance_m,
+                              "metres", "drawn jammers stand at least this far from the GCS"));
+    t.push_back(COSEARCH_INT("jammer.reactive_window_slots", radio.jammer.reactive_window_slots,
+                             "reactive jammer: slots of channel use it looks back on"));
+    t.push_back(COSEARCH_BOOL("jammer.fading", radio.jammer.fading,
+                              "Exp(1) small-scale fading on the jammer-to-GCS link"));
+    // [learning]
+    auto int_list = [](std::vector<int> LearningConfig::*field, const char* key, const char* help) {
+      return KeyDef{key, "list", help,
+                    [field](Scenario& s, std::string_view v) {
+                      std::vector<int> out;
+                      for (auto item : split(v, ',')) {
+                        const int n = to_int(item);
+                        if (n < 1 || n > 65536) throw BadValue{"expected positive layer widths, \"64, 64\""};
+                        out.push_back(n);
+                      }
+                      s.learning.*field = std::move(out);
+                    },
+                    [field](const Scenario& s) { return fmt::format("{}", fmt::join(s.learning.*field, ", ")); }};
+    };
+    t.push_back(int_list(&LearningConfig::spectrum_hidden, "learning.spectrum_hidden",
+                         "spectrum actor and critic hidden widths"));
+    t.push_back(int_list(&LearningConfig::search_conv, "learning.search_conv",
+                         "search nets: 3x3 conv channels on the map (empty: none)"));
+    t.push_back(int_list(&LearningConfig::search_hidden, "learning.search_hidden",
+                         "search nets: hidden widths after the map"));
+    t.push_back(KeyDef{"learning.search_obs", "text",
+                       "search observation: ego (windows of the work left centred on the UAV) "
+                       "or map (the LTPM as p, the paper's)",
+                       [](Scenario& s, std::string_view v) {
+                         const std::string_view w = trim(v);
+                         if (w == "map") {
+                           s.learning.search_obs = SearchObs::kMap;
+                         } else if (w == "ego") {
+                           s.learning.search_obs = SearchObs::kEgo;
+                         } else {
+                           throw BadValue{"expected one of map, ego"};
+                         }
+                       },
+                       [](const Scenario& s) {
+                         return std::string(s.learning.search_obs == SearchObs::kEgo ? "ego" : "map");
+                       }});
+    t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
+                              "search reward cost per cycle (SPEC §5's optional time cost)"));
+    t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
+    t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
+    t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));
+    t.push_back(COSEARCH_REAL("learning.search_critic_lr", learning.search_critic_lr, "", "Adam learning rate"));
+    // [run]
+    t.push_back(KeyDef{"run.seed", "integer", "the scenario seed: every random stream derives from it",
+                       [](Scenario& s, std::string_view v) { s.run.seed = to_uint64(v); },
+                       [](const Scenario& s) { return fmt::format("{}", s.run.seed); }});
+    t.push_back(COSEARCH_INT("run.episodes", run.episodes, "episodes to run"));
+    t.push_back(COSEARCH_INT("run.max_cycles", mission.max_cycles, "search cycle limit per episode"));
+    t.push_back(KeyDef{"run.trace", "text", "what to store: summary, cycles or full",
+                       [](Scenario& s, std::string_view v) {
+                         auto l = des::trace_level_from_name(trim(v));
+                         if (!l) throw BadValue{"expected one of summary, cycles, full"};
+                         s.run.trace = *l;
+                       },
+                       [](const Scenario& s) { return std::string(des::trace_level_name(s.run.trace)); }});
+    t.push_back(KeyDef{"run.spectrum", "text", "channel policy name or checkpoint file",
+                       [](Scenario& s, std::string_view v) { s.run.spectrum = std::string(trim(v)); },
+                       [](const Scenario& s) { return s.run.spectrum; }});
+    t.push_back(KeyDef{"run.search", "text", "search policy name or checkpoint file",
+                       [](Scenario& s, std::string_view v) { s.run.search = std::string(trim(v)); },
+                       [](const Scenario& s) { return s.run.search; }});
+    return t;
+  }();
+  return table;
+}
+#undef COSEARCH_REAL
+#undef COSEARCH_INT
+#undef COSEARCH_BOOL
+
+const KeyDef* find_key(std::string_view key) {
+  for (const KeyDef& k : key_table()) {
+    if (k.key == key) return &k;
+  }
+  return nullptr;
+}
+
+std::string nearest_key(std::string_view key) {
+  // A hint for typos: the known key with the longest common prefix in the same section.
+  std::string best;
+  std::size_t best_len = 0;
+  for (const KeyDef& k : key_table()) {
+    std::size_t n = 0;
+    while (n < k.key.size() && n < key.size() && k.key[n] == key[n]) ++n;
+    if (n > best_len) {
+      best_len = n;
+      best = k.key;
+    }
+  }
+  const auto dot = key.find('.');
+  return dot != std::string_view::npos && best_len > dot + 1 ? best : std::string();
+}
+
+void set_key(Scenario& s, const std::string& key, std::string_view value, const std::string& where) {
+  const KeyDef* def = find_key(key);
+  if (def == nullptr) {
+    const std::string hint = nearest_key(key);
+    throw InputError(where, key, std::string(trim(value)),
+                     hint.empty() ? "unknown key (`cosearch keys` lists them)"
+                                  : fmt::format("unknown key; did you mean {}?", hint));
+  }
+  try {
+    // Every value must read back from the resolved text as written: no control characters,
+    // and no # or ; where the file reader would take it for a comment (overrides bypass it).
+    const std::string_view v = trim(value);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const char c = v[i];
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t') throw BadValue{"control character in the value"};
+      if (starts_comment(v, i)) {
+        throw BadValue{"a value may not hold # or ; at its start or after a space or = (they "
+                       "start comments)"};
+      }
+    }
+    def->set(s, value);
+  } catch (const BadValue& e) {
+    throw InputError(where, key, std::string(trim(value)), e.what);
+  }
+  s.origins[key] = KeyOrigin{where, std::string(trim(value))};
+}
+
+void apply_text(Scenario& s, std::string_view text, const std::string& name) {
+  std::string section;
+  std::map<std::string, int> seen;
+  int line_no = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const auto nl = text.find('\n', pos);
+    std::string_view line = text.substr(pos, nl == std::string_view::npos ? text.npos : nl - pos);
+    pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
+    ++line_no;
+    const std::string where = fmt::format("{}:{}", name, line_no);
+    // Comments: whole-line, or after whitespace or right after the `=` (starts_comment).
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      if (starts_comment(line, i)) {
+        line = line.substr(0, i);
+        break;
+      }
+    }
+    line = trim(line);
+    if (line.empty()) continue;
+    if (line.front() == '[') {
+      if (line.back() != ']' || line.size() < 3) {
+        throw InputError(where, "", "", fmt::format("malformed section header '{}'", line));
+      }
+      section = std::string(trim(line.substr(1, line.size() - 2)));
+      bool known = false;
+      for (const KeyDef& k : key_table()) known = known || k.key.rfind(section + ".", 0) == 0;
+      if (!known) {
+        throw InputError(where, "", "",
+                         fmt::format("unknown section [{}] (sections: area, uav, sensor, tpm, "
+                                     "timing, radio, jammer, learning, run)", section));
+      }
+      continue;
+    }
+    const auto eq = line.find('=');
+    if (eq == std::string_view::npos) {
+      throw InputError(where, "", "", fmt::format("expected 'key = value', got '{}'", line));
+    }
+    const std::string_view k = trim(line.substr(0, eq));
+    if (section.empty()) {
+      throw InputError(where, std::string(k), std::string(trim(line.substr(eq + 1))),
+                       "key outside a [section]");
+    }
+    const std::string key = section + "." + std::string(k);
+    if (auto it = seen.find(key); it != seen.end()) {
+      throw InputError(where, key, std::string(trim(line.substr(eq + 1))),
+                       fmt::format("duplicate key (first set on line {})", it->second));
+    }
+    seen[key] = line_no;
+    set_key(s, key, line.substr(eq + 1), where);
+  }
+}
+
+void apply_overrides(Scenario& s, const std::vector<Override>& overrides) {
+  for (const Override& o : overrides) {
+    set_key(s, o.key, o.value, "--" + o.key);
+    s.overrides.push_back(o);
+  }
+}
+
+void validate_all(Scenario& s, const std::string& name) {
+  // The radio places jammers and the GCS in a square of side area_side_m.
+  s.radio.area_side_m = s.mission.area.width_m;
+  ConfigProblems problems;
+  if (s.mission.area.width_m != s.mission.area.height_m) {
+    problems.push_back({"area.height_m", fmt_real(s.mission.area.height_m),
+                        fmt::format("must equal area.width_m = {} (the radio model places the "
+                                    "GCS and jammers in a square area)", s.mission.area.width_m)});
+  }
+  if (s.run.episodes < 1) {
+    problems.push_back({"run.episodes", fmt::format("{}", s.run.episodes), "must be at least 1"});
+  }
+  for (auto [lr_key, v] : {std::pair{"learning.spectrum_actor_lr", s.learning.spectrum_actor_lr},
+                         std::pair{"learning.spectrum_critic_lr", s.learning.spectrum_critic_lr},
+                         std::pair{"learning.search_actor_lr", s.learning.search_actor_lr},
+                         std::pair{"learning.search_critic_lr", s.learning.search_critic_lr}}) {
+    if (!(v > 0 && v < 1)) problems.push_back({lr_key, fmt_real(v), "must be in (0, 1)"});
+  }
+  if (!(s.learning.search_time_cost >= 0 && std::isfinite(s.learning.search_time_cost))) {
+    problems.push_back({"learning.search_time_cost", fmt_real(s.learning.search_time_cost),
+                        "must be a finite number >= 0"});
+  }
+  if (s.learning.spectrum_hidden.empty()) {
+    problems.push_back({"learning.spectrum_hidden", "", "needs at least one hidden layer"});
+  }
+  for (auto& p : radio::validate(s.radio)) problems.push_back(std::move(p));
+  const double window_s = s.radio.slot_s * s.radio.upload_slots;
+  for (auto& p : mission::validate(s.mission, s.radio.slot_s > 0 && s.radio.upload_slots > 0 ? window_s : 0.0)) {
+    problems.push_back(std::move(p));
+  }
+  if (problems.empty()) return;
+  // One line per problem; the first becomes the InputError, the rest follow it.
+  auto where_of = [&](const std::string& key) {
+    auto it = s.origins.find(key);
+    if (it != s.origins.end()) return it->second.where;
+    return name.empty() ? std::string("<defaults>") : name + " (default)";
+  };
+  std::string more;
+  for (std::size_t i = 1; i < problems.size(); ++i) {
+    more += fmt::format("\nerror: {}: {} = \"{}\": {}", where_of(problems[i].key), problems[i].key,
+                        problems[i].value, problems[i].what);
+  }
+  throw InputError(where_of(problems[0].key), problems[0].key, problems[0].value,
+                   problems[0].what + more);
+}
+
+}  // namespace
+
+Scenario Scenario::parse(std::string_view text, const std::string& name,
+                         const std::vector<Override>& overrides) {
+  Scenario s;
+  s.path = name;
+  apply_text(s, text, name);
+  apply_overrides(s, overrides);
+  validate_all(s, name);
+  return s;
+}
+
+Scenario Scenario::load(const std::string& path, const std::vector<Override>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "", "cannot read the scenario file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path, "", "", "error while reading the scenario file");
+  return parse(ss.str(), path, overrides);
+}
+
+Scenario Scenario::defaults(const std::vector<Override>& overrides) {
+  Scenario s;
+  apply_overrides(s, overrides);
+  validate_all(s, "");
+  return s;
+}
+
+std::string Scenario::get(std::string_view key) const {
+  const KeyDef* def = find_key(key);
+  if (def == nullptr || !def->get) throw InputError("", std::string(key), "", "unknown key");
+  return def->get(*this);
+}
+
+std::string Scenario::resolved_text() const {
+  std::string out = "# cosearch scenario, every key resolved (defaults, file and overrides)\n";
+  std::string section;
+  for (const KeyDef& k : key_table()) {
+    if (!k.get) continue;  // shorthands
+    const auto dot = k.key.find('.');
+    const std::string sec = k.key.substr(0, dot);
+    if (sec != section) {
+      out += fmt::format("\n[{}]\n", sec);
+      section = sec;
+    }
+    out += fmt::format("{} = {}\n", k.key.substr(dot + 1), k.get(*this));
+  }
+  return out;
+}
+
+std::string Scenario::overrides_text() const {
+  std::string out;
+  for (const Override& o : overrides) out += fmt::format("{}{}={}", out.empty() ? "" : " ", o.key, o.value);
+  return out;
+}
+
+std::vector<KeyInfo> scenario_keys() {
+  std::vector<KeyInfo> out;
+  for (const KeyDef& k : key_table()) out.push_back({k.key, k.kind, k.help});
+  return out;
+}
+
+Override parse_override(std::string_view arg) {
+  std::string_view a = arg;
+  if (a.substr(0, 2) == "--") a.remove_prefix(2);
+  const auto eq = a.find('=');
+  if (eq == std::string_view::npos || eq == 0 || a.substr(0, eq).find('.') == std::string_view::npos) {
+    throw InputError("", std::string(arg), "", "expected an override --section.key=value");
+  }
+  return Override{std::string(trim(a.substr(0, eq))), std::string(trim(a.substr(eq + 1)))};
+}
+
+}  // namespace cosearch::scenarios

@@ -1,0 +1,102 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "des/trace_level.h"
+#include "mission/config.h"
+#include "radio/config.h"
+
+namespace cosearch::scenarios {
+
+/// [run]: what to run and how much to keep.
+struct RunConfig {
+  std::uint64_t seed = 1;
+  int episodes = 1;
+  des::TraceLevel trace = des::TraceLevel::kCycles;
+  std::string spectrum = "sweep-predict";  ///< channel policy (or a checkpoint path)
+  std::string search = "greedy";           ///< search policy (or a checkpoint path)
+};
+
+/// How the search observation shows the UAV's map (`learning.search_obs`).
+/// kMap: the LTPM as a map of p (the paper's o_i). kEgo (the default): the same LTPM seen
+/// from the UAV, as two windows of the work left, centred on its cell (see SearchTask).
+enum class SearchObs : std::uint8_t { kMap, kEgo };
+
+/// [learning]: the networks `cosearch train` builds (SPEC §5 and the paper's shapes).
+struct LearningConfig {
+  std::vector<int> spectrum_hidden{64, 64};  ///< actor 16-64-64-16, critic 48-64-64-1
+  /// Two 3x3 conv layers on the map, no pooling. The paper's 16, 32 learns no better over the
+  /// full schedule and takes 3.4x as long (README, Speed), so the light 8, 8 is the default.
+  std::vector<int> search_conv{8, 8};
+  std::vector<int> search_hidden{256, 128};  ///< then fully connected, actor 9 / critic 1 out
+  double spectrum_actor_lr = 5e-4;
+  double spectrum_critic_lr = 5e-4;
+  double search_actor_lr = 5e-4;
+  double search_critic_lr = 5e-3;
+  SearchObs search_obs = SearchObs::kEgo;  ///< kMap: the paper's layout (README, model notes)
+  /// Subtracted from the search reward per cycle (SPEC §5's optional time cost; 0: the
+  /// paper's reward). The default makes finishing sooner pay (README, model notes).
+  double search_time_cost = 0.003;
+};
+
+/// Where a key's value came from, for error messages ("paper.ini:14", "--jammer.count").
+struct KeyOrigin {
+  std::string where;
+  std::string value;
+};
+
+/// One `section.key=value` from the command line.
+struct Override {
+  std::string key;
+  std::string value;
+};
+
+/// A scenario: every parameter of SPEC as one value, read from an INI file, then overridden
+/// from the command line, then validated as a whole. Construct through load() or parse().
+///
+/// File format: `[section]` headers, `key = value` lines, `#` or `;` comments (whole lines, or
+/// after whitespace), blank lines. Every key is documented by `cosearch keys`; unknown keys,
+/// duplicate keys, malformed lines, values of the wrong type or out of range are InputErrors
+/// naming file:line, key and value.
+struct Scenario {
+  std::string path;  ///< as given ("" for a scenario made from text or defaults)
+  radio::RadioConfig radio;
+  mission::MissionConfig mission;
+  RunConfig run;
+  LearningConfig learning;
+  std::vector<Override> overrides;  ///< as applied, in order
+  std::map<std::string, KeyOrigin> origins;  ///< keys that were set, with where
+
+  /// Reads `path`, applies `overrides`, validates. Throws InputError.
+  static Scenario load(const std::string& path, const std::vector<Override>& overrides = {});
+  /// The same from text; `name` stands for the file in messages.
+  static Scenario parse(std::string_view text, const std::string& name,
+                        const std::vector<Override>& overrides = {});
+  /// SPEC defaults, with overrides.
+  static Scenario defaults(const std::vector<Override>& overrides = {});
+
+  /// Every key with its value, as a scenario file that load() reads back to the same scenario.
+  std::string resolved_text() const;
+  /// "key=value key=value" of the overrides.
+  std::string overrides_text() const;
+  /// The value of one key as text (throws InputError for an unknown key).
+  std::string get(std::string_view key) const;
+};
+
+/// One documented key: "radio.tx_power_dbm", its kind and one line of help.
+struct KeyInfo {
+  std::string key;
+  std::string kind;  ///< "real", "integer", "bool", "text", "list"
+  std::string help;
+};
+/// Every scenario key, in file order.
+std::vector<KeyInfo> scenario_keys();
+
+/// Parses a `--section.key=value` or `section.key=value` argument (InputError when malformed).
+Override parse_override(std::string_view arg);
+
+}  // namespace cosearch::scenarios

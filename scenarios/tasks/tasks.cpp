@@ -1,0 +1,287 @@
+#include "scenarios/tasks/tasks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <string_view>
+#include <utility>
+
+#include "des/random.h"
+
+namespace cosearch::scenarios {
+namespace {
+
+// Writes the metrics into `out` in place, so a caller that keeps its vector (the server asks
+// after every step) reuses the names' storage and allocates nothing after the first call.
+void assign_metrics(std::vector<learning::Metric>& out,
+                    std::initializer_list<std::pair<std::string_view, double>> metrics) {
+  out.resize(metrics.size());
+  std::size_t i = 0;
+  for (const auto& [name, value] : metrics) {
+    out[i].name.assign(name);
+    out[i].value = value;
+    ++i;
+  }
+}
+
+}  // namespace
+
+void ExternalChannelPolicy::choose(const radio::SlotContext& ctx, std::span<int> out) {
+  for (int i = 0; i < ctx.uav_count; ++i) {
+    out[static_cast<std::size_t>(i)] =
+        static_cast<std::size_t>(i) < channels_.size() ? channels_[static_cast<std::size_t>(i)]
+                                                       : radio::kNoChannel;
+  }
+}
+
+// ---- SpectrumTask ---------------------------------------------------------------------------
+
+SpectrumTask::SpectrumTask(const Scenario& scenario, int slots)
+    : scenario_{scenario},
+      n_{scenario.mission.uav.count},
+      m_{scenario.radio.channels},
+      slots_{slots} {
+  rssi_.assign(static_cast<std::size_t>(n_ * m_), 0.0f);
+  reset(scenario_.run.seed);
+}
+
+learning::TaskSpec SpectrumTask::spec() const {
+  learning::TaskSpec s;
+  s.num_agents = n_;
+  s.obs_dim = m_;
+  s.state_dim = n_ * m_;
+  s.num_actions = m_;
+  s.max_steps = slots_;
+  return s;
+}
+
+void SpectrumTask::reset(std::uint64_t seed) {
+  // A fresh kernel and engine per episode: every random stream of the episode (fading,
+  // jammer hops, positions, phases) then derives from `seed` alone.
+  const des::SeedTree seeds(seed);
+  engine_.reset();
+  kernel_ = std::make_unique<des::Kernel>(256);
+  engine_ = std::make_unique<radio::SlotEngine>(*kernel_, scenario_.radio,
+                                                static_cast<std::size_t>(n_), seeds);
+  engine_->set_policy(policy_);
+  des::Rng pos = seeds.stream("task.spectrum.positions");
+  std::vector<radio::UavPosition> p(static_cast<std::size_t>(n_));
+  for (auto& u : p) {
+    u = radio::UavPosition{pos.uniform(0, scenario_.mission.area.width_m),
+                           pos.uniform(0, scenario_.mission.area.height_m),
+                           scenario_.mission.uav.altitude_m};
+  }
+  engine_->set_uav_positions(p);
+  des::Rng phase_rng = seeds.stream("radio.jammer_phases");
+  const std::vector<int> phases = radio::jammer_start_channels(scenario_.radio, phase_rng);
+  engine_->start_jammers(kernel_->now(), phases);
+  const radio::SlotResult& idle = engine_->step_idle_slot();
+  for (std::size_t k = 0; k < rssi_.size(); ++k) {
+    rssi_[k] = static_cast<float>((idle.rssi_dbm[k] + 100.0) / 100.0);
+  }
+  step_ = 0;
+  rate_sum_ = free_sum_ = 0;
+  jammed_ = collided_ = switches_ = 0;
+}
+
+learning::StepOutcome SpectrumTask::step(std::span<const int> actions, std::span<float> rewards) {
+  policy_.set(actions);
+  const radio::SlotResult& r = engine_->step_slot();
+  const auto free = engine_->free_rate_bps();
+  const double penalty = scenario_.radio.switch_penalty;
+  for (std::size_t i = 0; i < r.uavs.size(); ++i) {
+    const radio::UavSlotResult& u = r.uavs[i];
+    const double rel = free[i] > 0 ? u.rate_bps / free[i] : 0.0;
+    // SPEC §5: r_i = (1 - varsigma_i) R_i; the first slot of an episode has no previous channel.
+    rewards[i] = static_cast<float>((u.switched && step_ > 0 ? 1.0 - penalty : 1.0) * rel);
+    rate_sum_ += u.rate_bps;
+    free_sum_ += free[i];
+    jammed_ += u.jammed;
+    collided_ += u.collided;
+    switches_ += (u.switched && step_ > 0);
+  }
+  for (std::size_t k = 0; k < rssi_.size(); ++k) {
+    rssi_[k] = static_cast<float>((r.rssi_dbm[k] + 100.0) / 100.0);
+  }
+  ++step_;
+  return learning::StepOutcome{false, step_ >= slots_};
+}
+
+void SpectrumTask::observation(int agent, std::span<float> out) const {
+  const auto row = rssi_.begin() + static_cast<std::ptrdiff_t>(agent * m_);
+  std::copy(row, row + m_, out.begin());
+}
+
+void SpectrumTask::action_mask(int /*agent*/, std::span<std::uint8_t> out) const {
+  std::fill(out.begin(), out.end(), std::uint8_t{1});
+}
+
+void SpectrumTask::state(std::span<float> out) const {
+  std::copy(rssi_.begin(), rssi_.end(), out.begin());
+}
+
+void SpectrumTask::episode_metrics(std::vector<learning::Metric>& out) const {
+  const double uav_slots = double(step_) * n_;
+  assign_metrics(out, {{"genie_fraction", free_sum_ > 0 ? rate_sum_ / free_sum_ : 0.0},
+         {"mean_sum_rate_mbps", step_ > 0 ? rate_sum_ / step_ / 1e6 : 0.0},
+         {"jammed_fraction", uav_slots > 0 ? double(jammed_) / uav_slots : 0.0},
+         {"collided_fraction", uav_slots > 0 ? double(collided_) / uav_slots : 0.0},
+         {"switches_per_slot", step_ > 0 ? double(switches_) / step_ : 0.0}});
+}
+
+// ---- SearchTask -----------------------------------------------------------------------------
+
+SearchTask::SearchTask(const Scenario& scenario)
+    : scenario_{scenario},
+      time_cost_{scenario.learning.search_time_cost},
+      reward_scale_{1.0},
+      kernel_{1024} {
+  mission_ = std::make_unique<mission::SearchMission>(kernel_, scenario_.mission, link_, policy_);
+  // A UAV's footprint holds |footprint| cells, each worth at most 1 of uncertainty: scale the
+  // team's drop so one full footprint of fresh information is worth about 1.
+  reward_scale_ = 1.0 / (double(scenario_.mission.uav.count) *
+                         double(std::max<std::size_t>(1, mission_->footprint().offsets.size())));
+  actions_.resize(static_cast<std::size_t>(scenario_.mission.uav.count));
+  reset(scenario_.run.seed);
+}
+
+learning::MapShape SearchTask::observation_map(const mission::Grid& grid, SearchObs obs) {
+  return learning::MapShape{grid.ny, grid.nx, obs == SearchObs::kEgo ? 2 : 1};
+}
+
+learning::MapShape SearchTask::state_map(const mission::Grid& grid, SearchObs obs, int uavs) {
+  return learning::MapShape{grid.ny, grid.nx, obs == SearchObs::kEgo ? 2 * uavs : 1};
+}
+
+int SearchTask::observation_size(const mission::Grid& grid, SearchObs obs) {
+  return observation_map(grid, obs).size() + 2 + mission::kHeadingCount;
+}
+
+learning::TaskSpec SearchTask::spec() const {
+  const mission::Grid& g = mission_->grid();
+  const int n = scenario_.mission.uav.count;
+  learning::TaskSpec s;
+  s.num_agents = n;
+  s.obs_dim = observation_size(g, scenario_.learning.search_obs);
+  s.state_map = state_map(g, scenario_.learning.search_obs, n);
+  s.state_dim = s.state_map.size() + n * (2 + mission::kHeadingCount);
+  s.num_actions = mission::kActionCount;
+  s.obs_map = observation_map(g, scenario_.learning.search_obs);
+  s.max_steps = scenario_.mission.max_cycles;
+  return s;
+}
+
+void SearchTask::reset(std::uint64_t seed) {
+  mission_->start_episode(des::SeedTree(seed));
+  mission_->run_cycle();  // cycle 0 sensed: the first decision's view
+}
+
+learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<float> rewards) {
+  for (std::size_t i = 0; i < actions_.size(); ++i) {
+    actions_[i] = static_cast<mission::Action>(actions[i]);
+  }
+  policy_.set_actions(actions_);
+  mission_->run_cycle();
+  const mission::CycleResult& r = mission_->last_result();
+  const auto reward = static_cast<float>(r.uncertainty_drop * reward_scale_ - time_cost_);
+  std::fill(rewards.begin(), rewards.end(), reward);
+  return learning::StepOutcome{r.terminated, r.truncated && !r.terminated};
+}
+
+namespace {
+
+// The ego view of `tpm` from `cell` into channels c0, c0 + 1 of an HWC map with `channels`
+// channels: window cell (row, col) sits at offset (col - cx, row - cy) from the UAV; the
+// coarse channel averages the 2 x 2 block at twice the offset, covering offsets -2c .. 2c + 1.
+// A cell shows the work left in it: 0 once resolved (or outside the area), else
+// 0.5 + u / 2, so that every unresolved cell stands out from the resolved ones (u alone
+// would not: a resolved filler cell has u = 0.053, a blob's corner cell 0.062).
+void write_ego_view(const mission::Grid& grid, const mission::TpmModel& model,
+                    const mission::Tpm& tpm, mission::Cell cell, int channels, int c0,
+                    std::span<float> out) {
+  const auto u = [&](int x, int y) {
+    const mission::Cell c{x, y};
+    if (!grid.contains(c)) return 0.0;
+    const double q = tpm.q[static_cast<std::size_t>(grid.index(c))];
+    return mission::is_resolved(q, model) ? 0.0 : 0.5 + 0.5 * mission::uncertainty(q, model);
+  };
+  const int cx = grid.nx / 2, cy = grid.ny / 2;
+  std::size_t o = static_cast<std::size_t>(c0);
+  for (int row = 0; row < grid.ny; ++row) {
+    for (int col = 0; col < grid.nx; ++col, o += static_cast<std::size_t>(channels)) {
+      const int dx = col - cx, dy = row - cy;
+      out[o] = static_cast<float>(u(cell.x + dx, cell.y + dy));
+      const int x0 = cell.x + 2 * dx, y0 = cell.y + 2 * dy;
+      out[o + 1] = static_cast<float>(
+          0.25 * (u(x0, y0) + u(x0 + 1, y0) + u(x0, y0 + 1) + u(x0 + 1, y0 + 1)));
+    }
+  }
+}
+
+// A UAV's cell (x / N_x, y / N_y) and last heading one-hot; returns the index after them.
+std::size_t write_pose(const mission::Grid& grid, const mission::UavState& uav, std::size_t o,
+                       std::span<float> out) {
+  out[o++] = static_cast<float>(uav.cell.x) / static_cast<float>(grid.nx);
+  out[o++] = static_cast<float>(uav.cell.y) / static_cast<float>(grid.ny);
+  for (int d = 0; d < mission::kHeadingCount; ++d) out[o++] = d == uav.last_heading ? 1.0f : 0.0f;
+  return o;
+}
+
+}  // namespace
+
+void SearchTask::write_observation(const mission::Grid& grid, const mission::TpmModel& model,
+                                   const mission::Tpm& ltpm, const mission::UavState& uav,
+                                   SearchObs obs, std::span<float> out) {
+  const std::size_t cells = ltpm.q.size();
+  if (obs == SearchObs::kMap) {
+    for (std::size_t k = 0; k < cells; ++k) {
+      out[k] = static_cast<float>(mission::probability_from_log_odds(ltpm.q[k]));
+    }
+  } else {
+    write_ego_view(grid, model, ltpm, uav.cell, 2, 0, out);
+  }
+  write_pose(grid, uav, static_cast<std::size_t>(observation_map(grid, obs).size()), out);
+}
+
+void SearchTask::observation(int agent, std::span<float> out) const {
+  const auto i = static_cast<std::size_t>(agent);
+  write_observation(mission_->grid(), mission_->model(), mission_->ltpms()[i], mission_->uavs()[i],
+                    scenario_.learning.search_obs, out);
+}
+
+void SearchTask::action_mask(int agent, std::span<std::uint8_t> out) const {
+  const mission::ActionMask mask = mission_->masks()[static_cast<std::size_t>(agent)];
+  for (int a = 0; a < mission::kActionCount; ++a) {
+    out[static_cast<std::size_t>(a)] = (mask.bits >> a) & 1u;
+  }
+}
+
+void SearchTask::state(std::span<float> out) const {
+  const mission::Grid& grid = mission_->grid();
+  const mission::Tpm& g = mission_->gtpm();
+  const auto& uavs = mission_->uavs();
+  if (scenario_.learning.search_obs == SearchObs::kMap) {
+    for (std::size_t k = 0; k < g.q.size(); ++k) {
+      out[k] = static_cast<float>(mission::probability_from_log_odds(g.q[k]));
+    }
+  } else {
+    const int channels = 2 * static_cast<int>(uavs.size());
+    for (std::size_t i = 0; i < uavs.size(); ++i) {
+      write_ego_view(grid, mission_->model(), g, uavs[i].cell, channels, 2 * static_cast<int>(i), out);
+    }
+  }
+  std::size_t o = static_cast<std::size_t>(state_map(grid, scenario_.learning.search_obs,
+                                                     static_cast<int>(uavs.size())).size());
+  for (const mission::UavState& u : uavs) o = write_pose(grid, u, o, out);
+}
+
+void SearchTask::episode_metrics(std::vector<learning::Metric>& out) const {
+  const mission::EpisodeSummary s = mission_->summary();
+  assign_metrics(out, {{"cycles", double(s.cycles)},
+         {"coverage", s.final_coverage},
+         {"completed", s.cycles_to_completion ? 1.0 : 0.0},
+         {"targets_found", double(s.targets_found)},
+         {"wrongly_cleared", double(s.targets_wrongly_cleared)}});
+}
+
+}  // namespace cosearch::scenarios

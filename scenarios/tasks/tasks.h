@@ -1,0 +1,113 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "des/kernel.h"
+#include "learning/task.h"
+#include "mission/policy.h"
+#include "mission/search_mission.h"
+#include "mission/upload_link.h"
+#include "radio/channel_policy.h"
+#include "radio/slot_engine.h"
+#include "scenarios/config/scenario.h"
+
+/// The learning tasks of SPEC §5 as learning::Task adapters over the same co-simulation
+/// components that `cosearch run` uses (the kernel, the radio slot engine, the search mission).
+namespace cosearch::scenarios {
+
+/// A channel policy whose choices are set from outside (the RL step).
+class ExternalChannelPolicy final : public radio::ChannelPolicy {
+ public:
+  void set(std::span<const int> channels) { channels_.assign(channels.begin(), channels.end()); }
+  void choose(const radio::SlotContext& ctx, std::span<int> out) override;
+  std::string_view name() const override { return "external"; }
+
+ private:
+  std::vector<int> channels_;
+};
+
+/// Spectrum collaboration (problem P2): one agent per UAV, one decision per slot.
+/// Observation: the RSSI of all M channels the UAV saw in the previous slot, (dBm + 100) / 100.
+/// State: every agent's observation, concatenated (paper Eq. 39). Action: a channel.
+/// Reward r_i = (1 - varsigma_i) R_i / R_free,i: the slot's rate as a fraction of the UAV's
+/// interference-free rate, less the switch penalty when it changed channel.
+/// Episode: `slots` slots (SPEC: 1000) with UAV positions drawn uniformly over the area at
+/// reset and held, jammer phases drawn per episode; the first observation is the RSSI of a
+/// slot in which no UAV transmitted. Episodes are truncated, never terminated.
+class SpectrumTask final : public learning::Task {
+ public:
+  SpectrumTask(const Scenario& scenario, int slots);
+  learning::TaskSpec spec() const override;
+  void reset(std::uint64_t seed) override;
+  learning::StepOutcome step(std::span<const int> actions, std::span<float> rewards) override;
+  void observation(int agent, std::span<float> out) const override;
+  void action_mask(int agent, std::span<std::uint8_t> out) const override;
+  void state(std::span<float> out) const override;
+  void episode_metrics(std::vector<learning::Metric>& out) const override;
+
+  radio::SlotEngine& engine() { return *engine_; }
+
+ private:
+  Scenario scenario_;
+  int n_, m_, slots_;
+  std::unique_ptr<des::Kernel> kernel_;
+  std::unique_ptr<radio::SlotEngine> engine_;
+  ExternalChannelPolicy policy_;
+  std::vector<float> rssi_;  // N x M, normalised
+  int step_ = 0;
+  double rate_sum_ = 0, free_sum_ = 0;
+  std::uint64_t jammed_ = 0, collided_ = 0, switches_ = 0;
+};
+
+/// Search collaboration (problem P3): one agent per UAV, one decision per search cycle, with
+/// perfect spectrum collaboration (the paper's training setting).
+/// Observation (`learning.search_obs`), then the UAV's cell (x / N_x, y / N_y) and its last
+/// heading one-hot (8):
+/// - map: the UAV's LTPM as a map of p (N_y x N_x x 1), the paper's o_i;
+/// - ego: the same LTPM seen from the UAV (N_y x N_x x 2): channel 0 the uncertainty
+///   u = exp(-k_q |Q|) of the cell at offset (col - N_x/2, row - N_y/2) from the UAV, channel 1
+///   the mean u of the 2 x 2 block at twice that offset, so the whole area is always in view;
+///   cells outside the area count 0.
+/// State: the GTPM, then every UAV's cell and last heading. The GTPM follows the observation:
+/// - map: a map of p (N_y x N_x x 1), the paper's GTPM*;
+/// - ego: every UAV's ego view of it, stacked (N_y x N_x x 2N; channels 2i, 2i + 1 are UAV i's),
+///   so the critics see each UAV's surroundings as its actor does. Action: 8 headings and
+/// hover under the SPEC §3 mask. Reward (shared): the drop in total uncertainty, scaled by
+/// 1 / (number of UAVs x cells per footprint), minus `learning.search_time_cost` per cycle.
+/// Terminated when
+/// every cell is resolved, truncated at the cycle limit.
+class SearchTask final : public learning::Task {
+ public:
+  explicit SearchTask(const Scenario& scenario);
+  learning::TaskSpec spec() const override;
+  void reset(std::uint64_t seed) override;
+  learning::StepOutcome step(std::span<const int> actions, std::span<float> rewards) override;
+  void observation(int agent, std::span<float> out) const override;
+  void action_mask(int agent, std::span<std::uint8_t> out) const override;
+  void state(std::span<float> out) const override;
+  void episode_metrics(std::vector<learning::Metric>& out) const override;
+
+  mission::SearchMission& mission() { return *mission_; }
+  /// The observation of a UAV with map `ltpm` at state `uav` (as observation()); out holds
+  /// observation_size(grid, obs) floats. Also what a learned search policy plays back.
+  static void write_observation(const mission::Grid& grid, const mission::TpmModel& model,
+                                const mission::Tpm& ltpm, const mission::UavState& uav,
+                                SearchObs obs, std::span<float> out);
+  static learning::MapShape observation_map(const mission::Grid& grid, SearchObs obs);
+  static int observation_size(const mission::Grid& grid, SearchObs obs);
+  static learning::MapShape state_map(const mission::Grid& grid, SearchObs obs, int uavs);
+
+ private:
+  Scenario scenario_;
+  double time_cost_, reward_scale_;
+  des::Kernel kernel_;
+  mission::PerfectUploadLink link_;
+  mission::ExternalSearchPolicy policy_;
+  std::unique_ptr<mission::SearchMission> mission_;
+  std::vector<mission::Action> actions_;
+};
+
+}  // namespace cosearch::scenarios

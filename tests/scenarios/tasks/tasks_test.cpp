@@ -1,0 +1,275 @@
+#include "scenarios/tasks/tasks.h"
+
+#include <cmath>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "des/random.h"
+
+namespace cosearch::scenarios {
+namespace {
+
+TEST(SpectrumTask, ShapesFollowTheScenario) {
+  SpectrumTask t(Scenario::defaults(), 1000);
+  const learning::TaskSpec s = t.spec();
+  EXPECT_EQ(s.num_agents, 3);
+  EXPECT_EQ(s.obs_dim, 16);    // RSSI of M channels
+  EXPECT_EQ(s.state_dim, 48);  // every agent's observation (paper Eq. 39)
+  EXPECT_EQ(s.num_actions, 16);
+  EXPECT_EQ(s.max_steps, 1000);
+}
+
+TEST(SpectrumTask, FirstObservationIsAnIdleSlot) {
+  // Nobody transmitted: only the three jammers stand above the noise floor, (dBm+100)/100 = 0
+  // at the noise floor and > 0.3 (30 dB) on a jammed channel (SPEC §4).
+  SpectrumTask t(Scenario::defaults(), 1000);
+  t.reset(42);
+  std::vector<float> obs(16);
+  for (int a = 0; a < 3; ++a) {
+    t.observation(a, obs);
+    int hot = 0;
+    for (float v : obs) {
+      if (v > 0.3f) {
+        ++hot;
+      } else {
+        EXPECT_NEAR(v, 0.0f, 1e-3f);
+      }
+    }
+    EXPECT_GE(hot, 1);
+    EXPECT_LE(hot, 3);  // jammers may share a channel
+  }
+}
+
+TEST(SpectrumTask, RewardIsRelativeRateLessTheSwitchPenalty) {
+  SpectrumTask t(Scenario::defaults(), 1000);
+  t.reset(7);
+  std::vector<float> r(3);
+  std::vector<int> a = {0, 5, 10};
+  t.step(a, r);
+  const auto& slot = t.engine().last_slot();
+  for (std::size_t i = 0; i < 3; ++i) {
+    // A UAV alone on an unjammed channel gets exactly its interference-free rate: reward 1.
+    // The first slot has no previous channel, so no penalty.
+    if (slot.uavs[i].jammed) {
+      EXPECT_LT(r[i], 1e-3f);
+    } else {
+      EXPECT_FLOAT_EQ(r[i], 1.0f);
+    }
+  }
+  a = {1, 5, 10};  // UAV 0 switches: (1 - 0.1) x its relative rate
+  t.step(a, r);
+  const auto& s2 = t.engine().last_slot();
+  EXPECT_TRUE(s2.uavs[0].switched);
+  if (!s2.uavs[0].jammed) {
+    EXPECT_FLOAT_EQ(r[0], 0.9f);
+  }
+  if (!s2.uavs[1].jammed) {
+    EXPECT_FLOAT_EQ(r[1], 1.0f);
+  }
+  // Two UAVs on one channel at different distances: both below 1.
+  a = {3, 3, 12};
+  t.step(a, r);
+  const auto& s3 = t.engine().last_slot();
+  if (!s3.uavs[0].jammed && !s3.uavs[1].jammed) {
+    EXPECT_TRUE(s3.uavs[0].collided);
+    EXPECT_LT(r[0] + r[1], 2.0f * 0.9f);
+  }
+}
+
+TEST(SpectrumTask, TruncatesAfterTheSlotBudgetAndReportsTheGenieFraction) {
+  SpectrumTask t(Scenario::defaults(), 20);
+  t.reset(3);
+  std::vector<float> r(3);
+  std::vector<int> a = {0, 1, 2};
+  learning::StepOutcome o;
+  for (int k = 0; k < 20; ++k) {
+    o = t.step(a, r);
+    EXPECT_FALSE(o.terminated);
+    EXPECT_EQ(o.truncated, k == 19);
+  }
+  std::vector<learning::Metric> m;
+  t.episode_metrics(m);
+  ASSERT_FALSE(m.empty());
+  EXPECT_EQ(m[0].name, "genie_fraction");
+  // Fixed channels against 3 jammers sweeping 16 channels: each UAV is jammed in about
+  // 3/16 of the slots, so the fraction is near 1 - 3/16 = 0.81.
+  EXPECT_GT(m[0].value, 0.6);
+  EXPECT_LT(m[0].value, 0.95);
+}
+
+TEST(SpectrumTask, ResetWithTheSameSeedReplaysTheEpisode) {
+  SpectrumTask t(Scenario::defaults(), 50);
+  auto roll = [&](std::uint64_t seed) {
+    t.reset(seed);
+    std::vector<float> r(3), all;
+    des::Rng rng(1);
+    for (int k = 0; k < 50; ++k) {
+      std::vector<int> a = {int(rng.uniform_int(16)), int(rng.uniform_int(16)), int(rng.uniform_int(16))};
+      t.step(a, r);
+      all.insert(all.end(), r.begin(), r.end());
+    }
+    return all;
+  };
+  EXPECT_EQ(roll(9), roll(9));
+  EXPECT_NE(roll(9), roll(10));
+}
+
+TEST(SearchTask, ShapesMasksAndSharedReward) {
+  SearchTask t(Scenario::defaults({{"learning.search_obs", "map"}}));  // the paper's layout
+  const learning::TaskSpec s = t.spec();
+  EXPECT_EQ(s.num_agents, 3);
+  EXPECT_EQ(s.obs_dim, 625 + 2 + 8);
+  EXPECT_EQ(s.state_dim, 625 + 3 * 10);
+  EXPECT_EQ(s.num_actions, 9);
+  EXPECT_EQ(s.obs_map, (learning::MapShape{25, 25, 1}));
+  t.reset(5);
+  // At the start every in-grid heading is allowed: from (0,0) that is E, NE, N; hover is not.
+  std::vector<std::uint8_t> mask(9);
+  t.action_mask(0, mask);
+  EXPECT_EQ(mask, (std::vector<std::uint8_t>{1, 1, 1, 0, 0, 0, 0, 0, 0}));
+  std::vector<float> obs(static_cast<std::size_t>(s.obs_dim));
+  t.observation(1, obs);
+  EXPECT_FLOAT_EQ(obs[625], 12.0f / 25.0f);  // UAV 1 starts at (12, 0)
+  EXPECT_FLOAT_EQ(obs[626], 0.0f);
+  EXPECT_FLOAT_EQ(obs[627 + 2], 1.0f);  // heading north
+}
+
+TEST(SearchTask, EgoObservationCentresTwoWindowsOfTheWorkLeftOnTheUav) {
+  // 5 x 5 grid of resolved filler cells at eta_0 (Q = ln 19, u = 1/19: shown as 0) with two
+  // unresolved cells, shown as 0.5 + u / 2: (3, 2) at Q = 0 (u = 1, shown 1) and (1, 2) at
+  // Q = 2 (shown 0.5 + e^-2 / 2 = 0.567668). The UAV at (1, 1): the window centre is (2, 2),
+  // so (3, 2) sits at offset (+2, +1), fine window (row 3, col 4), and (1, 2) at (0, +1),
+  // (row 3, col 2). The coarse block at twice offset (dx, dy) covers x 1 + 2dx .. 2 + 2dx:
+  // (3, 2) falls in the block of (1, 0), window (row 2, col 3), a mean of 1/4; (1, 2) in the
+  // block of (0, 0), window (row 2, col 2), 0.567668 / 4 = 0.141917.
+  const mission::Grid g{5, 5};
+  const mission::TpmModel model = mission::make_tpm_model({}, {});  // eta_0 0.05, eta_1 0.95
+  mission::Tpm ltpm;
+  ltpm.q.assign(25, std::log(19.0));
+  ltpm.q[static_cast<std::size_t>(g.index({3, 2}))] = 0.0;
+  ltpm.q[static_cast<std::size_t>(g.index({1, 2}))] = 2.0;
+  mission::UavState uav;
+  uav.cell = {1, 1};
+  uav.last_heading = 5;
+  EXPECT_EQ(SearchTask::observation_map(g, SearchObs::kEgo), (learning::MapShape{5, 5, 2}));
+  ASSERT_EQ(SearchTask::observation_size(g, SearchObs::kEgo), 50 + 2 + 8);
+  std::vector<float> obs(60, -1.0f);
+  SearchTask::write_observation(g, model, ltpm, uav, SearchObs::kEgo, obs);
+  const auto fine = [](int row, int col) {
+    return row == 3 && col == 4 ? 1.0f : row == 3 && col == 2 ? 0.567668f : 0.0f;
+  };
+  const auto coarse = [](int row, int col) {
+    return row == 2 && col == 3 ? 0.25f : row == 2 && col == 2 ? 0.141917f : 0.0f;
+  };
+  for (int row = 0; row < 5; ++row) {
+    for (int col = 0; col < 5; ++col) {
+      const auto k = static_cast<std::size_t>((row * 5 + col) * 2);
+      EXPECT_NEAR(obs[k], fine(row, col), 1e-6f) << row << "," << col;
+      EXPECT_NEAR(obs[k + 1], coarse(row, col), 1e-6f) << row << "," << col;
+    }
+  }
+  EXPECT_FLOAT_EQ(obs[50], 1.0f / 5.0f);
+  EXPECT_FLOAT_EQ(obs[51], 1.0f / 5.0f);
+  for (int d = 0; d < 8; ++d) EXPECT_EQ(obs[52 + static_cast<std::size_t>(d)], d == 5 ? 1.0f : 0.0f);
+  // The map layout of the same UAV: p = 1/2 at the Q = 0 cell, the heading after the map.
+  ASSERT_EQ(SearchTask::observation_size(g, SearchObs::kMap), 25 + 2 + 8);
+  SearchTask::write_observation(g, model, ltpm, uav, SearchObs::kMap, obs);
+  EXPECT_FLOAT_EQ(obs[static_cast<std::size_t>(g.index({3, 2}))], 0.5f);
+  EXPECT_FLOAT_EQ(obs[25], 1.0f / 5.0f);
+  EXPECT_EQ(obs[27 + 5], 1.0f);
+}
+
+TEST(SearchTask, EgoSpecIsTheDefault) {
+  SearchTask t(Scenario::defaults());
+  const learning::TaskSpec s = t.spec();
+  EXPECT_EQ(s.obs_dim, 2 * 625 + 2 + 8);
+  EXPECT_EQ(s.obs_map, (learning::MapShape{25, 25, 2}));
+  EXPECT_EQ(s.state_map, (learning::MapShape{25, 25, 6}));  // every UAV's ego view
+  EXPECT_EQ(s.state_dim, 6 * 625 + 3 * 10);
+  t.reset(5);
+  std::vector<float> obs(static_cast<std::size_t>(s.obs_dim));
+  t.observation(0, obs);
+  // UAV 0 at (0, 0): the window's left columns and bottom rows lie outside the area.
+  EXPECT_EQ(obs[0], 0.0f);
+  EXPECT_FLOAT_EQ(obs[1250], 0.0f);  // x / N_x
+}
+
+TEST(SearchTask, EgoStateStacksEveryUavsViewOfTheFusedMap) {
+  // With perfect uploads every LTPM equals the GTPM after the broadcast, so channels 2i and
+  // 2i + 1 of the state are UAV i's observation, and the poses follow the map.
+  SearchTask t(Scenario::defaults());
+  const learning::TaskSpec s = t.spec();
+  t.reset(5);
+  std::vector<float> r(3);
+  t.step(std::vector<int>{1, 2, 3}, r);
+  std::vector<float> state(static_cast<std::size_t>(s.state_dim));
+  t.state(state);
+  std::vector<float> obs(static_cast<std::size_t>(s.obs_dim));
+  int nonzero = 0;
+  for (int i = 0; i < 3; ++i) {
+    t.observation(i, obs);
+    for (std::size_t k = 0; k < 625; ++k) {
+      ASSERT_EQ(state[k * 6 + 2 * static_cast<std::size_t>(i)], obs[2 * k]) << i << " " << k;
+      ASSERT_EQ(state[k * 6 + 2 * static_cast<std::size_t>(i) + 1], obs[2 * k + 1]) << i << " " << k;
+      nonzero += obs[2 * k] > 0;
+    }
+    for (std::size_t k = 0; k < 10; ++k) {
+      EXPECT_EQ(state[3750 + 10 * static_cast<std::size_t>(i) + k], obs[1250 + k]) << i << " " << k;
+    }
+  }
+  EXPECT_GT(nonzero, 100);  // the blobs show: about 135 unresolved cells, seen three times
+}
+
+TEST(SearchTask, RandomMaskedActionsEndTheEpisodeWithTheRightFlag) {
+  Scenario sc = Scenario::defaults({{"run.max_cycles", "40"}, {"learning.search_time_cost", "0"}});
+  SearchTask t(sc);
+  t.reset(11);
+  des::Rng rng(2);
+  std::vector<std::uint8_t> mask(9);
+  std::vector<float> r(3);
+  std::vector<int> a(3);
+  learning::StepOutcome o;
+  int steps = 0;
+  double total = 0;
+  do {
+    for (int i = 0; i < 3; ++i) {
+      t.action_mask(i, mask);
+      std::vector<int> allowed;
+      for (int k = 0; k < 9; ++k) if (mask[static_cast<std::size_t>(k)]) allowed.push_back(k);
+      a[static_cast<std::size_t>(i)] = allowed[rng.uniform_int(allowed.size())];
+    }
+    o = t.step(a, r);
+    EXPECT_EQ(r[0], r[1]);  // the reward is shared
+    total += r[0];
+    ++steps;
+  } while (!o.done() && steps < 100);
+  // A random walk does not finish the paper's search in 40 cycles (SPEC §6: ~290).
+  EXPECT_TRUE(o.truncated);
+  EXPECT_FALSE(o.terminated);
+  EXPECT_GT(total, 0.0);
+  std::vector<learning::Metric> m;
+  t.episode_metrics(m);
+  EXPECT_EQ(m[0].name, "cycles");
+  EXPECT_EQ(m[0].value, 40.0);
+}
+
+TEST(SearchTask, TimeCostIsSubtractedFromEveryCycle) {
+  // The same episode (seed, actions) with and without the cost: each reward drops by it.
+  auto rewards = [](const char* cost) {
+    SearchTask t(Scenario::defaults({{"learning.search_time_cost", cost}}));
+    t.reset(3);
+    std::vector<float> r(3), all;
+    for (int k = 0; k < 5; ++k) {
+      t.step(std::vector<int>{2, 2, 2}, r);  // north, allowed from every start cell
+      all.push_back(r[0]);
+    }
+    return all;
+  };
+  const std::vector<float> free = rewards("0"), taxed = rewards("0.25");
+  ASSERT_EQ(free.size(), taxed.size());
+  for (std::size_t k = 0; k < free.size(); ++k) EXPECT_FLOAT_EQ(taxed[k], free[k] - 0.25f) << k;
+}
+
+}  // namespace
+}  // namespace cosearch::scenarios

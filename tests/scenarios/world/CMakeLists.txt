@@ -1,0 +1,1 @@
+cosearch_add_test(scenarios/world world)
