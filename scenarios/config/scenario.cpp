@@ -149,251 +149,280 @@ std::string cells_text(const std::vector<mission::Cell>& cells) {
   return out;
 }
 
+void add_area_keys(std::vector<KeyDef>& t) {
+  t.push_back(KeyDef{"area.size_m", "real", "side of a square area (sets width_m and height_m)",
+                     [](Scenario& s, std::string_view v) {
+                       s.mission.area.width_m = s.mission.area.height_m = to_real(v, "metres");
+                     },
+                     nullptr});
+  t.push_back(COSEARCH_REAL("area.width_m", mission.area.width_m, "metres", "area extent along x"));
+  t.push_back(COSEARCH_REAL("area.height_m", mission.area.height_m, "metres", "area extent along y"));
+  t.push_back(COSEARCH_REAL("area.cell_m", mission.area.cell_m, "metres",
+                            "grid cell side L = distance flown in one search cycle"));
+}
+
+void add_uav_keys(std::vector<KeyDef>& t) {
+  t.push_back(COSEARCH_INT("uav.count", mission.uav.count, "number of UAVs N"));
+  t.push_back(COSEARCH_REAL("uav.altitude_m", mission.uav.altitude_m, "metres", "altitude H"));
+  t.push_back(COSEARCH_REAL("uav.speed_mps", mission.uav.speed_mps, "m/s", "speed v"));
+  t.push_back(KeyDef{"uav.start_cells", "list",
+                     "start cells \"x,y; x,y; ...\" (empty: spread along the south edge)",
+                     [](Scenario& s, std::string_view v) {
+                       s.mission.uav.start_cells = to_pairs<mission::Cell>(
+                           v, [](std::string_view x, std::string_view y) {
+                             return mission::Cell{to_int(x), to_int(y)};
+                           });
+                     },
+                     [](const Scenario& s) { return cells_text(s.mission.uav.start_cells); }});
+  t.push_back(COSEARCH_INT("uav.start_heading", mission.uav.start_heading,
+                           "initial heading 0..7 counter-clockwise from east (2 = north)"));
+}
+
+void add_sensor_keys(std::vector<KeyDef>& t) {
+  t.push_back(COSEARCH_REAL("sensor.radius_m", mission.sensor.radius_m, "metres",
+                            "detection radius r_c (horizontal)"));
+  t.push_back(COSEARCH_REAL("sensor.p_d", mission.sensor.p_d, "", "detection probability P_d"));
+  t.push_back(COSEARCH_REAL("sensor.p_f", mission.sensor.p_f, "", "false-alarm probability P_f"));
+}
+
+void add_tpm_keys(std::vector<KeyDef>& t) {
+  t.push_back(COSEARCH_REAL("tpm.eta_0", mission.tpm.eta_0, "", "absence threshold"));
+  t.push_back(COSEARCH_REAL("tpm.eta_1", mission.tpm.eta_1, "", "presence threshold"));
+  t.push_back(COSEARCH_REAL("tpm.q_clamp", mission.tpm.q_clamp, "", "log-odds bound |Q|"));
+  t.push_back(COSEARCH_REAL("tpm.k_q", mission.tpm.k_q, "", "uncertainty exp(-k_q |Q|)"));
+  t.push_back(COSEARCH_REAL("tpm.sigma_0_cells", mission.tpm.sigma_0_cells, "cells",
+                            "prior spread along x (Eq. 47)"));
+  t.push_back(COSEARCH_REAL("tpm.sigma_1_cells", mission.tpm.sigma_1_cells, "cells",
+                            "prior spread along y (Eq. 47)"));
+  t.push_back(COSEARCH_INT("tpm.targets", mission.tpm.targets, "stationary targets"));
+  t.push_back(COSEARCH_INT("tpm.min_target_separation", mission.tpm.min_target_separation,
+                           "Chebyshev distance between targets, cells"));
+  t.push_back(COSEARCH_BOOL("tpm.targets_on_border", mission.tpm.targets_on_border,
+                            "allow targets on border cells"));
+  t.push_back(COSEARCH_REAL("tpm.prior_error_sigma", mission.tpm.prior_error_sigma, "cells",
+                            "Gaussian error of the prior centres"));
+  t.push_back(KeyDef{"tpm.layout_seed", "integer",
+                     "empty: a new target layout per episode; a seed: every episode searches "
+                     "the layout drawn from it (the paper's fixed training environment)",
+                     [](Scenario& s, std::string_view v) {
+                       if (trim(v).empty()) s.mission.tpm.layout_seed.reset(); else s.mission.tpm.layout_seed = to_uint64(v);
+                     },
+                     [](const Scenario& s) {
+                       return s.mission.tpm.layout_seed ? fmt::format("{}", *s.mission.tpm.layout_seed) : std::string();
+                     }});
+  t.push_back(COSEARCH_BOOL("tpm.freeze_resolved", mission.tpm.freeze_resolved,
+                            "resolved cells take no further updates"));
+  t.push_back(COSEARCH_BOOL("tpm.retain_unsent_updates", mission.tpm.retain_unsent_updates,
+                            "a failed upload's increments wait for the next upload"));
+}
+
+void add_timing_keys(std::vector<KeyDef>& t) {
+  t.push_back(COSEARCH_REAL("timing.cycle_s", mission.timing.cycle_s, "seconds",
+                            "search decision cycle T_S"));
+  t.push_back(COSEARCH_REAL("timing.sense_offset_s", mission.timing.sense_offset_s, "seconds",
+                            "T1 sense, after the cycle start"));
+  t.push_back(COSEARCH_REAL("timing.upload_offset_s", mission.timing.upload_offset_s, "seconds",
+                            "T2 upload window start"));
+  t.push_back(COSEARCH_REAL("timing.fuse_offset_s", mission.timing.fuse_offset_s, "seconds",
+                            "T3 fusion at the GCS"));
+  t.push_back(COSEARCH_REAL("timing.broadcast_offset_s", mission.timing.broadcast_offset_s,
+                            "seconds", "T4 broadcast of the GTPM"));
+  t.push_back(COSEARCH_REAL("timing.decide_offset_s", mission.timing.decide_offset_s, "seconds",
+                            "heading decision and move"));
+}
+
+void add_radio_keys(std::vector<KeyDef>& t) {
+  t.push_back(COSEARCH_INT("radio.channels", radio.channels, "channels M"));
+  t.push_back(COSEARCH_REAL("radio.carrier_hz", radio.carrier_hz, "Hz", "carrier f_c"));
+  t.push_back(COSEARCH_REAL("radio.bandwidth_hz", radio.bandwidth_hz, "Hz", "channel bandwidth B"));
+  t.push_back(COSEARCH_REAL("radio.tx_power_dbm", radio.tx_power_dbm, "dBm", "UAV power P_u"));
+  t.push_back(COSEARCH_REAL("radio.noise_psd_dbm_per_mhz", radio.noise_psd_dbm_per_mhz,
+                            "dBm/MHz", "noise power spectral density sigma^2"));
+  t.push_back(COSEARCH_REAL("radio.b1", radio.b1, "", "LoS S-curve slope b"));
+  t.push_back(COSEARCH_REAL("radio.b2", radio.b2, "", "LoS S-curve offset a"));
+  t.push_back(COSEARCH_REAL("radio.los_excess_db", radio.los_excess_db, "dB", "LoS excess loss"));
+  t.push_back(COSEARCH_REAL("radio.nlos_excess_db", radio.nlos_excess_db, "dB",
+                            "NLoS excess loss psi_NLoS"));
+  t.push_back(KeyDef{
+      "radio.environment", "text",
+      "air-to-ground constants: paper, suburban, urban, dense_urban, high_rise",
+      [](Scenario& s, std::string_view v) {
+        auto e = radio::parse_environment(trim(v));
+        if (!e) throw BadValue{"expected one of " + enum_choices({radio::Environment::kPaper, radio::Environment::kSuburban, radio::Environment::kUrban, radio::Environment::kDenseUrban, radio::Environment::kHighRise})};
+        s.radio.environment = *e;
+      },
+      [](const Scenario& s) { return std::string(radio::to_string(s.radio.environment)); }});
+  t.push_back(KeyDef{"radio.loss_average", "text",
+                     "mean path loss averaged in dB (the paper) or linear powers",
+                     [](Scenario& s, std::string_view v) {
+                       auto e = radio::parse_loss_average(trim(v));
+                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::LossAverage::kDb, radio::LossAverage::kLinear})};
+                       s.radio.loss_average = *e;
+                     },
+                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.loss_average)); }});
+  t.push_back(KeyDef{"radio.rssi_model", "text", "RSSI seen by a UAV: gcs (the paper) or uav",
+                     [](Scenario& s, std::string_view v) {
+                       auto e = radio::parse_rssi_model(trim(v));
+                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::RssiModel::kGcs, radio::RssiModel::kUav})};
+                       s.radio.rssi_model = *e;
+                     },
+                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.rssi_model)); }});
+  t.push_back(COSEARCH_REAL("radio.tau_0", radio.tau_0, "", "upload success threshold (relative)"));
+  t.push_back(COSEARCH_REAL("radio.switch_penalty", radio.switch_penalty, "",
+                            "channel-switch penalty varsigma_0"));
+  t.push_back(COSEARCH_REAL("radio.slot_s", radio.slot_s, "seconds", "spectrum slot length"));
+  t.push_back(COSEARCH_INT("radio.upload_slots", radio.upload_slots,
+                           "spectrum slots N_c in the upload window T2"));
+  t.push_back(KeyDef{"radio.gcs_x_m", "real", "GCS position x (empty: the area centre)",
+                     [](Scenario& s, std::string_view v) {
+                       if (trim(v).empty()) s.radio.gcs_x_m.reset(); else s.radio.gcs_x_m = to_real(v, "metres");
+                     },
+                     [](const Scenario& s) { return s.radio.gcs_x_m ? fmt_real(*s.radio.gcs_x_m) : std::string(); }});
+  t.push_back(KeyDef{"radio.gcs_y_m", "real", "GCS position y (empty: the area centre)",
+                     [](Scenario& s, std::string_view v) {
+                       if (trim(v).empty()) s.radio.gcs_y_m.reset(); else s.radio.gcs_y_m = to_real(v, "metres");
+                     },
+                     [](const Scenario& s) { return s.radio.gcs_y_m ? fmt_real(*s.radio.gcs_y_m) : std::string(); }});
+}
+
+void add_jammer_keys(std::vector<KeyDef>& t) {
+  t.push_back(COSEARCH_INT("jammer.count", radio.jammer.count, "ground jammers"));
+  t.push_back(KeyDef{"jammer.pattern", "text", "sweep (the paper), random or reactive",
+                     [](Scenario& s, std::string_view v) {
+                       auto e = radio::parse_jammer_pattern(trim(v));
+                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::JammerPattern::kSweep, radio::JammerPattern::kRandom, radio::JammerPattern::kReactive})};
+                       s.radio.jammer.pattern = *e;
+                     },
+                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.pattern)); }});
+  t.push_back(COSEARCH_REAL("jammer.power_dbm", radio.jammer.power_dbm, "dBm", "jammer power P_J"));
+  t.push_back(COSEARCH_REAL("jammer.dwell_slots", radio.jammer.dwell_slots, "slots",
+                            "time on one channel"));
+  t.push_back(COSEARCH_REAL("jammer.hop_offset_slots", radio.jammer.hop_offset_slots, "slots",
+                            "hop phase offset against the slot clock"));
+  t.push_back(KeyDef{"jammer.direction", "text", "sweep direction: up or down",
+                     [](Scenario& s, std::string_view v) {
+                       auto e = radio::parse_sweep_direction(trim(v));
+                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::SweepDirection::kUp, radio::SweepDirection::kDown})};
+                       s.radio.jammer.direction = *e;
+                     },
+                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.direction)); }});
+  t.push_back(KeyDef{"jammer.phase", "text",
+                     "start channels: random (from the seed), aligned, spread or explicit",
+                     [](Scenario& s, std::string_view v) {
+                       auto e = radio::parse_jammer_phase(trim(v));
+                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::JammerPhase::kRandom, radio::JammerPhase::kAligned, radio::JammerPhase::kSpread, radio::JammerPhase::kExplicit})};
+                       s.radio.jammer.phase = *e;
+                     },
+                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.phase)); }});
+  t.push_back(KeyDef{"jammer.start_channels", "list",
+                     "with phase = explicit: one start channel per jammer, \"3, 7, 11\"",
+                     [](Scenario& s, std::string_view v) {
+                       s.radio.jammer.start_channels.clear();
+                       for (auto item : split(v, ',')) s.radio.jammer.start_channels.push_back(to_int(item));
+                     },
+                     [](const Scenario& s) { return fmt::format("{}", fmt::join(s.radio.jammer.start_channels, ", ")); }});
+  t.push_back(KeyDef{"jammer.positions_m", "list",
+                     "jammer ground positions \"x,y; x,y\" (empty: drawn from the seed)",
+                     [](Scenario& s, std::string_view v) {
+                       s.radio.jammer.positions_m = to_pairs<radio::Point>(
+                           v, [](std::string_view x, std::string_view y) {
+                             return radio::Point{to_real(x, "metres"), to_real(y, "metres")};
+                           });
+                     },
+                     [](const Scenario& s) {
+                       std::string out;
+                       for (const auto& p : s.radio.jammer.positions_m) {
+                         out += fmt::format("{}{},{}", out.empty() ? "" : "; ", p.x_m, p.y_m);
+                       }
+                       return out;
+                     }});
+  t.push_back(COSEARCH_REAL("jammer.min_gcs_distance_m", radio.jammer.min_gcs_distance_m,
+                            "metres", "drawn jammers stand at least this far from the GCS"));
+  t.push_back(COSEARCH_INT("jammer.reactive_window_slots", radio.jammer.reactive_window_slots,
+                           "reactive jammer: slots of channel use it looks back on"));
+  t.push_back(COSEARCH_BOOL("jammer.fading", radio.jammer.fading,
+                            "Exp(1) small-scale fading on the jammer-to-GCS link"));
+}
+
+void add_learning_keys(std::vector<KeyDef>& t) {
+  auto int_list = [](std::vector<int> LearningConfig::*field, const char* key, const char* help) {
+    return KeyDef{key, "list", help,
+                  [field](Scenario& s, std::string_view v) {
+                    std::vector<int> out;
+                    for (auto item : split(v, ',')) {
+                      const int n = to_int(item);
+                      if (n < 1 || n > 65536) throw BadValue{"expected positive layer widths, \"64, 64\""};
+                      out.push_back(n);
+                    }
+                    s.learning.*field = std::move(out);
+                  },
+                  [field](const Scenario& s) { return fmt::format("{}", fmt::join(s.learning.*field, ", ")); }};
+  };
+  t.push_back(int_list(&LearningConfig::spectrum_hidden, "learning.spectrum_hidden",
+                       "spectrum actor and critic hidden widths"));
+  t.push_back(int_list(&LearningConfig::search_conv, "learning.search_conv",
+                       "search nets: 3x3 conv channels on the map (empty: none)"));
+  t.push_back(int_list(&LearningConfig::search_hidden, "learning.search_hidden",
+                       "search nets: hidden widths after the map"));
+  t.push_back(KeyDef{"learning.search_obs", "text",
+                     "search observation: ego (windows of the work left centred on the UAV) "
+                     "or map (the LTPM as p, the paper's)",
+                     [](Scenario& s, std::string_view v) {
+                       const std::string_view w = trim(v);
+                       if (w == "map") {
+                         s.learning.search_obs = SearchObs::kMap;
+                       } else if (w == "ego") {
+                         s.learning.search_obs = SearchObs::kEgo;
+                       } else {
+                         throw BadValue{"expected one of map, ego"};
+                       }
+                     },
+                     [](const Scenario& s) {
+                       return std::string(s.learning.search_obs == SearchObs::kEgo ? "ego" : "map");
+                     }});
+  t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
+                            "search reward cost per cycle (SPEC §5's optional time cost)"));
+  t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
+  t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
+  t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));
+  t.push_back(COSEARCH_REAL("learning.search_critic_lr", learning.search_critic_lr, "", "Adam learning rate"));
+}
+
+void add_run_keys(std::vector<KeyDef>& t) {
+  t.push_back(KeyDef{"run.seed", "integer", "the scenario seed: every random stream derives from it",
+                     [](Scenario& s, std::string_view v) { s.run.seed = to_uint64(v); },
+                     [](const Scenario& s) { return fmt::format("{}", s.run.seed); }});
+  t.push_back(COSEARCH_INT("run.episodes", run.episodes, "episodes to run"));
+  t.push_back(COSEARCH_INT("run.max_cycles", mission.max_cycles, "search cycle limit per episode"));
+  t.push_back(KeyDef{"run.trace", "text", "what to store: summary, cycles or full",
+                     [](Scenario& s, std::string_view v) {
+                       auto l = des::trace_level_from_name(trim(v));
+                       if (!l) throw BadValue{"expected one of summary, cycles, full"};
+                       s.run.trace = *l;
+                     },
+                     [](const Scenario& s) { return std::string(des::trace_level_name(s.run.trace)); }});
+  t.push_back(KeyDef{"run.spectrum", "text", "channel policy name or checkpoint file",
+                     [](Scenario& s, std::string_view v) { s.run.spectrum = std::string(trim(v)); },
+                     [](const Scenario& s) { return s.run.spectrum; }});
+  t.push_back(KeyDef{"run.search", "text", "search policy name or checkpoint file",
+                     [](Scenario& s, std::string_view v) { s.run.search = std::string(trim(v)); },
+                     [](const Scenario& s) { return s.run.search; }});
+}
+
+// One table per section ([area], [uav], ...); `cosearch keys` and the resolved scenario text
+// list the keys in this order.
 const std::vector<KeyDef>& key_table() {
   static const std::vector<KeyDef> table = [] {
     std::vector<KeyDef> t;
-    // [area]
-    t.push_back(KeyDef{"area.size_m", "real", "side of a square area (sets width_m and height_m)",
-                       [](Scenario& s, std::string_view v) {
-                         s.mission.area.width_m = s.mission.area.height_m = to_real(v, "metres");
-                       },
-                       nullptr});
-    t.push_back(COSEARCH_REAL("area.width_m", mission.area.width_m, "metres", "area extent along x"));
-    t.push_back(COSEARCH_REAL("area.height_m", mission.area.height_m, "metres", "area extent along y"));
-    t.push_back(COSEARCH_REAL("area.cell_m", mission.area.cell_m, "metres",
-                              "grid cell side L = distance flown in one search cycle"));
-    // [uav]
-    t.push_back(COSEARCH_INT("uav.count", mission.uav.count, "number of UAVs N"));
-    t.push_back(COSEARCH_REAL("uav.altitude_m", mission.uav.altitude_m, "metres", "altitude H"));
-    t.push_back(COSEARCH_REAL("uav.speed_mps", mission.uav.speed_mps, "m/s", "speed v"));
-    t.push_back(KeyDef{"uav.start_cells", "list",
-                       "start cells \"x,y; x,y; ...\" (empty: spread along the south edge)",
-                       [](Scenario& s, std::string_view v) {
-                         s.mission.uav.start_cells = to_pairs<mission::Cell>(
-                             v, [](std::string_view x, std::string_view y) {
-                               return mission::Cell{to_int(x), to_int(y)};
-                             });
-                       },
-                       [](const Scenario& s) { return cells_text(s.mission.uav.start_cells); }});
-    t.push_back(COSEARCH_INT("uav.start_heading", mission.uav.start_heading,
-                             "initial heading 0..7 counter-clockwise from east (2 = north)"));
-    // [sensor]
-    t.push_back(COSEARCH_REAL("sensor.radius_m", mission.sensor.radius_m, "metres",
-                              "detection radius r_c (horizontal)"));
-    t.push_back(COSEARCH_REAL("sensor.p_d", mission.sensor.p_d, "", "detection probability P_d"));
-    t.push_back(COSEARCH_REAL("sensor.p_f", mission.sensor.p_f, "", "false-alarm probability P_f"));
-    // [tpm]
-    t.push_back(COSEARCH_REAL("tpm.eta_0", mission.tpm.eta_0, "", "absence threshold"));
-    t.push_back(COSEARCH_REAL("tpm.eta_1", mission.tpm.eta_1, "", "presence threshold"));
-    t.push_back(COSEARCH_REAL("tpm.q_clamp", mission.tpm.q_clamp, "", "log-odds bound |Q|"));
-    t.push_back(COSEARCH_REAL("tpm.k_q", mission.tpm.k_q, "", "uncertainty exp(-k_q |Q|)"));
-    t.push_back(COSEARCH_REAL("tpm.sigma_0_cells", mission.tpm.sigma_0_cells, "cells",
-                              "prior spread along x (Eq. 47)"));
-    t.push_back(COSEARCH_REAL("tpm.sigma_1_cells", mission.tpm.sigma_1_cells, "cells",
-                              "prior spread along y (Eq. 47)"));
-    t.push_back(COSEARCH_INT("tpm.targets", mission.tpm.targets, "stationary targets"));
-    t.push_back(COSEARCH_INT("tpm.min_target_separation", mission.tpm.min_target_separation,
-                             "Chebyshev distance between targets, cells"));
-    t.push_back(COSEARCH_BOOL("tpm.targets_on_border", mission.tpm.targets_on_border,
-                              "allow targets on border cells"));
-    t.push_back(COSEARCH_REAL("tpm.prior_error_sigma", mission.tpm.prior_error_sigma, "cells",
-                              "Gaussian error of the prior centres"));
-    t.push_back(KeyDef{"tpm.layout_seed", "integer",
-                       "empty: a new target layout per episode; a seed: every episode searches "
-                       "the layout drawn from it (the paper's fixed training environment)",
-                       [](Scenario& s, std::string_view v) {
-                         if (trim(v).empty()) s.mission.tpm.layout_seed.reset(); else s.mission.tpm.layout_seed = to_uint64(v);
-                       },
-                       [](const Scenario& s) {
-                         return s.mission.tpm.layout_seed ? fmt::format("{}", *s.mission.tpm.layout_seed) : std::string();
-                       }});
-    t.push_back(COSEARCH_BOOL("tpm.freeze_resolved", mission.tpm.freeze_resolved,
-                              "resolved cells take no further updates"));
-    t.push_back(COSEARCH_BOOL("tpm.retain_unsent_updates", mission.tpm.retain_unsent_updates,
-                              "a failed upload's increments wait for the next upload"));
-    // [timing]
-    t.push_back(COSEARCH_REAL("timing.cycle_s", mission.timing.cycle_s, "seconds",
-                              "search decision cycle T_S"));
-    t.push_back(COSEARCH_REAL("timing.sense_offset_s", mission.timing.sense_offset_s, "seconds",
-                              "T1 sense, after the cycle start"));
-    t.push_back(COSEARCH_REAL("timing.upload_offset_s", mission.timing.upload_offset_s, "seconds",
-                              "T2 upload window start"));
-    t.push_back(COSEARCH_REAL("timing.fuse_offset_s", mission.timing.fuse_offset_s, "seconds",
-                              "T3 fusion at the GCS"));
-    t.push_back(COSEARCH_REAL("timing.broadcast_offset_s", mission.timing.broadcast_offset_s,
-                              "seconds", "T4 broadcast of the GTPM"));
-    t.push_back(COSEARCH_REAL("timing.decide_offset_s", mission.timing.decide_offset_s, "seconds",
-                              "heading decision and move"));
-    // [radio]
-    t.push_back(COSEARCH_INT("radio.channels", radio.channels, "channels M"));
-    t.push_back(COSEARCH_REAL("radio.carrier_hz", radio.carrier_hz, "Hz", "carrier f_c"));
-    t.push_back(COSEARCH_REAL("radio.bandwidth_hz", radio.bandwidth_hz, "Hz", "channel bandwidth B"));
-    t.push_back(COSEARCH_REAL("radio.tx_power_dbm", radio.tx_power_dbm, "dBm", "UAV power P_u"));
-    t.push_back(COSEARCH_REAL("radio.noise_psd_dbm_per_mhz", radio.noise_psd_dbm_per_mhz,
-                              "dBm/MHz", "noise power spectral density sigma^2"));
-    t.push_back(COSEARCH_REAL("radio.b1", radio.b1, "", "LoS S-curve slope b"));
-    t.push_back(COSEARCH_REAL("radio.b2", radio.b2, "", "LoS S-curve offset a"));
-    t.push_back(COSEARCH_REAL("radio.los_excess_db", radio.los_excess_db, "dB", "LoS excess loss"));
-    t.push_back(COSEARCH_REAL("radio.nlos_excess_db", radio.nlos_excess_db, "dB",
-                              "NLoS excess loss psi_NLoS"));
-    t.push_back(KeyDef{
-        "radio.environment", "text",
-        "air-to-ground constants: paper, suburban, urban, dense_urban, high_rise",
-        [](Scenario& s, std::string_view v) {
-          auto e = radio::parse_environment(trim(v));
-          if (!e) throw BadValue{"expected one of " + enum_choices({radio::Environment::kPaper, radio::Environment::kSuburban, radio::Environment::kUrban, radio::Environment::kDenseUrban, radio::Environment::kHighRise})};
-          s.radio.environment = *e;
-        },
-        [](const Scenario& s) { return std::string(radio::to_string(s.radio.environment)); }});
-    t.push_back(KeyDef{"radio.loss_average", "text",
-                       "mean path loss averaged in dB (the paper) or linear powers",
-                       [](Scenario& s, std::string_view v) {
-                         auto e = radio::parse_loss_average(trim(v));
-                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::LossAverage::kDb, radio::LossAverage::kLinear})};
-                         s.radio.loss_average = *e;
-                       },
-                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.loss_average)); }});
-    t.push_back(KeyDef{"radio.rssi_model", "text", "RSSI seen by a UAV: gcs (the paper) or uav",
-                       [](Scenario& s, std::string_view v) {
-                         auto e = radio::parse_rssi_model(trim(v));
-                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::RssiModel::kGcs, radio::RssiModel::kUav})};
-                         s.radio.rssi_model = *e;
-                       },
-                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.rssi_model)); }});
-    t.push_back(COSEARCH_REAL("radio.tau_0", radio.tau_0, "", "upload success threshold (relative)"));
-    t.push_back(COSEARCH_REAL("radio.switch_penalty", radio.switch_penalty, "",
-                              "channel-switch penalty varsigma_0"));
-    t.push_back(COSEARCH_REAL("radio.slot_s", radio.slot_s, "seconds", "spectrum slot length"));
-    t.push_back(COSEARCH_INT("radio.upload_slots", radio.upload_slots,
-                             "spectrum slots N_c in the upload window T2"));
-    t.push_back(KeyDef{"radio.gcs_x_m", "real", "GCS position x (empty: the area centre)",
-                       [](Scenario& s, std::string_view v) {
-                         if (trim(v).empty()) s.radio.gcs_x_m.reset(); else s.radio.gcs_x_m = to_real(v, "metres");
-                       },
-                       [](const Scenario& s) { return s.radio.gcs_x_m ? fmt_real(*s.radio.gcs_x_m) : std::string(); }});
-    t.push_back(KeyDef{"radio.gcs_y_m", "real", "GCS position y (empty: the area centre)",
-                       [](Scenario& s, std::string_view v) {
-                         if (trim(v).empty()) s.radio.gcs_y_m.reset(); else s.radio.gcs_y_m = to_real(v, "metres");
-                       },
-                       [](const Scenario& s) { return s.radio.gcs_y_m ? fmt_real(*s.radio.gcs_y_m) : std::string(); }});
-    // [jammer]
-    t.push_back(COSEARCH_INT("jammer.count", radio.jammer.count, "ground jammers"));
-    t.push_back(KeyDef{"jammer.pattern", "text", "sweep (the paper), random or reactive",
-                       [](Scenario& s, std::string_view v) {
-                         auto e = radio::parse_jammer_pattern(trim(v));
-                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::JammerPattern::kSweep, radio::JammerPattern::kRandom, radio::JammerPattern::kReactive})};
-                         s.radio.jammer.pattern = *e;
-                       },
-                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.pattern)); }});
-    t.push_back(COSEARCH_REAL("jammer.power_dbm", radio.jammer.power_dbm, "dBm", "jammer power P_J"));
-    t.push_back(COSEARCH_REAL("jammer.dwell_slots", radio.jammer.dwell_slots, "slots",
-                              "time on one channel"));
-    t.push_back(COSEARCH_REAL("jammer.hop_offset_slots", radio.jammer.hop_offset_slots, "slots",
-                              "hop phase offset against the slot clock"));
-    t.push_back(KeyDef{"jammer.direction", "text", "sweep direction: up or down",
-                       [](Scenario& s, std::string_view v) {
-                         auto e = radio::parse_sweep_direction(trim(v));
-                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::SweepDirection::kUp, radio::SweepDirection::kDown})};
-                         s.radio.jammer.direction = *e;
-                       },
-                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.direction)); }});
-    t.push_back(KeyDef{"jammer.phase", "text",
-                       "start channels: random (from the seed), aligned, spread or explicit",
-                       [](Scenario& s, std::string_view v) {
-                         auto e = radio::parse_jammer_phase(trim(v));
-                         if (!e) throw BadValue{"expected one of " + enum_choices({radio::JammerPhase::kRandom, radio::JammerPhase::kAligned, radio::JammerPhase::kSpread, radio::JammerPhase::kExplicit})};
-                         s.radio.jammer.phase = *e;
-                       },
-                       [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.phase)); }});
-    t.push_back(KeyDef{"jammer.start_channels", "list",
-                       "with phase = explicit: one start channel per jammer, \"3, 7, 11\"",
-                       [](Scenario& s, std::string_view v) {
-                         s.radio.jammer.start_channels.clear();
-                         for (auto item : split(v, ',')) s.radio.jammer.start_channels.push_back(to_int(item));
-                       },
-                       [](const Scenario& s) { return fmt::format("{}", fmt::join(s.radio.jammer.start_channels, ", ")); }});
-    t.push_back(KeyDef{"jammer.positions_m", "list",
-                       "jammer ground positions \"x,y; x,y\" (empty: drawn from the seed)",
-                       [](Scenario& s, std::string_view v) {
-                         s.radio.jammer.positions_m = to_pairs<radio::Point>(
-                             v, [](std::string_view x, std::string_view y) {
-                               return radio::Point{to_real(x, "metres"), to_real(y, "metres")};
-                             });
-                       },
-                       [](const Scenario& s) {
-                         std::string out;
-                         for (const auto& p : s.radio.jammer.positions_m) {
-                           out += fmt::format("{}{},{}", out.empty() ? "" : "; ", p.x_m, p.y_m);
-                         }
-                         return out;
-                       }});
-    t.push_back(COSEARCH_REAL("jammer.min_gcs_distance_m", radio.jammer.min_gcs_distance_m,
-                              "metres", "drawn jammers stand at least this far from the GCS"));
-    t.push_back(COSEARCH_INT("jammer.reactive_window_slots", radio.jammer.reactive_window_slots,
-                             "reactive jammer: slots of channel use it looks back on"));
-    t.push_back(COSEARCH_BOOL("jammer.fading", radio.jammer.fading,
-                              "Exp(1) small-scale fading on the jammer-to-GCS link"));
-    // [learning]
-    auto int_list = [](std::vector<int> LearningConfig::*field, const char* key, const char* help) {
-      return KeyDef{key, "list", help,
-                    [field](Scenario& s, std::string_view v) {
-                      std::vector<int> out;
-                      for (auto item : split(v, ',')) {
-                        const int n = to_int(item);
-                        if (n < 1 || n > 65536) throw BadValue{"expected positive layer widths, \"64, 64\""};
-                        out.push_back(n);
-                      }
-                      s.learning.*field = std::move(out);
-                    },
-                    [field](const Scenario& s) { return fmt::format("{}", fmt::join(s.learning.*field, ", ")); }};
-    };
-    t.push_back(int_list(&LearningConfig::spectrum_hidden, "learning.spectrum_hidden",
-                         "spectrum actor and critic hidden widths"));
-    t.push_back(int_list(&LearningConfig::search_conv, "learning.search_conv",
-                         "search nets: 3x3 conv channels on the map (empty: none)"));
-    t.push_back(int_list(&LearningConfig::search_hidden, "learning.search_hidden",
-                         "search nets: hidden widths after the map"));
-    t.push_back(KeyDef{"learning.search_obs", "text",
-                       "search observation: ego (windows of the work left centred on the UAV) "
-                       "or map (the LTPM as p, the paper's)",
-                       [](Scenario& s, std::string_view v) {
-                         const std::string_view w = trim(v);
-                         if (w == "map") {
-                           s.learning.search_obs = SearchObs::kMap;
-                         } else if (w == "ego") {
-                           s.learning.search_obs = SearchObs::kEgo;
-                         } else {
-                           throw BadValue{"expected one of map, ego"};
-                         }
-                       },
-                       [](const Scenario& s) {
-                         return std::string(s.learning.search_obs == SearchObs::kEgo ? "ego" : "map");
-                       }});
-    t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
-                              "search reward cost per cycle (SPEC §5's optional time cost)"));
-    t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
-    t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
-    t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));
-    t.push_back(COSEARCH_REAL("learning.search_critic_lr", learning.search_critic_lr, "", "Adam learning rate"));
-    // [run]
-    t.push_back(KeyDef{"run.seed", "integer", "the scenario seed: every random stream derives from it",
-                       [](Scenario& s, std::string_view v) { s.run.seed = to_uint64(v); },
-                       [](const Scenario& s) { return fmt::format("{}", s.run.seed); }});
-    t.push_back(COSEARCH_INT("run.episodes", run.episodes, "episodes to run"));
-    t.push_back(COSEARCH_INT("run.max_cycles", mission.max_cycles, "search cycle limit per episode"));
-    t.push_back(KeyDef{"run.trace", "text", "what to store: summary, cycles or full",
-                       [](Scenario& s, std::string_view v) {
-                         auto l = des::trace_level_from_name(trim(v));
-                         if (!l) throw BadValue{"expected one of summary, cycles, full"};
-                         s.run.trace = *l;
-                       },
-                       [](const Scenario& s) { return std::string(des::trace_level_name(s.run.trace)); }});
-    t.push_back(KeyDef{"run.spectrum", "text", "channel policy name or checkpoint file",
-                       [](Scenario& s, std::string_view v) { s.run.spectrum = std::string(trim(v)); },
-                       [](const Scenario& s) { return s.run.spectrum; }});
-    t.push_back(KeyDef{"run.search", "text", "search policy name or checkpoint file",
-                       [](Scenario& s, std::string_view v) { s.run.search = std::string(trim(v)); },
-                       [](const Scenario& s) { return s.run.search; }});
+    add_area_keys(t);
+    add_uav_keys(t);
+    add_sensor_keys(t);
+    add_tpm_keys(t);
+    add_timing_keys(t);
+    add_radio_keys(t);
+    add_jammer_keys(t);
+    add_learning_keys(t);
+    add_run_keys(t);
     return t;
   }();
   return table;
