@@ -1,6 +1,7 @@
 #include "mission/config.h"
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
@@ -23,11 +24,9 @@ bool whole_multiple(double total, double part) {
   return n >= 1.0 - 1e-9 && std::fabs(n - std::round(n)) <= 1e-9 * std::max(1.0, n);
 }
 
-}  // namespace
-
-ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
-  Problems p;
-  const AreaConfig& a = cfg.area;
+// One check per section, each adding its problems in key order. The grid, when the area makes
+// one, bounds the UAV start cells and the number of targets.
+std::optional<Grid> validate_area(const AreaConfig& a, Problems& p) {
   bool grid_ok = true;
   if (!(a.cell_m > 0.0)) {
     p.add("area.cell_m", a.cell_m, "must be > 0");
@@ -58,13 +57,17 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
     p.add("area.height_m", a.height_m, "gives more than 4096 cells along y (area.height_m / area.cell_m)");
     grid_ok = false;
   }
-  const Grid grid = grid_ok ? make_grid(a) : Grid{};
+  if (!grid_ok) return std::nullopt;
+  return make_grid(a);
+}
 
+void validate_uav(const MissionConfig& cfg, const std::optional<Grid>& grid, Problems& p) {
   const UavConfig& u = cfg.uav;
+  const AreaConfig& a = cfg.area;
   if (u.count < 1) p.add("uav.count", u.count, "must be >= 1");
-  if (grid_ok && u.count > grid.cells()) {
+  if (grid && u.count > grid->cells()) {
     p.add("uav.count", u.count,
-          fmt::format("more UAVs than the {} cells of the grid", grid.cells()));
+          fmt::format("more UAVs than the {} cells of the grid", grid->cells()));
   }
   if (!(u.altitude_m > 0.0)) p.add("uav.altitude_m", u.altitude_m, "must be > 0");
   if (!(u.speed_mps > 0.0)) {
@@ -81,21 +84,23 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
       p.add("uav.start_cells", u.start_cells.size(), "must list exactly uav.count cells");
     }
     for (Cell c : u.start_cells) {
-      if (grid_ok && !grid.contains(c)) {
+      if (grid && !grid->contains(c)) {
         p.add("uav.start_cells", fmt::format("({},{})", c.x, c.y), "cell outside the grid");
       }
     }
   }
+}
 
-  const SensorConfig& s = cfg.sensor;
+void validate_sensor(const SensorConfig& s, Problems& p) {
   if (!(s.radius_m >= 0.0)) p.add("sensor.radius_m", s.radius_m, "must be >= 0");
   if (!(s.p_d > 0.0 && s.p_d < 1.0)) p.add("sensor.p_d", s.p_d, "must be in (0, 1)");
   if (!(s.p_f > 0.0 && s.p_f < 1.0)) p.add("sensor.p_f", s.p_f, "must be in (0, 1)");
   if (s.p_d > 0.0 && s.p_d < 1.0 && s.p_f > 0.0 && s.p_f < 1.0 && !(s.p_d > s.p_f)) {
     p.add("sensor.p_d", s.p_d, "must exceed sensor.p_f, or a detection carries no evidence");
   }
+}
 
-  const TpmConfig& t = cfg.tpm;
+void validate_tpm(const TpmConfig& t, const std::optional<Grid>& grid, Problems& p) {
   if (!(t.eta_0 > 0.0 && t.eta_0 < 0.5)) p.add("tpm.eta_0", t.eta_0, "must be in (0, 0.5)");
   if (!(t.eta_1 > 0.5 && t.eta_1 < 1.0)) p.add("tpm.eta_1", t.eta_1, "must be in (0.5, 1)");
   if (t.eta_0 > 0.0 && t.eta_0 < 0.5 && t.eta_1 > 0.5 && t.eta_1 < 1.0) {
@@ -119,10 +124,10 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
   }
   if (t.targets < 0) {
     p.add("tpm.targets", t.targets, "must be >= 0");
-  } else if (grid_ok && t.min_target_separation >= 1) {
+  } else if (grid && t.min_target_separation >= 1) {
     const int border = t.targets_on_border ? 0 : 1;
-    const int w = std::max(0, grid.nx - 2 * border);
-    const int h = std::max(0, grid.ny - 2 * border);
+    const int w = std::max(0, grid->nx - 2 * border);
+    const int h = std::max(0, grid->ny - 2 * border);
     const int sep = t.min_target_separation;
     // The densest packing at Chebyshev separation sep is the square lattice of pitch sep.
     const long fit = static_cast<long>((w + sep - 1) / sep) * ((h + sep - 1) / sep);
@@ -133,8 +138,9 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
                       fit, w, h, t.targets_on_border ? "" : "interior", sep));
     }
   }
+}
 
-  const TimingConfig& tm = cfg.timing;
+void validate_timing(const TimingConfig& tm, double upload_window_s, Problems& p) {
   if (!(tm.cycle_s > 0.0)) p.add("timing.cycle_s", tm.cycle_s, "must be > 0");
   if (!(tm.sense_offset_s >= 0.0))
     p.add("timing.sense_offset_s", tm.sense_offset_s, "must be >= 0");
@@ -158,6 +164,17 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
   if (!(tm.decide_offset_s < tm.cycle_s)) {
     p.add("timing.decide_offset_s", tm.decide_offset_s, "must come before timing.cycle_s");
   }
+}
+
+}  // namespace
+
+ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
+  Problems p;
+  const std::optional<Grid> grid = validate_area(cfg.area, p);
+  validate_uav(cfg, grid, p);
+  validate_sensor(cfg.sensor, p);
+  validate_tpm(cfg.tpm, grid, p);
+  validate_timing(cfg.timing, upload_window_s, p);
   if (cfg.max_cycles < 1) p.add("run.max_cycles", cfg.max_cycles, "must be >= 1");
   return p.list;
 }
