@@ -63,7 +63,113 @@ struct Cell {
 
 struct CellTotals {
   double runs = 0, throughput = 0, genie = 0, upload = 0, cycles = 0, completed = 0, coverage = 0;
+
+  CellTotals& operator+=(const CellTotals& o) {
+    runs += o.runs;
+    throughput += o.throughput;
+    genie += o.genie;
+    upload += o.upload;
+    cycles += o.cycles;
+    completed += o.completed;
+    coverage += o.coverage;
+    return *this;
+  }
 };
+
+// One run of the sweep: a grid cell with one seed, its scenario resolved and validated.
+struct Job {
+  std::size_t cell;
+  Scenario scenario;
+};
+
+// The cross product of the --grid axes, in the order given (the last axis varies fastest).
+std::vector<Cell> grid_cells(const std::vector<std::string>& grids) {
+  std::vector<GridAxis> axes;
+  for (const std::string& g : grids) axes.push_back(parse_axis(g));
+  std::vector<Cell> cells{Cell{}};
+  for (const GridAxis& a : axes) {
+    std::vector<Cell> next;
+    for (const Cell& c : cells) {
+      for (const std::string& v : a.values) {
+        Cell n = c;
+        n.label += fmt::format("{}{}={}", n.label.empty() ? "" : ",", a.key, v);
+        n.assignment.push_back({a.key, v});
+        next.push_back(std::move(n));
+      }
+    }
+    cells = std::move(next);
+  }
+  return cells;
+}
+
+// What every run of one sweep shares.
+struct Sweep {
+  const std::vector<Cell>& cells;
+  analysis::Store& store;
+  std::string batch;
+  int jobs;
+  std::mutex mu;  // guards totals, done's progress line and first_error
+  std::vector<CellTotals> totals;
+  std::atomic<std::size_t> done{0};
+  std::string first_error;
+  Progress& progress;
+};
+
+// Runs one job's episodes and commits them as one run; a signal abandons it as interrupted.
+void run_job(const Job& job, Sweep& sweep) {
+  if (g_stop.load()) return;
+  const Scenario& sc = job.scenario;
+  try {
+    World world(sc, sc.run.spectrum, sc.run.search);
+    analysis::RunInfo info = make_run_info(sc, "sweep", sc.run.spectrum, sc.run.search);
+    info.batch = sweep.batch;
+    info.label = sweep.cells[job.cell].label;
+    info.threads = sweep.jobs;
+    analysis::RunWriter writer(std::move(info));
+    for (const Override& o : sweep.cells[job.cell].assignment) writer.add_param(o.key, o.value);
+    CellTotals t;
+    for (int e = 0; e < sc.run.episodes; ++e) {
+      EpisodeStats st;
+      if (!world.run_episode(e, &writer, st, &g_stop)) break;
+      t.throughput += st.mean_sum_rate_bps() / 1e6;
+      t.genie += st.genie_fraction();
+      t.upload += st.upload_success();
+      t.cycles += double(st.search.cycles);
+      t.completed += st.search.cycles_to_completion ? 1 : 0;
+      t.coverage += st.search.final_coverage;
+      t.runs += 1;
+    }
+    if (g_stop.load()) {
+      writer.abandon(sweep.store, analysis::RunStatus::kInterrupted, "interrupted by a signal");
+      return;
+    }
+    writer.commit(sweep.store);
+    std::lock_guard lock(sweep.mu);
+    sweep.totals[job.cell] += t;
+    sweep.progress.update(++sweep.done, sweep.cells[job.cell].label);
+  } catch (const std::exception& e) {
+    std::lock_guard lock(sweep.mu);
+    if (sweep.first_error.empty()) sweep.first_error = e.what();
+    g_stop.store(true);
+  }
+}
+
+// The per-cell means over every episode of the cell's runs.
+analysis::ResultTable sweep_table(const std::vector<Cell>& cells,
+                                  const std::vector<CellTotals>& totals, int episodes_per_run) {
+  analysis::ResultTable t;
+  t.columns = {"cell", "runs", "throughput_mbps", "genie_fraction", "upload_success",
+               "cycles", "completed", "coverage"};
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const CellTotals& x = totals[c];
+    const double n = x.runs > 0 ? x.runs : 1;
+    t.rows.push_back({cells[c].label.empty() ? std::string("(all)") : cells[c].label,
+                      static_cast<std::int64_t>(x.runs / std::max(1, episodes_per_run)),
+                      x.throughput / n, x.genie / n, x.upload / n, x.cycles / n, x.completed / n,
+                      x.coverage / n});
+  }
+  return t;
+}
 
 }  // namespace
 
@@ -96,28 +202,9 @@ int cmd_sweep(const std::vector<std::string>& args) {
   if (seeds < 1) throw InputError("", "--seeds", std::to_string(seeds), "must be at least 1");
   if (jobs < 1) throw InputError("", "--jobs", std::to_string(jobs), "must be at least 1");
   const std::string path = cmd.positional.empty() ? std::string() : cmd.positional[0];
-
-  std::vector<GridAxis> axes;
-  for (const std::string& g : grids) axes.push_back(parse_axis(g));
-  std::vector<Cell> cells{Cell{}};
-  for (const GridAxis& a : axes) {
-    std::vector<Cell> next;
-    for (const Cell& c : cells) {
-      for (const std::string& v : a.values) {
-        Cell n = c;
-        n.label += fmt::format("{}{}={}", n.label.empty() ? "" : ",", a.key, v);
-        n.assignment.push_back({a.key, v});
-        next.push_back(std::move(n));
-      }
-    }
-    cells = std::move(next);
-  }
+  const std::vector<Cell> cells = grid_cells(grids);
 
   // Build and validate every scenario first: bad input fails before anything is written.
-  struct Job {
-    std::size_t cell;
-    Scenario scenario;
-  };
   std::vector<Job> work;
   for (std::size_t c = 0; c < cells.size(); ++c) {
     for (int k = 0; k < seeds; ++k) {
@@ -133,89 +220,38 @@ int cmd_sweep(const std::vector<std::string>& args) {
   { World probe(work.front().scenario, work.front().scenario.run.spectrum, work.front().scenario.run.search); }
 
   analysis::Store store(db);
-  const std::string batch = fmt::format("sweep-{}-{}", analysis::utc_now_iso(), getpid());
-  std::mutex mu;
-  std::vector<CellTotals> totals(cells.size());
-  std::atomic<std::size_t> done{0};
-  std::string first_error;
   Progress progress("sweep", work.size(), "runs");
   progress.set_enabled(!quiet);
+  Sweep sweep{.cells = cells,
+              .store = store,
+              .batch = fmt::format("sweep-{}-{}", analysis::utc_now_iso(), getpid()),
+              .jobs = jobs,
+              .totals = std::vector<CellTotals>(cells.size()),
+              .progress = progress};
   g_stop.store(false);
   auto old_int = std::signal(SIGINT, on_sweep_interrupt);
   {
     boost::asio::thread_pool pool(static_cast<std::size_t>(jobs));
     for (const Job& job : work) {
-      boost::asio::post(pool, [&, &job = job] {
-        if (g_stop.load()) return;
-        const Scenario& sc = job.scenario;
-        try {
-          World world(sc, sc.run.spectrum, sc.run.search);
-          analysis::RunInfo info = make_run_info(sc, "sweep", sc.run.spectrum, sc.run.search);
-          info.batch = batch;
-          info.label = cells[job.cell].label;
-          info.threads = jobs;
-          analysis::RunWriter writer(std::move(info));
-          for (const Override& o : cells[job.cell].assignment) writer.add_param(o.key, o.value);
-          CellTotals t;
-          for (int e = 0; e < sc.run.episodes; ++e) {
-            EpisodeStats st;
-            if (!world.run_episode(e, &writer, st, &g_stop)) break;
-            t.throughput += st.mean_sum_rate_bps() / 1e6;
-            t.genie += st.genie_fraction();
-            t.upload += st.upload_success();
-            t.cycles += double(st.search.cycles);
-            t.completed += st.search.cycles_to_completion ? 1 : 0;
-            t.coverage += st.search.final_coverage;
-            t.runs += 1;
-          }
-          if (g_stop.load()) {
-            writer.abandon(store, analysis::RunStatus::kInterrupted, "interrupted by a signal");
-            return;
-          }
-          writer.commit(store);
-          std::lock_guard lock(mu);
-          CellTotals& c = totals[job.cell];
-          c.runs += t.runs;
-          c.throughput += t.throughput;
-          c.genie += t.genie;
-          c.upload += t.upload;
-          c.cycles += t.cycles;
-          c.completed += t.completed;
-          c.coverage += t.coverage;
-          progress.update(++done, cells[job.cell].label);
-        } catch (const std::exception& e) {
-          std::lock_guard lock(mu);
-          if (first_error.empty()) first_error = e.what();
-          g_stop.store(true);
-        }
-      });
+      boost::asio::post(pool, [&sweep, &job = job] { run_job(job, sweep); });
     }
     pool.join();
   }
   std::signal(SIGINT, old_int);
-  if (!first_error.empty()) throw std::runtime_error(first_error);
+  if (!sweep.first_error.empty()) throw std::runtime_error(sweep.first_error);
   if (g_stop.load()) {
     progress.finish("interrupted");
-    fmt::print(stderr, "interrupted: {} of {} runs committed to {}\n", done.load(), work.size(), db);
+    fmt::print(stderr, "interrupted: {} of {} runs committed to {}\n", sweep.done.load(),
+               work.size(), db);
     return 130;
   }
   progress.finish();
 
-  analysis::ResultTable t;
-  t.columns = {"cell", "runs", "throughput_mbps", "genie_fraction", "upload_success",
-               "cycles", "completed", "coverage"};
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const CellTotals& x = totals[c];
-    const double n = x.runs > 0 ? x.runs : 1;
-    t.rows.push_back({cells[c].label.empty() ? std::string("(all)") : cells[c].label,
-                      static_cast<std::int64_t>(x.runs / std::max(1, work.front().scenario.run.episodes)),
-                      x.throughput / n, x.genie / n, x.upload / n, x.cycles / n, x.completed / n,
-                      x.coverage / n});
-  }
+  const analysis::ResultTable t = sweep_table(cells, sweep.totals, work.front().scenario.run.episodes);
   std::fputs(analysis::format_result(t, json ? analysis::OutputFormat::kJson
                                              : analysis::OutputFormat::kTable).c_str(), stdout);
   fmt::print(stderr, "results: {} runs of batch {} in {} (cosearch query {} sweep_summary)\n",
-             work.size(), batch, db, db);
+             work.size(), sweep.batch, db, db);
   return 0;
 }
 
