@@ -158,8 +158,8 @@ void run_job(const Job& job, Sweep& sweep) {
 analysis::ResultTable sweep_table(const std::vector<Cell>& cells,
                                   const std::vector<CellTotals>& totals, int episodes_per_run) {
   analysis::ResultTable t;
-  t.columns = {"cell", "runs", "throughput_mbps", "genie_fraction", "upload_success",
-               "cycles", "completed", "coverage"};
+  t.columns = {"cell",           "runs",   "throughput_mbps", "genie_fraction",
+               "upload_success", "cycles", "completed",       "coverage"};
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const CellTotals& x = totals[c];
     const double n = x.runs > 0 ? x.runs : 1;
@@ -226,7 +226,10 @@ int cmd_sweep(const std::vector<std::string>& args) {
               .store = store,
               .batch = fmt::format("sweep-{}-{}", analysis::utc_now_iso(), getpid()),
               .jobs = jobs,
+              .mu{},
               .totals = std::vector<CellTotals>(cells.size()),
+              .done{0},
+              .first_error{},
               .progress = progress};
   g_stop.store(false);
   auto old_int = std::signal(SIGINT, on_sweep_interrupt);
@@ -247,7 +250,8 @@ int cmd_sweep(const std::vector<std::string>& args) {
   }
   progress.finish();
 
-  const analysis::ResultTable t = sweep_table(cells, sweep.totals, work.front().scenario.run.episodes);
+  const analysis::ResultTable t =
+      sweep_table(cells, sweep.totals, work.front().scenario.run.episodes);
   std::fputs(analysis::format_result(t, json ? analysis::OutputFormat::kJson
                                              : analysis::OutputFormat::kTable).c_str(), stdout);
   fmt::print(stderr, "results: {} runs of batch {} in {} (cosearch query {} sweep_summary)\n",
