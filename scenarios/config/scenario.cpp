@@ -156,7 +156,8 @@ void add_area_keys(std::vector<KeyDef>& t) {
                      },
                      nullptr});
   t.push_back(COSEARCH_REAL("area.width_m", mission.area.width_m, "metres", "area extent along x"));
-  t.push_back(COSEARCH_REAL("area.height_m", mission.area.height_m, "metres", "area extent along y"));
+  t.push_back(
+      COSEARCH_REAL("area.height_m", mission.area.height_m, "metres", "area extent along y"));
   t.push_back(COSEARCH_REAL("area.cell_m", mission.area.cell_m, "metres",
                             "grid cell side L = distance flown in one search cycle"));
 }
@@ -168,8 +169,8 @@ void add_uav_keys(std::vector<KeyDef>& t) {
   t.push_back(KeyDef{"uav.start_cells", "list",
                      "start cells \"x,y; x,y; ...\" (empty: spread along the south edge)",
                      [](Scenario& s, std::string_view v) {
-                       s.mission.uav.start_cells = to_pairs<mission::Cell>(
-                           v, [](std::string_view x, std::string_view y) {
+                       s.mission.uav.start_cells =
+                           to_pairs<mission::Cell>(v, [](std::string_view x, std::string_view y) {
                              return mission::Cell{to_int(x), to_int(y)};
                            });
                      },
@@ -205,10 +206,15 @@ void add_tpm_keys(std::vector<KeyDef>& t) {
                      "empty: a new target layout per episode; a seed: every episode searches "
                      "the layout drawn from it (the paper's fixed training environment)",
                      [](Scenario& s, std::string_view v) {
-                       if (trim(v).empty()) s.mission.tpm.layout_seed.reset(); else s.mission.tpm.layout_seed = to_uint64(v);
+                       if (trim(v).empty())
+                         s.mission.tpm.layout_seed.reset();
+                       else
+                         s.mission.tpm.layout_seed = to_uint64(v);
                      },
                      [](const Scenario& s) {
-                       return s.mission.tpm.layout_seed ? fmt::format("{}", *s.mission.tpm.layout_seed) : std::string();
+                       return s.mission.tpm.layout_seed
+                                  ? fmt::format("{}", *s.mission.tpm.layout_seed)
+                                  : std::string();
                      }});
   t.push_back(COSEARCH_BOOL("tpm.freeze_resolved", mission.tpm.freeze_resolved,
                             "resolved cells take no further updates"));
@@ -236,8 +242,8 @@ void add_radio_keys(std::vector<KeyDef>& t) {
   t.push_back(COSEARCH_REAL("radio.carrier_hz", radio.carrier_hz, "Hz", "carrier f_c"));
   t.push_back(COSEARCH_REAL("radio.bandwidth_hz", radio.bandwidth_hz, "Hz", "channel bandwidth B"));
   t.push_back(COSEARCH_REAL("radio.tx_power_dbm", radio.tx_power_dbm, "dBm", "UAV power P_u"));
-  t.push_back(COSEARCH_REAL("radio.noise_psd_dbm_per_mhz", radio.noise_psd_dbm_per_mhz,
-                            "dBm/MHz", "noise power spectral density sigma^2"));
+  t.push_back(COSEARCH_REAL("radio.noise_psd_dbm_per_mhz", radio.noise_psd_dbm_per_mhz, "dBm/MHz",
+                            "noise power spectral density sigma^2"));
   t.push_back(COSEARCH_REAL("radio.b1", radio.b1, "", "LoS S-curve slope b"));
   t.push_back(COSEARCH_REAL("radio.b2", radio.b2, "", "LoS S-curve offset a"));
   t.push_back(COSEARCH_REAL("radio.los_excess_db", radio.los_excess_db, "dB", "LoS excess loss"));
@@ -248,25 +254,34 @@ void add_radio_keys(std::vector<KeyDef>& t) {
       "air-to-ground constants: paper, suburban, urban, dense_urban, high_rise",
       [](Scenario& s, std::string_view v) {
         auto e = radio::parse_environment(trim(v));
-        if (!e) throw BadValue{"expected one of " + enum_choices({radio::Environment::kPaper, radio::Environment::kSuburban, radio::Environment::kUrban, radio::Environment::kDenseUrban, radio::Environment::kHighRise})};
+        if (!e)
+          throw BadValue{"expected one of " +
+                         enum_choices({radio::Environment::kPaper, radio::Environment::kSuburban,
+                                       radio::Environment::kUrban, radio::Environment::kDenseUrban,
+                                       radio::Environment::kHighRise})};
         s.radio.environment = *e;
       },
       [](const Scenario& s) { return std::string(radio::to_string(s.radio.environment)); }});
-  t.push_back(KeyDef{"radio.loss_average", "text",
-                     "mean path loss averaged in dB (the paper) or linear powers",
-                     [](Scenario& s, std::string_view v) {
-                       auto e = radio::parse_loss_average(trim(v));
-                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::LossAverage::kDb, radio::LossAverage::kLinear})};
-                       s.radio.loss_average = *e;
-                     },
-                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.loss_average)); }});
-  t.push_back(KeyDef{"radio.rssi_model", "text", "RSSI seen by a UAV: gcs (the paper) or uav",
-                     [](Scenario& s, std::string_view v) {
-                       auto e = radio::parse_rssi_model(trim(v));
-                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::RssiModel::kGcs, radio::RssiModel::kUav})};
-                       s.radio.rssi_model = *e;
-                     },
-                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.rssi_model)); }});
+  t.push_back(KeyDef{
+      "radio.loss_average", "text", "mean path loss averaged in dB (the paper) or linear powers",
+      [](Scenario& s, std::string_view v) {
+        auto e = radio::parse_loss_average(trim(v));
+        if (!e)
+          throw BadValue{"expected one of " +
+                         enum_choices({radio::LossAverage::kDb, radio::LossAverage::kLinear})};
+        s.radio.loss_average = *e;
+      },
+      [](const Scenario& s) { return std::string(radio::to_string(s.radio.loss_average)); }});
+  t.push_back(
+      KeyDef{"radio.rssi_model", "text", "RSSI seen by a UAV: gcs (the paper) or uav",
+             [](Scenario& s, std::string_view v) {
+               auto e = radio::parse_rssi_model(trim(v));
+               if (!e)
+                 throw BadValue{"expected one of " +
+                                enum_choices({radio::RssiModel::kGcs, radio::RssiModel::kUav})};
+               s.radio.rssi_model = *e;
+             },
+             [](const Scenario& s) { return std::string(radio::to_string(s.radio.rssi_model)); }});
   t.push_back(COSEARCH_REAL("radio.tau_0", radio.tau_0, "", "upload success threshold (relative)"));
   t.push_back(COSEARCH_REAL("radio.switch_penalty", radio.switch_penalty, "",
                             "channel-switch penalty varsigma_0"));
@@ -275,57 +290,81 @@ void add_radio_keys(std::vector<KeyDef>& t) {
                            "spectrum slots N_c in the upload window T2"));
   t.push_back(KeyDef{"radio.gcs_x_m", "real", "GCS position x (empty: the area centre)",
                      [](Scenario& s, std::string_view v) {
-                       if (trim(v).empty()) s.radio.gcs_x_m.reset(); else s.radio.gcs_x_m = to_real(v, "metres");
+                       if (trim(v).empty())
+                         s.radio.gcs_x_m.reset();
+                       else
+                         s.radio.gcs_x_m = to_real(v, "metres");
                      },
-                     [](const Scenario& s) { return s.radio.gcs_x_m ? fmt_real(*s.radio.gcs_x_m) : std::string(); }});
+                     [](const Scenario& s) {
+                       return s.radio.gcs_x_m ? fmt_real(*s.radio.gcs_x_m) : std::string();
+                     }});
   t.push_back(KeyDef{"radio.gcs_y_m", "real", "GCS position y (empty: the area centre)",
                      [](Scenario& s, std::string_view v) {
-                       if (trim(v).empty()) s.radio.gcs_y_m.reset(); else s.radio.gcs_y_m = to_real(v, "metres");
+                       if (trim(v).empty())
+                         s.radio.gcs_y_m.reset();
+                       else
+                         s.radio.gcs_y_m = to_real(v, "metres");
                      },
-                     [](const Scenario& s) { return s.radio.gcs_y_m ? fmt_real(*s.radio.gcs_y_m) : std::string(); }});
+                     [](const Scenario& s) {
+                       return s.radio.gcs_y_m ? fmt_real(*s.radio.gcs_y_m) : std::string();
+                     }});
 }
 
 void add_jammer_keys(std::vector<KeyDef>& t) {
   t.push_back(COSEARCH_INT("jammer.count", radio.jammer.count, "ground jammers"));
-  t.push_back(KeyDef{"jammer.pattern", "text", "sweep (the paper), random or reactive",
-                     [](Scenario& s, std::string_view v) {
-                       auto e = radio::parse_jammer_pattern(trim(v));
-                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::JammerPattern::kSweep, radio::JammerPattern::kRandom, radio::JammerPattern::kReactive})};
-                       s.radio.jammer.pattern = *e;
-                     },
-                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.pattern)); }});
+  t.push_back(KeyDef{
+      "jammer.pattern", "text", "sweep (the paper), random or reactive",
+      [](Scenario& s, std::string_view v) {
+        auto e = radio::parse_jammer_pattern(trim(v));
+        if (!e)
+          throw BadValue{"expected one of " +
+                         enum_choices({radio::JammerPattern::kSweep, radio::JammerPattern::kRandom,
+                                       radio::JammerPattern::kReactive})};
+        s.radio.jammer.pattern = *e;
+      },
+      [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.pattern)); }});
   t.push_back(COSEARCH_REAL("jammer.power_dbm", radio.jammer.power_dbm, "dBm", "jammer power P_J"));
   t.push_back(COSEARCH_REAL("jammer.dwell_slots", radio.jammer.dwell_slots, "slots",
                             "time on one channel"));
   t.push_back(COSEARCH_REAL("jammer.hop_offset_slots", radio.jammer.hop_offset_slots, "slots",
                             "hop phase offset against the slot clock"));
-  t.push_back(KeyDef{"jammer.direction", "text", "sweep direction: up or down",
-                     [](Scenario& s, std::string_view v) {
-                       auto e = radio::parse_sweep_direction(trim(v));
-                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::SweepDirection::kUp, radio::SweepDirection::kDown})};
-                       s.radio.jammer.direction = *e;
-                     },
-                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.direction)); }});
-  t.push_back(KeyDef{"jammer.phase", "text",
-                     "start channels: random (from the seed), aligned, spread or explicit",
-                     [](Scenario& s, std::string_view v) {
-                       auto e = radio::parse_jammer_phase(trim(v));
-                       if (!e) throw BadValue{"expected one of " + enum_choices({radio::JammerPhase::kRandom, radio::JammerPhase::kAligned, radio::JammerPhase::kSpread, radio::JammerPhase::kExplicit})};
-                       s.radio.jammer.phase = *e;
-                     },
-                     [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.phase)); }});
+  t.push_back(KeyDef{
+      "jammer.direction", "text", "sweep direction: up or down",
+      [](Scenario& s, std::string_view v) {
+        auto e = radio::parse_sweep_direction(trim(v));
+        if (!e)
+          throw BadValue{"expected one of " +
+                         enum_choices({radio::SweepDirection::kUp, radio::SweepDirection::kDown})};
+        s.radio.jammer.direction = *e;
+      },
+      [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.direction)); }});
+  t.push_back(KeyDef{
+      "jammer.phase", "text", "start channels: random (from the seed), aligned, spread or explicit",
+      [](Scenario& s, std::string_view v) {
+        auto e = radio::parse_jammer_phase(trim(v));
+        if (!e)
+          throw BadValue{
+              "expected one of " +
+              enum_choices({radio::JammerPhase::kRandom, radio::JammerPhase::kAligned,
+                            radio::JammerPhase::kSpread, radio::JammerPhase::kExplicit})};
+        s.radio.jammer.phase = *e;
+      },
+      [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.phase)); }});
   t.push_back(KeyDef{"jammer.start_channels", "list",
                      "with phase = explicit: one start channel per jammer, \"3, 7, 11\"",
                      [](Scenario& s, std::string_view v) {
                        s.radio.jammer.start_channels.clear();
-                       for (auto item : split(v, ',')) s.radio.jammer.start_channels.push_back(to_int(item));
+                       for (auto item : split(v, ','))
+                         s.radio.jammer.start_channels.push_back(to_int(item));
                      },
-                     [](const Scenario& s) { return fmt::format("{}", fmt::join(s.radio.jammer.start_channels, ", ")); }});
+                     [](const Scenario& s) {
+                       return fmt::format("{}", fmt::join(s.radio.jammer.start_channels, ", "));
+                     }});
   t.push_back(KeyDef{"jammer.positions_m", "list",
                      "jammer ground positions \"x,y; x,y\" (empty: drawn from the seed)",
                      [](Scenario& s, std::string_view v) {
-                       s.radio.jammer.positions_m = to_pairs<radio::Point>(
-                           v, [](std::string_view x, std::string_view y) {
+                       s.radio.jammer.positions_m =
+                           to_pairs<radio::Point>(v, [](std::string_view x, std::string_view y) {
                              return radio::Point{to_real(x, "metres"), to_real(y, "metres")};
                            });
                      },
@@ -336,8 +375,8 @@ void add_jammer_keys(std::vector<KeyDef>& t) {
                        }
                        return out;
                      }});
-  t.push_back(COSEARCH_REAL("jammer.min_gcs_distance_m", radio.jammer.min_gcs_distance_m,
-                            "metres", "drawn jammers stand at least this far from the GCS"));
+  t.push_back(COSEARCH_REAL("jammer.min_gcs_distance_m", radio.jammer.min_gcs_distance_m, "metres",
+                            "drawn jammers stand at least this far from the GCS"));
   t.push_back(COSEARCH_INT("jammer.reactive_window_slots", radio.jammer.reactive_window_slots,
                            "reactive jammer: slots of channel use it looks back on"));
   t.push_back(COSEARCH_BOOL("jammer.fading", radio.jammer.fading,
@@ -351,12 +390,15 @@ void add_learning_keys(std::vector<KeyDef>& t) {
                     std::vector<int> out;
                     for (auto item : split(v, ',')) {
                       const int n = to_int(item);
-                      if (n < 1 || n > 65536) throw BadValue{"expected positive layer widths, \"64, 64\""};
+                      if (n < 1 || n > 65536)
+                        throw BadValue{"expected positive layer widths, \"64, 64\""};
                       out.push_back(n);
                     }
                     s.learning.*field = std::move(out);
                   },
-                  [field](const Scenario& s) { return fmt::format("{}", fmt::join(s.learning.*field, ", ")); }};
+                  [field](const Scenario& s) {
+                    return fmt::format("{}", fmt::join(s.learning.*field, ", "));
+                  }};
   };
   t.push_back(int_list(&LearningConfig::spectrum_hidden, "learning.spectrum_hidden",
                        "spectrum actor and critic hidden widths"));
@@ -382,25 +424,31 @@ void add_learning_keys(std::vector<KeyDef>& t) {
                      }});
   t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
                             "search reward cost per cycle (SPEC §5's optional time cost)"));
-  t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
-  t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
-  t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));
-  t.push_back(COSEARCH_REAL("learning.search_critic_lr", learning.search_critic_lr, "", "Adam learning rate"));
+  t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "",
+                            "Adam learning rate"));
+  t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "",
+                            "Adam learning rate"));
+  t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "",
+                            "Adam learning rate"));
+  t.push_back(COSEARCH_REAL("learning.search_critic_lr", learning.search_critic_lr, "",
+                            "Adam learning rate"));
 }
 
 void add_run_keys(std::vector<KeyDef>& t) {
-  t.push_back(KeyDef{"run.seed", "integer", "the scenario seed: every random stream derives from it",
+  t.push_back(KeyDef{"run.seed", "integer",
+                     "the scenario seed: every random stream derives from it",
                      [](Scenario& s, std::string_view v) { s.run.seed = to_uint64(v); },
                      [](const Scenario& s) { return fmt::format("{}", s.run.seed); }});
   t.push_back(COSEARCH_INT("run.episodes", run.episodes, "episodes to run"));
   t.push_back(COSEARCH_INT("run.max_cycles", mission.max_cycles, "search cycle limit per episode"));
-  t.push_back(KeyDef{"run.trace", "text", "what to store: summary, cycles or full",
-                     [](Scenario& s, std::string_view v) {
-                       auto l = des::trace_level_from_name(trim(v));
-                       if (!l) throw BadValue{"expected one of summary, cycles, full"};
-                       s.run.trace = *l;
-                     },
-                     [](const Scenario& s) { return std::string(des::trace_level_name(s.run.trace)); }});
+  t.push_back(
+      KeyDef{"run.trace", "text", "what to store: summary, cycles or full",
+             [](Scenario& s, std::string_view v) {
+               auto l = des::trace_level_from_name(trim(v));
+               if (!l) throw BadValue{"expected one of summary, cycles, full"};
+               s.run.trace = *l;
+             },
+             [](const Scenario& s) { return std::string(des::trace_level_name(s.run.trace)); }});
   t.push_back(KeyDef{"run.spectrum", "text", "channel policy name or checkpoint file",
                      [](Scenario& s, std::string_view v) { s.run.spectrum = std::string(trim(v)); },
                      [](const Scenario& s) { return s.run.spectrum; }});
