@@ -55,8 +55,10 @@ endfunction()
 # A room of the top floor is named by its path: cosearch_add_test(scenarios/config scenario)
 # builds tests/scenarios/config/scenario_test.cpp as scenarios_config_scenario_test, linked
 # against cosearch::config.
+# SLOW <gtest filter> labels the cases it matches `slow` (`make test` skips them, CI runs them)
+# and the rest as usual: SLOW "Navigation.*:Trainer.Learns*" (gtest's --gtest_filter syntax).
 function(cosearch_add_test module unit)
-  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "SLOW" "LIBS;LABELS" ${ARGN})
   string(REPLACE "/" "_" prefix ${module})
   get_filename_component(library ${module} NAME)
   set(target ${prefix}_${unit}_test)
@@ -67,5 +69,12 @@ function(cosearch_add_test module unit)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  gtest_discover_tests(${target} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  if(T_SLOW)
+    gtest_discover_tests(${target} TEST_FILTER "-${T_SLOW}"
+      PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${target} TEST_FILTER "${T_SLOW}"
+      PROPERTIES LABELS "slow" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${target} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()

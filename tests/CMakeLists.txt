@@ -57,4 +57,5 @@ endforeach()
 # rows from a fixture), --run, a database missing data, and foreign files exiting 2.
 add_test(NAME report_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_test.sh
   $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
-set_tests_properties(report_figures PROPERTIES LABELS report TIMEOUT 120)
+# Draws every figure with matplotlib (120 s and more on a loaded machine): slow.
+set_tests_properties(report_figures PROPERTIES LABELS "report;slow" TIMEOUT 300)

@@ -5,6 +5,8 @@ foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sw
     $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS cli)
 endforeach()
+# Training a few episodes of each task and algorithm takes ~20 s: slow.
+set_tests_properties(cli_train PROPERTIES LABELS "cli;slow")
 
 # `bench des --ns3`: with ns-3 every ns3_* case and ratio appears; without it, a clear error
 # naming libns3-dev and exit 2 (COSEARCH_NS3, cmake/CosearchNs3.cmake).

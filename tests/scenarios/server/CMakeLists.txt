@@ -22,11 +22,13 @@ foreach(script python_e2e load)
       $<TARGET_FILE:cosearch> $<TARGET_FILE:server_reference> ${PROJECT_SOURCE_DIR})
   set_tests_properties(server_${script} PROPERTIES LABELS server TIMEOUT 60)
 endforeach()
+# The load test runs for ~13 s: slow.
+set_tests_properties(server_load PROPERTIES LABELS "server;slow")
 # The throughput command runs to the end (a smoke run: no rate is checked, CI machines vary).
 add_test(NAME server_bench_client_smoke
   COMMAND ${COSEARCH_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/analysis/python/examples/bench_client.py
     --cosearch $<TARGET_FILE:cosearch> --seconds 0.1 --protocols compact,json --json)
-set_tests_properties(server_bench_client_smoke PROPERTIES LABELS server TIMEOUT 120)
+set_tests_properties(server_bench_client_smoke PROPERTIES LABELS "server;slow" TIMEOUT 120)
 if(COSEARCH_SANITIZE)
   # ASan keeps freed memory in quarantine (up to 256 MB) by design, so resident memory is no
   # measure of leaks there; LeakSanitizer checks the server at exit instead.
