@@ -143,6 +143,33 @@ struct KeyDef {
         [](const Scenario& s) { return fmt_bool(s.FIELD); }                          \
   }
 
+// A key naming one of an enum's values: PARSE reads a name, radio::to_string writes it,
+// the values after HELP are the ones the error message lists.
+#define COSEARCH_ENUM(KEY, FIELD, PARSE, HELP, ...)                                 \
+  KeyDef {                                                                          \
+    KEY, "text", HELP,                                                              \
+        [](Scenario& s, std::string_view v) {                                       \
+          auto e = PARSE(trim(v));                                                  \
+          if (!e) throw BadValue{"expected one of " + enum_choices({__VA_ARGS__})}; \
+          s.FIELD = *e;                                                             \
+        },                                                                          \
+        [](const Scenario& s) { return std::string(radio::to_string(s.FIELD)); }    \
+  }
+
+// A real key that may be left empty (the field is then unset).
+#define COSEARCH_OPTIONAL_REAL(KEY, FIELD, UNIT, HELP)                                 \
+  KeyDef {                                                                             \
+    KEY, "real", HELP,                                                                 \
+        [](Scenario& s, std::string_view v) {                                          \
+          if (trim(v).empty()) {                                                       \
+            s.FIELD.reset();                                                           \
+          } else {                                                                     \
+            s.FIELD = to_real(v, UNIT);                                                \
+          }                                                                            \
+        },                                                                             \
+        [](const Scenario& s) { return s.FIELD ? fmt_real(*s.FIELD) : std::string(); } \
+  }
+
 std::string cells_text(const std::vector<mission::Cell>& cells) {
   std::string out;
   for (const auto& c : cells) out += fmt::format("{}{},{}", out.empty() ? "" : "; ", c.x, c.y);
@@ -249,107 +276,46 @@ void add_radio_keys(std::vector<KeyDef>& t) {
   t.push_back(COSEARCH_REAL("radio.los_excess_db", radio.los_excess_db, "dB", "LoS excess loss"));
   t.push_back(COSEARCH_REAL("radio.nlos_excess_db", radio.nlos_excess_db, "dB",
                             "NLoS excess loss psi_NLoS"));
-  t.push_back(KeyDef{
-      "radio.environment", "text",
+  t.push_back(COSEARCH_ENUM(
+      "radio.environment", radio.environment, radio::parse_environment,
       "air-to-ground constants: paper, suburban, urban, dense_urban, high_rise",
-      [](Scenario& s, std::string_view v) {
-        auto e = radio::parse_environment(trim(v));
-        if (!e)
-          throw BadValue{"expected one of " +
-                         enum_choices({radio::Environment::kPaper, radio::Environment::kSuburban,
-                                       radio::Environment::kUrban, radio::Environment::kDenseUrban,
-                                       radio::Environment::kHighRise})};
-        s.radio.environment = *e;
-      },
-      [](const Scenario& s) { return std::string(radio::to_string(s.radio.environment)); }});
-  t.push_back(KeyDef{
-      "radio.loss_average", "text", "mean path loss averaged in dB (the paper) or linear powers",
-      [](Scenario& s, std::string_view v) {
-        auto e = radio::parse_loss_average(trim(v));
-        if (!e)
-          throw BadValue{"expected one of " +
-                         enum_choices({radio::LossAverage::kDb, radio::LossAverage::kLinear})};
-        s.radio.loss_average = *e;
-      },
-      [](const Scenario& s) { return std::string(radio::to_string(s.radio.loss_average)); }});
-  t.push_back(
-      KeyDef{"radio.rssi_model", "text", "RSSI seen by a UAV: gcs (the paper) or uav",
-             [](Scenario& s, std::string_view v) {
-               auto e = radio::parse_rssi_model(trim(v));
-               if (!e)
-                 throw BadValue{"expected one of " +
-                                enum_choices({radio::RssiModel::kGcs, radio::RssiModel::kUav})};
-               s.radio.rssi_model = *e;
-             },
-             [](const Scenario& s) { return std::string(radio::to_string(s.radio.rssi_model)); }});
+      radio::Environment::kPaper, radio::Environment::kSuburban, radio::Environment::kUrban,
+      radio::Environment::kDenseUrban, radio::Environment::kHighRise));
+  t.push_back(COSEARCH_ENUM("radio.loss_average", radio.loss_average, radio::parse_loss_average,
+                            "mean path loss averaged in dB (the paper) or linear powers",
+                            radio::LossAverage::kDb, radio::LossAverage::kLinear));
+  t.push_back(COSEARCH_ENUM("radio.rssi_model", radio.rssi_model, radio::parse_rssi_model,
+                            "RSSI seen by a UAV: gcs (the paper) or uav", radio::RssiModel::kGcs,
+                            radio::RssiModel::kUav));
   t.push_back(COSEARCH_REAL("radio.tau_0", radio.tau_0, "", "upload success threshold (relative)"));
   t.push_back(COSEARCH_REAL("radio.switch_penalty", radio.switch_penalty, "",
                             "channel-switch penalty varsigma_0"));
   t.push_back(COSEARCH_REAL("radio.slot_s", radio.slot_s, "seconds", "spectrum slot length"));
   t.push_back(COSEARCH_INT("radio.upload_slots", radio.upload_slots,
                            "spectrum slots N_c in the upload window T2"));
-  t.push_back(KeyDef{"radio.gcs_x_m", "real", "GCS position x (empty: the area centre)",
-                     [](Scenario& s, std::string_view v) {
-                       if (trim(v).empty())
-                         s.radio.gcs_x_m.reset();
-                       else
-                         s.radio.gcs_x_m = to_real(v, "metres");
-                     },
-                     [](const Scenario& s) {
-                       return s.radio.gcs_x_m ? fmt_real(*s.radio.gcs_x_m) : std::string();
-                     }});
-  t.push_back(KeyDef{"radio.gcs_y_m", "real", "GCS position y (empty: the area centre)",
-                     [](Scenario& s, std::string_view v) {
-                       if (trim(v).empty())
-                         s.radio.gcs_y_m.reset();
-                       else
-                         s.radio.gcs_y_m = to_real(v, "metres");
-                     },
-                     [](const Scenario& s) {
-                       return s.radio.gcs_y_m ? fmt_real(*s.radio.gcs_y_m) : std::string();
-                     }});
+  t.push_back(COSEARCH_OPTIONAL_REAL("radio.gcs_x_m", radio.gcs_x_m, "metres",
+                                     "GCS position x (empty: the area centre)"));
+  t.push_back(COSEARCH_OPTIONAL_REAL("radio.gcs_y_m", radio.gcs_y_m, "metres",
+                                     "GCS position y (empty: the area centre)"));
 }
 
 void add_jammer_keys(std::vector<KeyDef>& t) {
   t.push_back(COSEARCH_INT("jammer.count", radio.jammer.count, "ground jammers"));
-  t.push_back(KeyDef{
-      "jammer.pattern", "text", "sweep (the paper), random or reactive",
-      [](Scenario& s, std::string_view v) {
-        auto e = radio::parse_jammer_pattern(trim(v));
-        if (!e)
-          throw BadValue{"expected one of " +
-                         enum_choices({radio::JammerPattern::kSweep, radio::JammerPattern::kRandom,
-                                       radio::JammerPattern::kReactive})};
-        s.radio.jammer.pattern = *e;
-      },
-      [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.pattern)); }});
+  t.push_back(COSEARCH_ENUM("jammer.pattern", radio.jammer.pattern, radio::parse_jammer_pattern,
+                            "sweep (the paper), random or reactive", radio::JammerPattern::kSweep,
+                            radio::JammerPattern::kRandom, radio::JammerPattern::kReactive));
   t.push_back(COSEARCH_REAL("jammer.power_dbm", radio.jammer.power_dbm, "dBm", "jammer power P_J"));
   t.push_back(COSEARCH_REAL("jammer.dwell_slots", radio.jammer.dwell_slots, "slots",
                             "time on one channel"));
   t.push_back(COSEARCH_REAL("jammer.hop_offset_slots", radio.jammer.hop_offset_slots, "slots",
                             "hop phase offset against the slot clock"));
-  t.push_back(KeyDef{
-      "jammer.direction", "text", "sweep direction: up or down",
-      [](Scenario& s, std::string_view v) {
-        auto e = radio::parse_sweep_direction(trim(v));
-        if (!e)
-          throw BadValue{"expected one of " +
-                         enum_choices({radio::SweepDirection::kUp, radio::SweepDirection::kDown})};
-        s.radio.jammer.direction = *e;
-      },
-      [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.direction)); }});
-  t.push_back(KeyDef{
-      "jammer.phase", "text", "start channels: random (from the seed), aligned, spread or explicit",
-      [](Scenario& s, std::string_view v) {
-        auto e = radio::parse_jammer_phase(trim(v));
-        if (!e)
-          throw BadValue{
-              "expected one of " +
-              enum_choices({radio::JammerPhase::kRandom, radio::JammerPhase::kAligned,
-                            radio::JammerPhase::kSpread, radio::JammerPhase::kExplicit})};
-        s.radio.jammer.phase = *e;
-      },
-      [](const Scenario& s) { return std::string(radio::to_string(s.radio.jammer.phase)); }});
+  t.push_back(COSEARCH_ENUM("jammer.direction", radio.jammer.direction,
+                            radio::parse_sweep_direction, "sweep direction: up or down",
+                            radio::SweepDirection::kUp, radio::SweepDirection::kDown));
+  t.push_back(COSEARCH_ENUM("jammer.phase", radio.jammer.phase, radio::parse_jammer_phase,
+                            "start channels: random (from the seed), aligned, spread or explicit",
+                            radio::JammerPhase::kRandom, radio::JammerPhase::kAligned,
+                            radio::JammerPhase::kSpread, radio::JammerPhase::kExplicit));
   t.push_back(KeyDef{"jammer.start_channels", "list",
                      "with phase = explicit: one start channel per jammer, \"3, 7, 11\"",
                      [](Scenario& s, std::string_view v) {
@@ -478,6 +444,8 @@ const std::vector<KeyDef>& key_table() {
 #undef COSEARCH_REAL
 #undef COSEARCH_INT
 #undef COSEARCH_BOOL
+#undef COSEARCH_ENUM
+#undef COSEARCH_OPTIONAL_REAL
 
 const KeyDef* find_key(std::string_view key) {
   for (const KeyDef& k : key_table()) {
