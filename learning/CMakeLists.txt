@@ -15,6 +15,7 @@ cosearch_add_module(NAME learning
     algo/ppo.cpp
     algo/mixer.cpp
     algo/qmix.cpp
+    algo/replay.cpp
     trainer.cpp
     parallel.cpp
   LIBS Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -335,19 +335,14 @@ TrainResult train_qmix(const TaskFactory& factory, const TrainerConfig& cfg,
       rep.epsilon = qmix.epsilon();
       if (res.episodes < cfg.episodes && on_episode) on_episode(rep);
       ++res.episodes;
-      if (qmix.buffered_episodes() >= static_cast<std::size_t>(cfg.qmix.batch_episodes)) {
-        double sum = 0;
-        for (int u = 0; u < cfg.qmix.updates_per_episode; ++u) {
-          sum += qmix.train_step();
-          ++res.updates;
-        }
-        td_loss = sum / std::max(1, cfg.qmix.updates_per_episode);
-      }
       if (cfg.save_every > 0 && !cfg.checkpoint_path.empty() && res.episodes >= next_save) {
         write_checkpoint(cfg.checkpoint_path, cfg.algorithm, nullptr, &qmix);
         next_save += cfg.save_every;
       }
     }
+    // The update rounds these environment steps call for (QmixConfig::update_every).
+    if (qmix.train_due() > 0) td_loss = qmix.last_loss();
+    res.updates = qmix.updates();
     if (cfg.stop_requested && res.episodes < cfg.episodes && cfg.stop_requested()) {
       res.stopped = true;
       break;

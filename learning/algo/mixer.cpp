@@ -49,7 +49,14 @@ void Mixer<T>::forward(CRef<T> q, CRef<T> s, Cache& c, Matrix<T>& q_tot) const {
 template <class T>
 void Mixer<T>::backward(CRef<T> q, CRef<T> s, Cache& c, CRef<T> dq_tot, Matrix<T>& dq) {
   const Eigen::Index batch = q.rows();
-  Matrix<T> dw1(batch, n_ * embed_), db1(batch, embed_), dwf(batch, embed_), dv(batch, 1);
+  Matrix<T>& dw1 = c.dw1;
+  Matrix<T>& db1 = c.db1;
+  Matrix<T>& dwf = c.dwf;
+  Matrix<T>& dv = c.dv;
+  dw1.resize(batch, n_ * embed_);
+  db1.resize(batch, embed_);
+  dwf.resize(batch, embed_);
+  dv.resize(batch, 1);
   dq.setZero(batch, n_);
   auto sign = [](T x) { return x > 0 ? T{1} : (x < 0 ? T{-1} : T{0}); };
   for (Eigen::Index b = 0; b < batch; ++b) {

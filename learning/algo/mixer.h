@@ -15,6 +15,8 @@ class Mixer {
     typename Net<T>::Cache w1, b1, wf, v;
     Matrix<T> pre;     // (B, E) q^T W1 + b1
     Matrix<T> hidden;  // (B, E) elu(pre)
+    // Backward workspaces: dL/d of each hypernetwork's output (reused between calls).
+    Matrix<T> dw1, db1, dwf, dv;
   };
 
   Mixer() = default;

@@ -18,20 +18,22 @@ ConfigProblems validate(const QmixConfig& c) {
   check(c.mixer_embed >= 1, "mixer_embed", c.mixer_embed, "must be >= 1");
   check(c.hypernet_embed >= 1, "hypernet_embed", c.hypernet_embed, "must be >= 1");
   check(c.lr > 0, "lr", c.lr, "must be > 0");
+  check(c.adam_eps > 0, "adam_eps", c.adam_eps, "must be > 0");
   check(c.max_grad_norm > 0, "max_grad_norm", c.max_grad_norm, "must be > 0");
   check(c.gamma >= 0 && c.gamma <= 1, "gamma", c.gamma, "must be in [0, 1]");
-  check(c.target_update_interval >= 1, "target_update_interval", c.target_update_interval,
+  check(c.buffer_steps >= 2, "buffer_steps", c.buffer_steps, "must be >= 2");
+  check(c.batch_size >= 1, "batch_size", c.batch_size, "must be >= 1");
+  check(c.update_every >= 1, "update_every", c.update_every, "must be >= 1");
+  check(c.minibatches >= 0, "minibatches", c.minibatches, "must be >= 0");
+  check(c.learning_starts >= 1 && c.learning_starts <= c.buffer_steps, "learning_starts",
+        c.learning_starts, "must be in [1, buffer_steps]");
+  check(c.target_update_steps >= 1, "target_update_steps", c.target_update_steps,
         "must be >= 1");
-  check(c.buffer_episodes >= 1, "buffer_episodes", c.buffer_episodes, "must be >= 1");
-  check(c.batch_episodes >= 1 && c.batch_episodes <= c.buffer_episodes, "batch_episodes",
-        c.batch_episodes, "must be in [1, buffer_episodes]");
   check(c.epsilon_start >= 0 && c.epsilon_start <= 1, "epsilon_start", c.epsilon_start,
         "must be in [0, 1]");
   check(c.epsilon_finish >= 0 && c.epsilon_finish <= 1, "epsilon_finish", c.epsilon_finish,
         "must be in [0, 1]");
-  check(c.epsilon_anneal_steps >= 0, "epsilon_anneal_steps", c.epsilon_anneal_steps,
-        "must be >= 0");
-  check(c.updates_per_episode >= 0, "updates_per_episode", c.updates_per_episode,
+  check(c.epsilon_anneal_episodes >= 0, "epsilon_anneal_episodes", c.epsilon_anneal_episodes,
         "must be >= 0");
   return p;
 }
@@ -49,7 +51,11 @@ NetSpec Qmix::agent_spec() const {
 }
 
 Qmix::Qmix(const TaskSpec& task, const QmixConfig& config, std::uint64_t seed)
-    : task_{task}, cfg_{config}, act_rng_{derive_seed(seed, 11)}, update_rng_{derive_seed(seed, 12)} {
+    : task_{task},
+      cfg_{config},
+      act_rng_{derive_seed(seed, 11)},
+      update_rng_{derive_seed(seed, 12)},
+      replay_{task, std::max(config.buffer_steps, 2)} {
   const ConfigProblems problems = validate(config);
   if (!problems.empty()) {
     throw Error(problems[0].key + " = " + problems[0].value + ": " + problems[0].what);
@@ -85,8 +91,9 @@ void Qmix::collect_params() {
 }
 
 double Qmix::epsilon() const {
-  if (cfg_.epsilon_anneal_steps == 0) return cfg_.epsilon_finish;
-  const double f = std::min(1.0, static_cast<double>(env_steps_) / cfg_.epsilon_anneal_steps);
+  if (cfg_.epsilon_anneal_episodes == 0) return cfg_.epsilon_finish;
+  const double f =
+      std::min(1.0, static_cast<double>(episodes_) / cfg_.epsilon_anneal_episodes);
   return cfg_.epsilon_start + f * (cfg_.epsilon_finish - cfg_.epsilon_start);
 }
 
@@ -155,146 +162,174 @@ int Qmix::greedy_action(int agent, std::span<const float> obs,
 
 void Qmix::add_episode(const Rollout& episode) {
   COSEARCH_LEARNING_ASSERT(episode.envs == 1 && episode.spec == task_, "Qmix: episode shape");
-  if (buffer_.size() < static_cast<std::size_t>(cfg_.buffer_episodes)) {
-    buffer_.push_back(episode);
-  } else {
-    buffer_[next_slot_] = episode;
-  }
-  next_slot_ = (next_slot_ + 1) % static_cast<std::size_t>(cfg_.buffer_episodes);
+  replay_.add_episode(episode);
+  ++episodes_;
 }
 
+int Qmix::train_due() {
+  const std::int64_t due = env_steps_ / cfg_.update_every;
+  if (replay_.transitions() < cfg_.learning_starts) {
+    rounds_ = due;  // no catching up once the replay is ready
+    return 0;
+  }
+  int steps = 0;
+  for (; rounds_ < due; ++rounds_) {
+    double sum = 0;
+    for (int u = 0; u < cfg_.minibatches; ++u) sum += train_step();
+    if (cfg_.minibatches > 0) last_loss_ = sum / cfg_.minibatches;
+    steps += cfg_.minibatches;
+  }
+  update_targets_if_due();
+  return steps;
+}
+
+namespace {
+
+// The allowed action of highest value (the lowest index on ties), as argmax_masked.
+int masked_argmax(const float* q, const std::uint8_t* mask, int actions) {
+  int best = -1;
+  for (int a = 0; a < actions; ++a) {
+    if (mask[a] != 0 && (best < 0 || q[a] > q[best])) best = a;
+  }
+  COSEARCH_LEARNING_ASSERT(best >= 0, "Qmix: no allowed action");
+  return best;
+}
+
+}  // namespace
+
 double Qmix::train_step() {
-  COSEARCH_LEARNING_ASSERT(buffer_.size() >= static_cast<std::size_t>(cfg_.batch_episodes),
-                           "Qmix::train_step: too few episodes buffered");
+  replay_.sample(cfg_.batch_size, update_rng_, ws_.batch);
+  q_values();
+  const double loss = td_gradient();
+  apply_gradient();
+  ++updates_;
+  return loss;
+}
+
+// Network k's input for the sampled observations (next: after the action). Separate
+// networks read the batch's rows of their agent; a shared network reads every agent's row
+// with its one-hot id, rows [b][agent].
+const MatrixF& Qmix::batch_input(std::size_t k, bool next) {
+  const std::vector<MatrixF>& obs = next ? ws_.batch.next_obs : ws_.batch.obs;
+  if (!cfg_.share_parameters) return obs[k];
+  const int n = task_.num_agents;
+  const int d = task_.obs_dim;
+  const auto b = static_cast<int>(obs[0].rows());
+  std::vector<MatrixF>& in = next ? ws_.next_in : ws_.in;
+  in.resize(1);
+  MatrixF& x = in[0];
+  x.setZero(static_cast<Eigen::Index>(b) * n, d + n);
+  for (int r = 0; r < b; ++r) {
+    for (int i = 0; i < n; ++i) {
+      const auto row = static_cast<Eigen::Index>(r) * n + i;
+      x.row(row).head(d) = obs[static_cast<std::size_t>(i)].row(r);
+      x(row, d + i) = 1.0f;
+    }
+  }
+  return x;
+}
+
+// Q of the chosen actions, online (with the cache for backward), and the bootstrap values
+// Q_target(o', a*) with a* the masked argmax of the online (double Q) or target network.
+void Qmix::q_values() {
   const int n = task_.num_agents;
   const int na = task_.num_actions;
-  const int d = task_.obs_dim;
-  const int sd = task_.state_dim;
-  // Sample batch_episodes distinct episodes (partial Fisher-Yates).
-  std::vector<std::size_t> pool(buffer_.size());
-  for (std::size_t j = 0; j < pool.size(); ++j) pool[j] = j;
-  const auto batch = static_cast<std::size_t>(cfg_.batch_episodes);
-  for (std::size_t j = 0; j < batch; ++j) {
-    std::swap(pool[j], pool[j + update_rng_.uniform_int(pool.size() - j)]);
-  }
-  // All inputs t = 0..T of every episode ("rows"), and the transitions t < T.
-  int rows = 0;
-  int trans = 0;
-  for (std::size_t j = 0; j < batch; ++j) {
-    rows += buffer_[pool[j]].steps + 1;
-    trans += buffer_[pool[j]].steps;
-  }
-  std::vector<float> obs(static_cast<std::size_t>(rows) * n * d);
-  std::vector<std::uint8_t> mask(static_cast<std::size_t>(rows) * n * na);
-  MatrixF state(trans, sd), next_state(trans, sd);
-  Eigen::VectorXi action(trans * n), cur_row(trans);
-  MatrixF reward(trans, n);
-  Eigen::VectorXf not_done(trans);
-  {
-    int row = 0;
-    int tr = 0;
-    for (std::size_t j = 0; j < batch; ++j) {
-      const Rollout& e = buffer_[pool[j]];
-      const std::size_t nd = static_cast<std::size_t>(n) * d;
-      const std::size_t nm = static_cast<std::size_t>(n) * na;
-      for (int t = 0; t <= e.steps; ++t, ++row) {
-        const auto r = static_cast<std::size_t>(row);
-        if (t < e.steps) {
-          std::copy_n(e.obs.data() + static_cast<std::size_t>(t) * nd, nd, obs.data() + r * nd);
-          std::copy_n(e.mask.data() + static_cast<std::size_t>(t) * nm, nm, mask.data() + r * nm);
-        } else {
-          std::copy_n(e.last_obs.data(), nd, obs.data() + r * nd);
-          std::copy_n(e.last_mask.data(), nm, mask.data() + r * nm);
-        }
-      }
-      for (int t = 0; t < e.steps; ++t, ++tr) {
-        cur_row(tr) = row - (e.steps + 1) + t;
-        const auto ts = static_cast<std::size_t>(t);
-        state.row(tr) = Eigen::Map<const Eigen::RowVectorXf>(e.state.data() + ts * sd, sd);
-        const float* ns = t + 1 < e.steps ? e.state.data() + (ts + 1) * sd : e.last_state.data();
-        next_state.row(tr) = Eigen::Map<const Eigen::RowVectorXf>(ns, sd);
-        for (int i = 0; i < n; ++i) {
-          action(tr * n + i) = e.action[e.agent_index(t, 0, i)];
-          reward(tr, i) = e.reward[e.agent_index(t, 0, i)];
-        }
-        not_done(tr) = e.terminated[ts] != 0 ? 0.0f : 1.0f;
-      }
-    }
-  }
-  // Q values of every row, online and target; chosen and target values per transition.
-  std::vector<Net<float>::Cache> online(q_.size());
-  std::vector<MatrixF> inputs(q_.size());
-  MatrixF chosen(trans, n), target(trans, n);
-  Net<float>::Cache tcache;
-  MaskMatrix m1(1, na);
+  const int b = cfg_.batch_size;
+  const TransitionBatch& tb = ws_.batch;
+  ws_.online.resize(q_.size());
+  ws_.online_next.resize(q_.size());
+  ws_.target_next.resize(q_.size());
+  ws_.chosen.resize(b, n);
+  ws_.target.resize(b, n);
   for (std::size_t k = 0; k < q_.size(); ++k) {
-    agent_input(static_cast<int>(k), obs.data(), rows, inputs[k]);
-    q_[k].forward(inputs[k], online[k]);
-    q_target_[k].forward(inputs[k], tcache);
+    q_[k].forward(batch_input(k, false), ws_.online[k]);
+    const MatrixF& next_in = batch_input(k, true);
+    q_target_[k].forward(next_in, ws_.target_next[k]);
+    if (cfg_.double_q) q_[k].forward(next_in, ws_.online_next[k]);
+    const MatrixF& pick = cfg_.double_q ? ws_.online_next[k].out : ws_.target_next[k].out;
     const int agents_here = cfg_.share_parameters ? n : 1;
-    for (int tr = 0; tr < trans; ++tr) {
+    for (int t = 0; t < b; ++t) {
       for (int ii = 0; ii < agents_here; ++ii) {
         const int i = cfg_.share_parameters ? ii : static_cast<int>(k);
-        const Eigen::Index row = cfg_.share_parameters ? Eigen::Index{cur_row(tr)} * n + i : cur_row(tr);
-        const Eigen::Index next = cfg_.share_parameters ? row + n : row + 1;
-        chosen(tr, i) = online[k].out(row, action(tr * n + i));
-        const std::size_t mrow = static_cast<std::size_t>(cur_row(tr) + 1) * n + i;
-        m1 = Eigen::Map<const MaskMatrix>(mask.data() + mrow * na, 1, na);
-        const int best = cfg_.double_q ? argmax_masked<float>(online[k].out.row(next), m1, 0)
-                                       : argmax_masked<float>(tcache.out.row(next), m1, 0);
-        target(tr, i) = tcache.out(next, best);
+        const Eigen::Index row = cfg_.share_parameters ? Eigen::Index{t} * n + i : t;
+        const std::size_t ti = static_cast<std::size_t>(t) * n + static_cast<std::size_t>(i);
+        ws_.chosen(t, i) = ws_.online[k].out(row, tb.action[ti]);
+        const int best = masked_argmax(pick.row(row).data(), tb.next_mask.data() + ti * na, na);
+        ws_.target(t, i) = ws_.target_next[k].out(row, best);
       }
     }
   }
+}
+
+// The TD loss of the batch and its gradient dL/dQ_i(o, a) into ws_.dq (B, agents).
+double Qmix::td_gradient() {
+  const int n = task_.num_agents;
+  const int b = cfg_.batch_size;
   const auto g = static_cast<float>(cfg_.gamma);
-  MatrixF dq(trans, n);
+  const TransitionBatch& tb = ws_.batch;
   double loss = 0;
   if (cfg_.mixer) {
     // y = mean_i r_i + gamma (1 - terminated) Q_tot^target(s', q^target); L = mean (Q_tot - y)^2.
-    Mixer<float>::Cache mc, tc;
-    MatrixF qtot, qtot_t, dqtot(trans, 1);
-    mixer_target_.forward(target, next_state, tc, qtot_t);
-    mixer_.forward(chosen, state, mc, qtot);
-    for (int tr = 0; tr < trans; ++tr) {
-      const float y = reward.row(tr).mean() + g * not_done(tr) * qtot_t(tr, 0);
-      const float td = qtot(tr, 0) - y;
+    mixer_target_.forward(ws_.target, tb.next_state, ws_.mix_target, ws_.qtot_target);
+    mixer_.forward(ws_.chosen, tb.state, ws_.mix, ws_.qtot);
+    ws_.dqtot.resize(b, 1);
+    for (int t = 0; t < b; ++t) {
+      const float y = tb.reward.row(t).mean() +
+                      g * tb.not_done[static_cast<std::size_t>(t)] * ws_.qtot_target(t, 0);
+      const float td = ws_.qtot(t, 0) - y;
       loss += static_cast<double>(td) * td;
-      dqtot(tr, 0) = 2.0f * td / static_cast<float>(trans);
+      ws_.dqtot(t, 0) = 2.0f * td / static_cast<float>(b);
     }
-    loss /= trans;
-    mixer_.backward(chosen, state, mc, dqtot, dq);
+    loss /= b;
+    mixer_.backward(ws_.chosen, tb.state, ws_.mix, ws_.dqtot, ws_.dq);
   } else {
     // IQL: y_i = r_i + gamma (1 - terminated) Q_i^target(o', a*); L = mean_{t,i} (Q_i - y_i)^2.
-    for (int tr = 0; tr < trans; ++tr) {
+    ws_.dq.resize(b, n);
+    for (int t = 0; t < b; ++t) {
       for (int i = 0; i < n; ++i) {
-        const float y = reward(tr, i) + g * not_done(tr) * target(tr, i);
-        const float td = chosen(tr, i) - y;
+        const float y =
+            tb.reward(t, i) + g * tb.not_done[static_cast<std::size_t>(t)] * ws_.target(t, i);
+        const float td = ws_.chosen(t, i) - y;
         loss += static_cast<double>(td) * td;
-        dq(tr, i) = 2.0f * td / static_cast<float>(trans * n);
+        ws_.dq(t, i) = 2.0f * td / static_cast<float>(b * n);
       }
     }
-    loss /= static_cast<double>(trans) * n;
-  }
-  for (std::size_t k = 0; k < q_.size(); ++k) {
-    MatrixF dout = MatrixF::Zero(online[k].out.rows(), na);
-    const int agents_here = cfg_.share_parameters ? n : 1;
-    for (int tr = 0; tr < trans; ++tr) {
-      for (int ii = 0; ii < agents_here; ++ii) {
-        const int i = cfg_.share_parameters ? ii : static_cast<int>(k);
-        const Eigen::Index row = cfg_.share_parameters ? Eigen::Index{cur_row(tr)} * n + i : cur_row(tr);
-        dout(row, action(tr * n + i)) += dq(tr, i);
-      }
-    }
-    q_[k].backward(inputs[k], online[k], dout);
-  }
-  clip_grad_norm(params_, cfg_.max_grad_norm);
-  opt_.step(params_);
-  ++updates_;
-  if (updates_ % cfg_.target_update_interval == 0) {
-    for (std::size_t k = 0; k < q_.size(); ++k) q_target_[k].copy_weights_from(q_[k]);
-    if (cfg_.mixer) mixer_target_.copy_weights_from(mixer_);
+    loss /= static_cast<double>(b) * n;
   }
   return loss;
+}
+
+// Backward through each agent network from dL/dQ at the chosen actions, then one Adam step
+// with the gradient norm clipped (folded into the step).
+void Qmix::apply_gradient() {
+  const int n = task_.num_agents;
+  const int na = task_.num_actions;
+  const int b = cfg_.batch_size;
+  ws_.dout.resize(q_.size());
+  for (std::size_t k = 0; k < q_.size(); ++k) {
+    MatrixF& dout = ws_.dout[k];
+    dout.setZero(ws_.online[k].out.rows(), na);
+    const int agents_here = cfg_.share_parameters ? n : 1;
+    for (int t = 0; t < b; ++t) {
+      for (int ii = 0; ii < agents_here; ++ii) {
+        const int i = cfg_.share_parameters ? ii : static_cast<int>(k);
+        const Eigen::Index row = cfg_.share_parameters ? Eigen::Index{t} * n + i : t;
+        dout(row, ws_.batch.action[static_cast<std::size_t>(t) * n + static_cast<std::size_t>(i)]) +=
+            ws_.dq(t, i);
+      }
+    }
+    q_[k].backward(batch_input(k, false), ws_.online[k], dout);
+  }
+  const double norm = grad_norm(params_);
+  opt_.step(params_, clip_scale<float>(norm, cfg_.max_grad_norm));
+}
+
+// Hard copies of the online networks every target_update_steps environment steps.
+void Qmix::update_targets_if_due() {
+  if (env_steps_ - last_target_step_ < cfg_.target_update_steps) return;
+  last_target_step_ = env_steps_;
+  for (std::size_t k = 0; k < q_.size(); ++k) q_target_[k].copy_weights_from(q_[k]);
+  if (cfg_.mixer) mixer_target_.copy_weights_from(mixer_);
 }
 
 namespace {
@@ -338,9 +373,9 @@ void Qmix::save(CheckpointWriter& w) const {
   w.ints(cfg_.agent.hidden);
   w.i64(static_cast<std::int64_t>(cfg_.agent.activation));
   w.i64(cfg_.agent.layer_norm ? 1 : 0);
-  for (int v : {cfg_.mixer_embed, cfg_.hypernet_embed, cfg_.target_update_interval,
-                cfg_.buffer_episodes, cfg_.batch_episodes, cfg_.epsilon_anneal_steps,
-                cfg_.updates_per_episode}) {
+  for (int v : {cfg_.mixer_embed, cfg_.hypernet_embed, cfg_.buffer_steps, cfg_.batch_size,
+                cfg_.update_every, cfg_.minibatches, cfg_.learning_starts,
+                cfg_.target_update_steps, cfg_.epsilon_anneal_episodes}) {
     w.i64(v);
   }
   w.i64(cfg_.double_q ? 1 : 0);
@@ -357,6 +392,9 @@ void Qmix::save(CheckpointWriter& w) const {
   for (const MatrixF& m : self->opt_.second_moments()) w.matrix(m);
   w.i64(updates_);
   w.i64(env_steps_);
+  w.i64(episodes_);
+  w.i64(rounds_);
+  w.i64(last_target_step_);
   w.rng(act_rng_);
   w.rng(update_rng_);
   w.tag("end");
@@ -375,9 +413,9 @@ void Qmix::read_header(CheckpointReader& r, TaskSpec& t, QmixConfig& c) {
   c.agent.hidden = r.ints();
   c.agent.activation = static_cast<Activation>(r.i64());
   c.agent.layer_norm = r.i64() != 0;
-  for (int* v : {&c.mixer_embed, &c.hypernet_embed, &c.target_update_interval,
-                 &c.buffer_episodes, &c.batch_episodes, &c.epsilon_anneal_steps,
-                 &c.updates_per_episode}) {
+  for (int* v : {&c.mixer_embed, &c.hypernet_embed, &c.buffer_steps, &c.batch_size,
+                 &c.update_every, &c.minibatches, &c.learning_starts, &c.target_update_steps,
+                 &c.epsilon_anneal_episodes}) {
     *v = static_cast<int>(r.i64());
   }
   c.double_q = r.i64() != 0;
@@ -411,6 +449,9 @@ void Qmix::load(CheckpointReader& r) {
   opt_.set_lr(cfg_.lr);
   updates_ = r.i64();
   env_steps_ = r.i64();
+  episodes_ = r.i64();
+  rounds_ = r.i64();
+  last_target_step_ = r.i64();
   r.rng(act_rng_);
   r.rng(update_rng_);
   r.tag("end");

@@ -142,8 +142,12 @@ TEST(Trainer, QmixSolvesTheTwoStepGameWhereIqlSettlesForSeven) {
                         .checkpoint_path = ckpt};
       cfg.qmix.agent.hidden = {32};
       cfg.qmix.epsilon_start = cfg.qmix.epsilon_finish = 1.0;
-      cfg.qmix.buffer_episodes = 500;
-      cfg.qmix.target_update_interval = 100;
+      // One update of 64 transitions per episode of 2 steps; 500 episodes in the replay.
+      cfg.qmix.buffer_steps = 1500;
+      cfg.qmix.batch_size = 64;
+      cfg.qmix.update_every = 2;
+      cfg.qmix.learning_starts = 64;
+      cfg.qmix.target_update_steps = 200;
       train(factory_of<TwoStepGameTask>(), cfg);
       auto p = Policy::load(ckpt);
       const float ret = two_step_return(*p);
