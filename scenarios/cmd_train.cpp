@@ -3,6 +3,7 @@
 // update reads its batch back from it; the curve goes to train_episodes with the run.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -122,11 +123,45 @@ int cmd_train(const std::vector<std::string>& args) {
   cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
   cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
   cfg.qmix.agent = cfg.ppo.actor;
+  // The learners' hyperparameters, from [learning] (validated with the scenario).
+  cfg.ppo.gamma = cfg.qmix.gamma = lc.gamma;
+  cfg.ppo.adam_eps = cfg.qmix.adam_eps = lc.adam_eps;
+  cfg.ppo.gae_lambda = lc.ppo_gae_lambda;
+  cfg.ppo.clip = lc.ppo_clip;
+  cfg.ppo.epochs = lc.ppo_epochs;
+  cfg.ppo.minibatches = lc.ppo_minibatches;
+  cfg.ppo.entropy_coef = lc.ppo_entropy_coef;
+  cfg.ppo.value_loss_coef = lc.ppo_value_loss_coef;
+  cfg.ppo.max_grad_norm = lc.ppo_max_grad_norm;
+  cfg.qmix.lr = lc.q_lr;
+  cfg.qmix.buffer_steps = lc.q_buffer_steps;
+  cfg.qmix.batch_size = lc.q_batch_size;
+  cfg.qmix.update_every = lc.q_update_every;
+  cfg.qmix.minibatches = lc.q_minibatches;
+  cfg.qmix.learning_starts = lc.q_learning_starts;
+  cfg.qmix.target_update_steps = lc.q_target_update_steps;
+  cfg.qmix.epsilon_start = lc.q_epsilon_start;
+  cfg.qmix.epsilon_finish = lc.q_epsilon_finish;
+  cfg.qmix.epsilon_anneal_episodes =
+      static_cast<int>(std::lround(lc.q_epsilon_anneal * static_cast<double>(episodes)));
+  cfg.qmix.double_q = lc.q_double;
+  cfg.qmix.max_grad_norm = lc.q_max_grad_norm;
+  cfg.qmix.mixer_embed = lc.q_mixer_embed;
+  cfg.qmix.hypernet_embed = lc.q_hypernet_embed;
 
   learning::TaskFactory factory = [&](int /*env*/) -> std::unique_ptr<learning::Task> {
     if (task == "spectrum") return std::make_unique<SpectrumTask>(sc, slots);
     return std::make_unique<SearchTask>(sc);
   };
+
+  if (!learning::is_ppo(cfg.algorithm)) {
+    // The replay holds whole episodes: one must fit, with its final inputs.
+    const int limit = factory(0)->spec().max_steps;
+    if (lc.q_buffer_steps < limit + 1) {
+      throw InputError(path, "learning.q_buffer_steps", std::to_string(lc.q_buffer_steps),
+                       fmt::format("must be at least the episode limit + 1 = {}", limit + 1));
+    }
+  }
 
   if (!replay.empty()) {
     const auto trace = analysis::SqliteTraceStore::latest_trace(replay);

@@ -375,6 +375,31 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
     t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));
     t.push_back(COSEARCH_REAL("learning.search_critic_lr", learning.search_critic_lr, "", "Adam learning rate"));
+    // [learning]: the learners' hyperparameters (docs/QMIX.md; PpoConfig and QmixConfig hold
+    // the same defaults). Validated in validate_learning().
+    t.push_back(COSEARCH_REAL("learning.gamma", learning.gamma, "", "discount factor (every algorithm)"));
+    t.push_back(COSEARCH_REAL("learning.adam_eps", learning.adam_eps, "", "Adam epsilon (every algorithm)"));
+    t.push_back(COSEARCH_REAL("learning.ppo_gae_lambda", learning.ppo_gae_lambda, "", "MAPPO/IPPO: GAE lambda"));
+    t.push_back(COSEARCH_REAL("learning.ppo_clip", learning.ppo_clip, "", "MAPPO/IPPO: clip ratio epsilon"));
+    t.push_back(COSEARCH_INT("learning.ppo_epochs", learning.ppo_epochs, "MAPPO/IPPO: passes over each rollout"));
+    t.push_back(COSEARCH_INT("learning.ppo_minibatches", learning.ppo_minibatches, "MAPPO/IPPO: minibatches per pass"));
+    t.push_back(COSEARCH_REAL("learning.ppo_entropy_coef", learning.ppo_entropy_coef, "", "MAPPO/IPPO: entropy bonus coefficient"));
+    t.push_back(COSEARCH_REAL("learning.ppo_value_loss_coef", learning.ppo_value_loss_coef, "", "MAPPO/IPPO: value loss coefficient"));
+    t.push_back(COSEARCH_REAL("learning.ppo_max_grad_norm", learning.ppo_max_grad_norm, "", "MAPPO/IPPO: gradient norm clip"));
+    t.push_back(COSEARCH_REAL("learning.q_lr", learning.q_lr, "", "QMIX/IQL: Adam learning rate (both tasks)"));
+    t.push_back(COSEARCH_INT("learning.q_buffer_steps", learning.q_buffer_steps, "QMIX/IQL: replay capacity in steps"));
+    t.push_back(COSEARCH_INT("learning.q_batch_size", learning.q_batch_size, "QMIX/IQL: transitions per minibatch"));
+    t.push_back(COSEARCH_INT("learning.q_update_every", learning.q_update_every, "QMIX/IQL: environment steps between update rounds"));
+    t.push_back(COSEARCH_INT("learning.q_minibatches", learning.q_minibatches, "QMIX/IQL: gradient steps per update round"));
+    t.push_back(COSEARCH_INT("learning.q_learning_starts", learning.q_learning_starts, "QMIX/IQL: transitions in the replay before the first update"));
+    t.push_back(COSEARCH_INT("learning.q_target_update_steps", learning.q_target_update_steps, "QMIX/IQL: environment steps between target-network copies"));
+    t.push_back(COSEARCH_REAL("learning.q_epsilon_start", learning.q_epsilon_start, "", "QMIX/IQL: exploration rate at the start"));
+    t.push_back(COSEARCH_REAL("learning.q_epsilon_finish", learning.q_epsilon_finish, "", "QMIX/IQL: exploration rate after the anneal"));
+    t.push_back(COSEARCH_REAL("learning.q_epsilon_anneal", learning.q_epsilon_anneal, "", "QMIX/IQL: fraction of the run's episodes over which epsilon falls linearly"));
+    t.push_back(COSEARCH_BOOL("learning.q_double", learning.q_double, "QMIX/IQL: double Q (the online net picks the next action)"));
+    t.push_back(COSEARCH_REAL("learning.q_max_grad_norm", learning.q_max_grad_norm, "", "QMIX/IQL: gradient norm clip"));
+    t.push_back(COSEARCH_INT("learning.q_mixer_embed", learning.q_mixer_embed, "QMIX: mixing network width"));
+    t.push_back(COSEARCH_INT("learning.q_hypernet_embed", learning.q_hypernet_embed, "QMIX: hypernetwork hidden width"));
     // [run]
     t.push_back(KeyDef{"run.seed", "integer", "the scenario seed: every random stream derives from it",
                        [](Scenario& s, std::string_view v) { s.run.seed = to_uint64(v); },
@@ -512,6 +537,48 @@ void apply_overrides(Scenario& s, const std::vector<Override>& overrides) {
   }
 }
 
+// The learners' hyperparameters, each against its allowed range (docs/QMIX.md).
+void validate_learning(const LearningConfig& l, ConfigProblems& problems) {
+  auto real = [&](const char* key, double v, bool ok, const char* range) {
+    if (!(ok && std::isfinite(v))) problems.push_back({key, fmt_real(v), range});
+  };
+  auto integer = [&](const char* key, int v, int lo, int hi) {
+    if (v < lo || v > hi) {
+      problems.push_back({key, fmt::format("{}", v), fmt::format("must be in [{}, {}]", lo, hi)});
+    }
+  };
+  real("learning.gamma", l.gamma, l.gamma >= 0 && l.gamma <= 1, "must be in [0, 1]");
+  real("learning.adam_eps", l.adam_eps, l.adam_eps > 0 && l.adam_eps < 1, "must be in (0, 1)");
+  real("learning.ppo_gae_lambda", l.ppo_gae_lambda, l.ppo_gae_lambda >= 0 && l.ppo_gae_lambda <= 1,
+       "must be in [0, 1]");
+  real("learning.ppo_clip", l.ppo_clip, l.ppo_clip > 0 && l.ppo_clip < 1, "must be in (0, 1)");
+  integer("learning.ppo_epochs", l.ppo_epochs, 1, 1000);
+  integer("learning.ppo_minibatches", l.ppo_minibatches, 1, 65536);
+  real("learning.ppo_entropy_coef", l.ppo_entropy_coef, l.ppo_entropy_coef >= 0,
+       "must be a finite number >= 0");
+  real("learning.ppo_value_loss_coef", l.ppo_value_loss_coef, l.ppo_value_loss_coef > 0,
+       "must be a finite number > 0");
+  real("learning.ppo_max_grad_norm", l.ppo_max_grad_norm, l.ppo_max_grad_norm > 0,
+       "must be a finite number > 0");
+  real("learning.q_lr", l.q_lr, l.q_lr > 0 && l.q_lr < 1, "must be in (0, 1)");
+  integer("learning.q_buffer_steps", l.q_buffer_steps, 2, 100'000'000);
+  integer("learning.q_batch_size", l.q_batch_size, 1, 65536);
+  integer("learning.q_update_every", l.q_update_every, 1, 1'000'000);
+  integer("learning.q_minibatches", l.q_minibatches, 0, 1000);
+  integer("learning.q_learning_starts", l.q_learning_starts, 1, std::max(1, l.q_buffer_steps));
+  integer("learning.q_target_update_steps", l.q_target_update_steps, 1, 100'000'000);
+  real("learning.q_epsilon_start", l.q_epsilon_start, l.q_epsilon_start >= 0 && l.q_epsilon_start <= 1,
+       "must be in [0, 1]");
+  real("learning.q_epsilon_finish", l.q_epsilon_finish,
+       l.q_epsilon_finish >= 0 && l.q_epsilon_finish <= 1, "must be in [0, 1]");
+  real("learning.q_epsilon_anneal", l.q_epsilon_anneal,
+       l.q_epsilon_anneal >= 0 && l.q_epsilon_anneal <= 1, "must be in [0, 1]");
+  real("learning.q_max_grad_norm", l.q_max_grad_norm, l.q_max_grad_norm > 0,
+       "must be a finite number > 0");
+  integer("learning.q_mixer_embed", l.q_mixer_embed, 1, 4096);
+  integer("learning.q_hypernet_embed", l.q_hypernet_embed, 1, 4096);
+}
+
 void validate_all(Scenario& s, const std::string& name) {
   // The radio places jammers and the GCS in a square of side area_side_m.
   s.radio.area_side_m = s.mission.area.width_m;
@@ -537,6 +604,7 @@ void validate_all(Scenario& s, const std::string& name) {
   if (s.learning.spectrum_hidden.empty()) {
     problems.push_back({"learning.spectrum_hidden", "", "needs at least one hidden layer"});
   }
+  validate_learning(s.learning, problems);
   for (auto& p : radio::validate(s.radio)) problems.push_back(std::move(p));
   const double window_s = s.radio.slot_s * s.radio.upload_slots;
   for (auto& p : mission::validate(s.mission, s.radio.slot_s > 0 && s.radio.upload_slots > 0 ? window_s : 0.0)) {

@@ -41,6 +41,32 @@ struct LearningConfig {
   /// Subtracted from the search reward per cycle (SPEC §5's optional time cost; 0: the
   /// paper's reward). The default makes finishing sooner pay (README, model notes).
   double search_time_cost = 0.003;
+
+  // The learners' hyperparameters (defaults as learning::PpoConfig and QmixConfig, which
+  // cite their sources; docs/QMIX.md). The learning rates of PPO are the *_lr keys above.
+  double gamma = 0.99;      ///< discount, every algorithm (SPEC §1)
+  double adam_eps = 1e-5;   ///< every optimiser
+  double ppo_gae_lambda = 0.95;
+  double ppo_clip = 0.2;
+  int ppo_epochs = 15;
+  int ppo_minibatches = 1;
+  double ppo_entropy_coef = 0.01;
+  double ppo_value_loss_coef = 1.0;
+  double ppo_max_grad_norm = 10.0;
+  double q_lr = 5e-4;              ///< QMIX/IQL, both tasks (pymarl's lr)
+  int q_buffer_steps = 50000;      ///< replay capacity in stored steps
+  int q_batch_size = 32;           ///< transitions per minibatch
+  int q_update_every = 4;          ///< environment steps between update rounds
+  int q_minibatches = 1;           ///< gradient steps per round
+  int q_learning_starts = 1000;    ///< transitions held before the first round
+  int q_target_update_steps = 2000;  ///< environment steps between target copies
+  double q_epsilon_start = 1.0;
+  double q_epsilon_finish = 0.05;
+  double q_epsilon_anneal = 0.05;  ///< fraction of the run's episodes epsilon falls over
+  bool q_double = true;
+  double q_max_grad_norm = 10.0;
+  int q_mixer_embed = 32;
+  int q_hypernet_embed = 64;
 };
 
 /// Where a key's value came from, for error messages ("paper.ini:14", "--jammer.count").

@@ -60,6 +60,11 @@ Qmix::Qmix(const TaskSpec& task, const QmixConfig& config, std::uint64_t seed)
   if (!problems.empty()) {
     throw Error(problems[0].key + " = " + problems[0].value + ": " + problems[0].what);
   }
+  if (task.max_steps > 0 && config.buffer_steps < task.max_steps + 1) {
+    throw Error("qmix.buffer_steps = " + std::to_string(config.buffer_steps) +
+                ": must hold one whole episode, at least max_steps + 1 = " +
+                std::to_string(task.max_steps + 1));
+  }
   Rng init_rng{derive_seed(seed, 10)};
   const int nets = config.share_parameters ? 1 : task.num_agents;
   for (int k = 0; k < nets; ++k) {

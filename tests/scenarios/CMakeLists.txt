@@ -13,3 +13,4 @@ endif()
 add_test(NAME cli_bench_ns3 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_ns3.sh
   $<TARGET_FILE:cosearch> ${cli_bench_ns3_mode})
 set_tests_properties(cli_bench_ns3 PROPERTIES LABELS cli TIMEOUT 30)
+cosearch_add_test(scenarios qmix_spectrum LABELS slow)

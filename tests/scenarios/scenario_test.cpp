@@ -189,6 +189,33 @@ TEST(Scenario, LearningNetworksAreKeys) {
             "t.ini:2: learning.search_time_cost = \"-0.01\": must be a finite number >= 0");
 }
 
+TEST(Scenario, LearnerHyperparametersAreKeysWithRanges) {
+  const Scenario d = Scenario::defaults();
+  EXPECT_EQ(d.learning.q_buffer_steps, 50000);
+  EXPECT_EQ(d.learning.ppo_epochs, 15);
+  EXPECT_EQ(d.learning.q_epsilon_anneal, 0.05);
+  const Scenario s = Scenario::parse(
+      "[learning]\nq_update_every = 2\nq_minibatches = 4\nppo_entropy_coef = 0.02\n"
+      "q_double = false\ngamma = 0.95\n", "t.ini");
+  EXPECT_EQ(s.learning.q_update_every, 2);
+  EXPECT_EQ(s.learning.q_minibatches, 4);
+  EXPECT_EQ(s.learning.ppo_entropy_coef, 0.02);
+  EXPECT_FALSE(s.learning.q_double);
+  EXPECT_EQ(s.learning.gamma, 0.95);
+  // The resolved text (stored with every run) carries them, and reads back.
+  const std::string text = s.resolved_text();
+  EXPECT_NE(text.find("q_minibatches = 4"), std::string::npos) << text;
+  EXPECT_EQ(Scenario::parse(text, "r.ini").learning.q_update_every, 2);
+  EXPECT_EQ(error_of("[learning]\nq_batch_size = 0\n"),
+            "t.ini:2: learning.q_batch_size = \"0\": must be in [1, 65536]");
+  EXPECT_EQ(error_of("[learning]\ngamma = 1.5\n"),
+            "t.ini:2: learning.gamma = \"1.5\": must be in [0, 1]");
+  EXPECT_EQ(error_of("[learning]\nq_buffer_steps = 100\nq_learning_starts = 500\n"),
+            "t.ini:3: learning.q_learning_starts = \"500\": must be in [1, 100]");
+  EXPECT_EQ(error_of("[learning]\nppo_clip = 0\n"),
+            "t.ini:2: learning.ppo_clip = \"0\": must be in (0, 1)");
+}
+
 TEST(Scenario, UnreadableFile) {
   try {
     (void)Scenario::load("/nonexistent/dir/x.ini");
