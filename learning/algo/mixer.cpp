@@ -8,8 +8,8 @@ template <class T>
 Mixer<T>::Mixer(int num_agents, int state_dim, int embed, int hypernet_embed)
     : n_{num_agents},
       embed_{embed},
-      hyper_w1_{NetSpec{.input_dim = state_dim, .hidden = {hypernet_embed},
-                        .output_dim = num_agents * embed}},
+      hyper_w1_{NetSpec{
+          .input_dim = state_dim, .hidden = {hypernet_embed}, .output_dim = num_agents * embed}},
       hyper_b1_{NetSpec{.input_dim = state_dim, .hidden = {}, .output_dim = embed}},
       hyper_wf_{NetSpec{.input_dim = state_dim, .hidden = {hypernet_embed}, .output_dim = embed}},
       v_{NetSpec{.input_dim = state_dim, .hidden = {embed}, .output_dim = 1}} {}

@@ -27,8 +27,7 @@ ConfigProblems validate(const QmixConfig& c) {
   check(c.minibatches >= 0, "minibatches", c.minibatches, "must be >= 0");
   check(c.learning_starts >= 1 && c.learning_starts <= c.buffer_steps, "learning_starts",
         c.learning_starts, "must be in [1, buffer_steps]");
-  check(c.target_update_steps >= 1, "target_update_steps", c.target_update_steps,
-        "must be >= 1");
+  check(c.target_update_steps >= 1, "target_update_steps", c.target_update_steps, "must be >= 1");
   check(c.epsilon_start >= 0 && c.epsilon_start <= 1, "epsilon_start", c.epsilon_start,
         "must be in [0, 1]");
   check(c.epsilon_finish >= 0 && c.epsilon_finish <= 1, "epsilon_finish", c.epsilon_finish,
@@ -74,11 +73,11 @@ Qmix::Qmix(const TaskSpec& task, const QmixConfig& config, std::uint64_t seed)
     q_target_.back().copy_weights_from(q_.back());
   }
   if (config.mixer) {
-    mixer_ = Mixer<float>(task.num_agents, task.state_dim, config.mixer_embed,
-                          config.hypernet_embed);
+    mixer_ =
+        Mixer<float>(task.num_agents, task.state_dim, config.mixer_embed, config.hypernet_embed);
     mixer_.init(init_rng);
-    mixer_target_ = Mixer<float>(task.num_agents, task.state_dim, config.mixer_embed,
-                                 config.hypernet_embed);
+    mixer_target_ =
+        Mixer<float>(task.num_agents, task.state_dim, config.mixer_embed, config.hypernet_embed);
     mixer_target_.copy_weights_from(mixer_);
   }
   collect_params();
@@ -97,8 +96,7 @@ void Qmix::collect_params() {
 
 double Qmix::epsilon() const {
   if (cfg_.epsilon_anneal_episodes == 0) return cfg_.epsilon_finish;
-  const double f =
-      std::min(1.0, static_cast<double>(episodes_) / cfg_.epsilon_anneal_episodes);
+  const double f = std::min(1.0, static_cast<double>(episodes_) / cfg_.epsilon_anneal_episodes);
   return cfg_.epsilon_start + f * (cfg_.epsilon_finish - cfg_.epsilon_start);
 }
 
@@ -130,8 +128,8 @@ void Qmix::act(const StepBatch& in, std::span<std::int32_t> actions) {
     agent_input(static_cast<int>(k), in.obs.data(), in.envs, in_);
     q_[k].forward(in_, cache_);
     for (Eigen::Index j = 0; j < cache_.out.rows(); ++j) {
-      const std::size_t s = cfg_.share_parameters ? static_cast<std::size_t>(j)
-                                                  : static_cast<std::size_t>(j) * n + k;
+      const std::size_t s =
+          cfg_.share_parameters ? static_cast<std::size_t>(j) : static_cast<std::size_t>(j) * n + k;
       const std::uint8_t* m = in.mask.data() + s * na;
       if (act_rng_.uniform() < eps) {
         int allowed = 0;
@@ -153,8 +151,7 @@ void Qmix::act(const StepBatch& in, std::span<std::int32_t> actions) {
   env_steps_ += in.envs;
 }
 
-int Qmix::greedy_action(int agent, std::span<const float> obs,
-                        std::span<const std::uint8_t> mask) {
+int Qmix::greedy_action(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) {
   const int k = cfg_.share_parameters ? 0 : agent;
   const int d = task_.obs_dim;
   in_.setZero(1, d + (cfg_.share_parameters ? task_.num_agents : 0));
@@ -319,7 +316,8 @@ void Qmix::apply_gradient() {
       for (int ii = 0; ii < agents_here; ++ii) {
         const int i = cfg_.share_parameters ? ii : static_cast<int>(k);
         const Eigen::Index row = cfg_.share_parameters ? Eigen::Index{t} * n + i : t;
-        dout(row, ws_.batch.action[static_cast<std::size_t>(t) * n + static_cast<std::size_t>(i)]) +=
+        dout(row,
+             ws_.batch.action[static_cast<std::size_t>(t) * n + static_cast<std::size_t>(i)]) +=
             ws_.dq(t, i);
       }
     }
@@ -366,10 +364,10 @@ ParamList<float> target_params(std::vector<Net<float>>& nets, Mixer<float>* mixe
 
 void Qmix::save(CheckpointWriter& w) const {
   w.tag("qmix");
-  for (int v : {task_.num_agents, task_.obs_dim, task_.state_dim, task_.num_actions,
-                task_.obs_map.height, task_.obs_map.width, task_.obs_map.channels,
-                task_.state_map.height, task_.state_map.width, task_.state_map.channels,
-                task_.max_steps}) {
+  for (int v :
+       {task_.num_agents, task_.obs_dim, task_.state_dim, task_.num_actions, task_.obs_map.height,
+        task_.obs_map.width, task_.obs_map.channels, task_.state_map.height, task_.state_map.width,
+        task_.state_map.channels, task_.max_steps}) {
     w.i64(v);
   }
   w.i64(cfg_.mixer ? 1 : 0);
@@ -379,8 +377,8 @@ void Qmix::save(CheckpointWriter& w) const {
   w.i64(static_cast<std::int64_t>(cfg_.agent.activation));
   w.i64(cfg_.agent.layer_norm ? 1 : 0);
   for (int v : {cfg_.mixer_embed, cfg_.hypernet_embed, cfg_.buffer_steps, cfg_.batch_size,
-                cfg_.update_every, cfg_.minibatches, cfg_.learning_starts,
-                cfg_.target_update_steps, cfg_.epsilon_anneal_episodes}) {
+                cfg_.update_every, cfg_.minibatches, cfg_.learning_starts, cfg_.target_update_steps,
+                cfg_.epsilon_anneal_episodes}) {
     w.i64(v);
   }
   w.i64(cfg_.double_q ? 1 : 0);
@@ -408,8 +406,8 @@ void Qmix::save(CheckpointWriter& w) const {
 void Qmix::read_header(CheckpointReader& r, TaskSpec& t, QmixConfig& c) {
   r.tag("qmix");
   for (int* v : {&t.num_agents, &t.obs_dim, &t.state_dim, &t.num_actions, &t.obs_map.height,
-                 &t.obs_map.width, &t.obs_map.channels, &t.state_map.height,
-                 &t.state_map.width, &t.state_map.channels, &t.max_steps}) {
+                 &t.obs_map.width, &t.obs_map.channels, &t.state_map.height, &t.state_map.width,
+                 &t.state_map.channels, &t.max_steps}) {
     *v = static_cast<int>(r.i64());
   }
   c.mixer = r.i64() != 0;
@@ -418,14 +416,14 @@ void Qmix::read_header(CheckpointReader& r, TaskSpec& t, QmixConfig& c) {
   c.agent.hidden = r.ints();
   c.agent.activation = static_cast<Activation>(r.i64());
   c.agent.layer_norm = r.i64() != 0;
-  for (int* v : {&c.mixer_embed, &c.hypernet_embed, &c.buffer_steps, &c.batch_size,
-                 &c.update_every, &c.minibatches, &c.learning_starts, &c.target_update_steps,
-                 &c.epsilon_anneal_episodes}) {
+  for (int* v :
+       {&c.mixer_embed, &c.hypernet_embed, &c.buffer_steps, &c.batch_size, &c.update_every,
+        &c.minibatches, &c.learning_starts, &c.target_update_steps, &c.epsilon_anneal_episodes}) {
     *v = static_cast<int>(r.i64());
   }
   c.double_q = r.i64() != 0;
-  for (double* v : {&c.lr, &c.adam_eps, &c.max_grad_norm, &c.gamma, &c.epsilon_start,
-                    &c.epsilon_finish}) {
+  for (double* v :
+       {&c.lr, &c.adam_eps, &c.max_grad_norm, &c.gamma, &c.epsilon_start, &c.epsilon_finish}) {
     *v = r.f64();
   }
 }

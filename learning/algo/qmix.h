@@ -21,9 +21,9 @@ namespace cosearch::learning {
 /// over a number of episodes that the trainer derives from a fraction of the run. Adam
 /// replaces pymarl's RMSprop (same lr) so that one optimiser serves every algorithm.
 struct QmixConfig {
-  bool mixer = true;               ///< QMIX; false = IQL (independent Q-learners)
-  bool share_parameters = false;   ///< one Q network for all agents (+ agent id)
-  NetShape agent{};                ///< the Q network's trunk (like the actor's)
+  bool mixer = true;              ///< QMIX; false = IQL (independent Q-learners)
+  bool share_parameters = false;  ///< one Q network for all agents (+ agent id)
+  NetShape agent{};               ///< the Q network's trunk (like the actor's)
   int mixer_embed = 32;
   int hypernet_embed = 64;
   double lr = 5e-4;
@@ -109,7 +109,7 @@ class Qmix {
   std::int64_t updates_ = 0;
   std::int64_t env_steps_ = 0;
   std::int64_t episodes_ = 0;
-  std::int64_t rounds_ = 0;           // update rounds passed (run or skipped)
+  std::int64_t rounds_ = 0;            // update rounds passed (run or skipped)
   std::int64_t last_target_step_ = 0;  // env_steps_ at the latest target copy
   double last_loss_ = 0;
   TransitionReplay replay_;

@@ -59,7 +59,8 @@ bool TransitionReplay::state_is_derived(const float* obs, const float* state) co
   const int cells = map_ > 0 ? map_ / c : 0;
   for (int p = 0; p < cells; ++p) {
     for (int i = 0; i < n; ++i) {
-      const float* o = obs + static_cast<std::size_t>(i) * task_.obs_dim + static_cast<std::size_t>(p) * c;
+      const float* o =
+          obs + static_cast<std::size_t>(i) * task_.obs_dim + static_cast<std::size_t>(p) * c;
       const float* s = state + (static_cast<std::size_t>(p) * n + i) * c;
       for (int k = 0; k < c; ++k) {
         if (o[k] != s[k]) return false;
@@ -113,7 +114,8 @@ void TransitionReplay::write_row(const float* obs, const float* state, const std
   }
   if (!state_is_derived(obs, state)) {
     if (states_.empty()) {
-      states_.assign(static_cast<std::size_t>(capacity_) * static_cast<std::size_t>(task_.state_dim), 0.0f);
+      states_.assign(
+          static_cast<std::size_t>(capacity_) * static_cast<std::size_t>(task_.state_dim), 0.0f);
     }
     std::copy_n(state, task_.state_dim,
                 states_.begin() + static_cast<std::ptrdiff_t>(next_ * task_.state_dim));
@@ -128,7 +130,8 @@ void TransitionReplay::write_row(const float* obs, const float* state, const std
 
 void TransitionReplay::add_episode(const Rollout& e) {
   COSEARCH_LEARNING_ASSERT(e.envs == 1 && e.spec == task_, "TransitionReplay: episode shape");
-  COSEARCH_LEARNING_ASSERT(e.steps + 1 <= capacity_, "TransitionReplay: episode longer than the replay");
+  COSEARCH_LEARNING_ASSERT(e.steps + 1 <= capacity_,
+                           "TransitionReplay: episode longer than the replay");
   // Allocated with the first episode, so that a learner loaded only to act holds no replay.
   if (rows_.empty()) rows_.assign(static_cast<std::size_t>(capacity_) * row_bytes_, 0);
   const auto n = static_cast<std::size_t>(task_.num_agents);
@@ -160,7 +163,8 @@ void TransitionReplay::read_obs(const std::uint8_t* src, int agent, float* out) 
 void TransitionReplay::read_state(std::int64_t r, float* out) const {
   const std::uint8_t* src = row(r);
   if ((src[flags_offset_] & kOwnState) != 0) {
-    std::copy_n(states_.begin() + static_cast<std::ptrdiff_t>(r * task_.state_dim), task_.state_dim, out);
+    std::copy_n(states_.begin() + static_cast<std::ptrdiff_t>(r * task_.state_dim), task_.state_dim,
+                out);
     return;
   }
   // The observations side by side: map channels interleaved per cell, then the tails.
@@ -218,7 +222,8 @@ void TransitionReplay::sample(int batch, Rng& rng, TransitionBatch& out) const {
     for (int i = 0; i < n; ++i) {
       read_obs(cur, i, out.obs[static_cast<std::size_t>(i)].row(b).data());
       read_obs(nxt, i, out.next_obs[static_cast<std::size_t>(i)].row(b).data());
-      out.action[ubb * un + static_cast<std::size_t>(i)] = cur[action_offset_ + static_cast<std::size_t>(i)];
+      out.action[ubb * un + static_cast<std::size_t>(i)] =
+          cur[action_offset_ + static_cast<std::size_t>(i)];
       float rew = 0;
       get(cur + reward_offset_ + static_cast<std::size_t>(i) * sizeof(float), &rew, 1);
       out.reward(b, i) = rew;

@@ -12,13 +12,13 @@ namespace cosearch::learning {
 /// A sampled minibatch of transitions, agent-major for the per-agent networks. Sized once by
 /// TransitionReplay::sample and reused, so that a warm sample allocates nothing.
 struct TransitionBatch {
-  std::vector<MatrixF> obs;       ///< [agent] (B, obs_dim): the inputs before the action
-  std::vector<MatrixF> next_obs;  ///< [agent] (B, obs_dim): the inputs after it
-  MatrixF state, next_state;      ///< (B, state_dim)
+  std::vector<MatrixF> obs;             ///< [agent] (B, obs_dim): the inputs before the action
+  std::vector<MatrixF> next_obs;        ///< [agent] (B, obs_dim): the inputs after it
+  MatrixF state, next_state;            ///< (B, state_dim)
   std::vector<std::uint8_t> next_mask;  ///< [b][agent][num_actions] of the next inputs
   std::vector<std::int32_t> action;     ///< [b][agent]
-  MatrixF reward;                 ///< (B, agents)
-  std::vector<float> not_done;    ///< [b]: 0 when the transition terminated the episode
+  MatrixF reward;                       ///< (B, agents)
+  std::vector<float> not_done;          ///< [b]: 0 when the transition terminated the episode
 };
 
 /// The QMIX / IQL replay: a ring of steps bounded in bytes, holding whole episodes so that
@@ -54,7 +54,9 @@ class TransitionReplay {
   void sample(int batch, Rng& rng, TransitionBatch& out) const;
 
  private:
-  std::uint8_t* row(std::int64_t r) { return rows_.data() + static_cast<std::size_t>(r) * row_bytes_; }
+  std::uint8_t* row(std::int64_t r) {
+    return rows_.data() + static_cast<std::size_t>(r) * row_bytes_;
+  }
   const std::uint8_t* row(std::int64_t r) const {
     return rows_.data() + static_cast<std::size_t>(r) * row_bytes_;
   }
@@ -66,8 +68,8 @@ class TransitionReplay {
 
   TaskSpec task_;
   std::int64_t capacity_ = 0;
-  int map_ = 0;   // map floats per agent observation
-  int tail_ = 0;  // non-map floats per agent observation
+  int map_ = 0;             // map floats per agent observation
+  int tail_ = 0;            // non-map floats per agent observation
   bool derivable_ = false;  // the shapes allow the state to be the observations side by side
   std::size_t agent_bytes_ = 0;
   std::size_t mask_offset_ = 0, action_offset_ = 0, reward_offset_ = 0, flags_offset_ = 0;

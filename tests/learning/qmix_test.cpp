@@ -10,8 +10,13 @@ namespace {
 // A small task with a map, so that the conv path runs too: 2 agents, a 4 x 4 x 1 map and 2
 // more floats each, 5 actions, the state the two observations side by side.
 TaskSpec small_task() {
-  return TaskSpec{.num_agents = 2, .obs_dim = 18, .state_dim = 36, .num_actions = 5,
-                  .obs_map = MapShape{4, 4, 1}, .state_map = MapShape{4, 4, 2}, .max_steps = 20};
+  return TaskSpec{.num_agents = 2,
+                  .obs_dim = 18,
+                  .state_dim = 36,
+                  .num_actions = 5,
+                  .obs_map = MapShape{4, 4, 1},
+                  .state_map = MapShape{4, 4, 2},
+                  .max_steps = 20};
 }
 
 Rollout small_episode(const TaskSpec& s, int steps) {
@@ -48,7 +53,7 @@ TEST(Qmix, AWarmTrainStepAllocatesNothing) {
       Qmix q(small_task(), small_config(mixer, share), 1);
       q.add_episode(small_episode(small_task(), 20));
       const std::uint64_t cold = test_support::allocation_count();
-      q.train_step();  // sizes every workspace
+      q.train_step();                                          // sizes every workspace
       EXPECT_GT(test_support::allocation_count() - cold, 0u);  // the counter sees this code
       q.train_step();
       const std::uint64_t before = test_support::allocation_count();

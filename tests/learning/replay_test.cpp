@@ -11,8 +11,13 @@ namespace {
 // Two agents; each observation is a 2 x 2 map of one channel (4 floats) and one more float;
 // the state is the two maps interleaved per cell, then the two tails: 10 floats.
 TaskSpec mapped_task() {
-  return TaskSpec{.num_agents = 2, .obs_dim = 5, .state_dim = 10, .num_actions = 3,
-                  .obs_map = MapShape{2, 2, 1}, .state_map = MapShape{2, 2, 2}, .max_steps = 8};
+  return TaskSpec{.num_agents = 2,
+                  .obs_dim = 5,
+                  .state_dim = 10,
+                  .num_actions = 3,
+                  .obs_map = MapShape{2, 2, 1},
+                  .state_map = MapShape{2, 2, 2},
+                  .max_steps = 8};
 }
 
 // Agent i's observation at step t: map values spread over [0, 1] with an irregular pattern,
@@ -53,8 +58,13 @@ TEST(TransitionReplay, RowBytesOfTheSearchTask) {
   // 10 floats (40 B) = 1298 B; then 27 mask bytes, 3 action bytes, 3 float rewards (12 B)
   // and one flag byte: 3 * 1298 + 27 + 3 + 12 + 1 = 3937 B, against 3 * 1260 * 4 +
   // (3750 + 30) * 4 = 30,240 B of floats for obs and state.
-  const TaskSpec s{.num_agents = 3, .obs_dim = 1260, .state_dim = 3780, .num_actions = 9,
-                   .obs_map = MapShape{25, 25, 2}, .state_map = MapShape{25, 25, 6}, .max_steps = 500};
+  const TaskSpec s{.num_agents = 3,
+                   .obs_dim = 1260,
+                   .state_dim = 3780,
+                   .num_actions = 9,
+                   .obs_map = MapShape{25, 25, 2},
+                   .state_map = MapShape{25, 25, 6},
+                   .max_steps = 500};
   TransitionReplay replay(s, 1000);
   EXPECT_EQ(replay.row_bytes(), 3937u);
   EXPECT_EQ(replay.allocated_bytes(), 0u);  // nothing until the first episode
@@ -78,12 +88,13 @@ TEST(TransitionReplay, QuantisesMapsWithinHalfAStepAndRebuildsTheState) {
       seen.insert(t);
       for (int i = 0; i < 2; ++i) {
         const float* want = ep.obs.data() + (t * 2 + i) * 5;
-        const float* want_next = t + 1 < 4 ? ep.obs.data() + ((t + 1) * 2 + i) * 5
-                                           : ep.last_obs.data() + i * 5;
+        const float* want_next =
+            t + 1 < 4 ? ep.obs.data() + ((t + 1) * 2 + i) * 5 : ep.last_obs.data() + i * 5;
         // Bound: (hi - lo) / 510 of this agent's map at that step (<= 1 / 510 here).
         for (int p = 0; p < 4; ++p) {
           EXPECT_NEAR(b.obs[static_cast<std::size_t>(i)](k, p), want[p], 1.0 / 510 + 1e-6);
-          EXPECT_NEAR(b.next_obs[static_cast<std::size_t>(i)](k, p), want_next[p], 1.0 / 510 + 1e-6);
+          EXPECT_NEAR(b.next_obs[static_cast<std::size_t>(i)](k, p), want_next[p],
+                      1.0 / 510 + 1e-6);
           EXPECT_EQ(b.state(k, p * 2 + i), b.obs[static_cast<std::size_t>(i)](k, p));
         }
         EXPECT_EQ(b.obs[static_cast<std::size_t>(i)](k, 4), want[4]);  // tails exact
@@ -112,7 +123,8 @@ TEST(TransitionReplay, KeepsAStateThatIsNotTheObservationsSideBySide) {
   replay.sample(16, rng, b);
   for (int k = 0; k < 16; ++k) {
     const int t = static_cast<int>(b.reward(k, 0)) - 1;
-    for (int j = 0; j < 10; ++j) EXPECT_EQ(b.state(k, j), ep.state[static_cast<std::size_t>(t * 10 + j)]);
+    for (int j = 0; j < 10; ++j)
+      EXPECT_EQ(b.state(k, j), ep.state[static_cast<std::size_t>(t * 10 + j)]);
   }
 }
 

@@ -1,6 +1,7 @@
 // A short QMIX run on the spectrum task (MODEL §5) with a fixed seed: the greedy-with-little-
 // exploration episodes at the end choose better channels than the first, random ones.
 #include <algorithm>
+#include <cstdio>
 #include <numeric>
 #include <vector>
 
@@ -32,7 +33,7 @@ TEST(SpectrumQmix, AShortRunImprovesOnItsFirstEpisodes) {
   ASSERT_EQ(genie.size(), 40u);
   const double first = std::accumulate(genie.begin(), genie.begin() + 5, 0.0) / 5;
   const double last = std::accumulate(genie.end() - 5, genie.end(), 0.0) / 5;
-  // Measured with this seed: FIRST to LAST of the genie's sum rate.
+  std::fprintf(stderr, "genie fraction, episodes 0-4: %.4f, 35-39: %.4f\n", first, last);
   EXPECT_GT(last, first + 0.05) << "first " << first << ", last " << last;
 }
 
