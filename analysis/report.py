@@ -31,6 +31,8 @@ from dataclasses import dataclass, field
 from urllib.parse import quote
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import study_report  # noqa: E402  (analysis/study_report.py: the `cosearch study` figures)
 QUERIES_DIR = os.path.join(HERE, "queries")
 KNOWN_SCHEMA_VERSION = 1
 # The documented views (analysis/SCHEMA.md). The report needs all of them to exist.
@@ -166,8 +168,9 @@ def policy_rank(name: str | None, order: list[str]) -> tuple[int, str]:
 
 
 class Report:
-    def __init__(self, con, out_dir: str, dpi: int, db_path: str):
+    def __init__(self, con, out_dir: str, dpi: int, db_path: str, study: bool = False):
         self.con = con
+        self.study = study
         self.out = out_dir
         self.dpi = dpi
         self.db_path = db_path
@@ -364,7 +367,9 @@ class Report:
             except ValueError:
                 return math.inf
         values = sorted(best[1], key=as_number)
-        if len(values) > 2:
+        if "0" in values and "0.1" in values:  # the paper's pair
+            values = ["0", "0.1"]
+        elif len(values) > 2:
             values = [values[0], values[-1]]
         chosen = [best[1][v] for v in values]
         n = len(chosen)
@@ -500,7 +505,7 @@ class Report:
         maps = query(self.con, "final_tpm")
         targets = query(self.con, "trajectory_targets")
         policies = sorted({t["search_policy"] for t in traj},
-                          key=lambda p: policy_rank(p, SEARCH_ORDER))[:4]
+                          key=lambda p: policy_rank(p, SEARCH_ORDER))[:8]
         n = len(policies)
         ncols = 1 if n == 1 else 2
         nrows = math.ceil(n / ncols)
@@ -829,6 +834,24 @@ class Report:
             lambda: self.sweep_figure("sweep_throughput", False),
             lambda: self.sweep_figure("sweep_cycles", True),
         ]
+        if self.study:
+            # A study database: its own training figures with the baselines' lines, and the
+            # general figures over the study's methods, each from the sections that feed it.
+            keys = ["fig7", "fig8", "fig9", "fig10", "fig11", "fig12", "fig13", "fig14",
+                    "sweep", "sweep"]
+            steps[0] = lambda: study_report.training_figure(
+                self, query, Figure, "fig7", "spectrum",
+                "Fig. 7 — spectrum task: training per algorithm, with the baselines",
+                "fig07_spectrum_training.png")
+            steps[3] = lambda: study_report.training_figure(
+                self, query, Figure, "fig10", "search",
+                "Fig. 10 — search task: training per algorithm, with the baselines",
+                "fig10_search_training.png")
+            for key, step in zip(keys, steps):
+                study_report.scope(self.con, key)
+                self.figures.append(step())
+            study_report.scope(self.con, None)
+            return
         for step in steps:
             self.figures.append(step())
 
@@ -876,6 +899,8 @@ class Report:
                 lines += ["", f"Data: {prov}."]
             lines.append("")
         lines += self.tables()
+        if self.study:
+            lines += study_report.tables(self, query)
         lines += ["## Not drawn", ""]
         partial = [f for f in drawn if f.partial]
         if not missing and not partial:
@@ -1019,7 +1044,7 @@ def main(argv: list[str]) -> int:
     except OSError as e:
         print(f"error: {PROG}: --out {a.out}: {e.strerror}", file=sys.stderr)
         return 2
-    report = Report(con, a.out, a.dpi, a.db)
+    report = Report(con, a.out, a.dpi, a.db, study=study_report.has_study(con) and not a.runs)
     try:
         report.build()
     except sqlite3.Error as e:

@@ -183,6 +183,27 @@ CREATE TABLE IF NOT EXISTS train_episodes(
   entropy        REAL,
   PRIMARY KEY (run_id, task, algo, episode)
 ) STRICT, WITHOUT ROWID;
+
+CREATE TABLE IF NOT EXISTS study_cells(
+  cell             TEXT PRIMARY KEY,
+  study            TEXT NOT NULL,
+  kind             TEXT NOT NULL CHECK (kind IN ('train', 'eval')),
+  section          TEXT NOT NULL,
+  task             TEXT,
+  algo             TEXT,
+  seed             INTEGER,
+  params           TEXT NOT NULL,
+  spectrum         TEXT,
+  search           TEXT,
+  spectrum_learned INTEGER CHECK (spectrum_learned IN (0, 1)),
+  search_learned   INTEGER CHECK (search_learned IN (0, 1)),
+  train_seed       INTEGER,
+  run_id           INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  wall_s           REAL,
+  finished_at      TEXT,
+  command          TEXT
+) STRICT;
+CREATE INDEX IF NOT EXISTS study_cells_by_run ON study_cells(run_id);
 )sql";
 
 // Run-level means are weighted so that they equal the mean over all slots (rates) or all
@@ -295,6 +316,41 @@ SELECT j.run_id, j.episode, j.cycle, j.slot,
 FROM jammer_slots j JOIN runs r USING (run_id)
 GROUP BY j.run_id, j.episode, j.cycle, j.slot, j.channel;
 
+CREATE VIEW study_runs AS
+SELECT c.cell, c.study, c.kind, c.section, c.task, c.algo, c.seed, c.params, c.spectrum,
+       c.search, c.spectrum_learned, c.search_learned, c.train_seed, c.run_id, c.wall_s,
+       c.finished_at, c.command, r.jammers
+FROM study_cells c JOIN runs r USING (run_id);
+
+CREATE VIEW study_training_curve AS
+SELECT c.section, c.task, c.algo, c.params, t.episode,
+       count(*) AS seeds,
+       avg(t.reward) AS mean_reward, min(t.reward) AS min_reward, max(t.reward) AS max_reward,
+       avg(CAST(t.reward AS REAL) / NULLIF(t.steps, 0)) AS mean_reward_per_step,
+       avg(t.genie_fraction) AS mean_genie_fraction, min(t.genie_fraction) AS min_genie_fraction,
+       max(t.genie_fraction) AS max_genie_fraction,
+       avg(t.cycles) AS mean_cycles, min(t.cycles) AS min_cycles, max(t.cycles) AS max_cycles
+FROM study_cells c JOIN train_episodes t USING (run_id)
+WHERE c.kind = 'train'
+GROUP BY c.section, c.task, c.algo, c.params, t.episode;
+
+CREATE VIEW study_evaluations AS
+SELECT c.section, c.spectrum, c.search, c.spectrum_learned, c.search_learned, c.params,
+       s.jammers, count(*) AS runs, sum(s.episodes) AS episodes,
+       avg(s.genie_fraction) AS genie_fraction, min(s.genie_fraction) AS min_genie_fraction,
+       max(s.genie_fraction) AS max_genie_fraction,
+       avg(s.upload_success_rate) AS upload_success_rate,
+       avg(s.switches_per_slot) AS switches_per_slot,
+       avg(s.mean_sum_rate_mbps) AS mean_sum_rate_mbps,
+       avg(s.mean_cycles) AS mean_cycles, min(s.mean_cycles) AS min_mean_cycles,
+       max(s.mean_cycles) AS max_mean_cycles,
+       avg(s.completion_rate) AS completion_rate,
+       avg(s.mean_final_coverage) AS mean_final_coverage
+FROM study_cells c JOIN run_summary s USING (run_id)
+WHERE c.kind = 'eval'
+GROUP BY c.section, c.spectrum, c.search, c.spectrum_learned, c.search_learned, c.params,
+         s.jammers;
+
 CREATE VIEW event_trace AS
 SELECT e.run_id, e.episode, e.seq, e.time_ns, e.time_ns * 1e-9 AS time_s, e.type,
        t.name, e.priority
@@ -323,6 +379,11 @@ const std::vector<ViewInfo>& documented_views() {
       {"slot_choices", "per UAV and slot: channel, SINR, rate, jammed/collided (trace full)"},
       {"jammed_channels", "per slot and channel: jammers on it (trace full)"},
       {"event_trace", "every kernel event with its type name (trace full)"},
+      {"study_runs", "per study cell: its section, task, algorithm, seed, methods and run"},
+      {"study_training_curve",
+       "per study training section, algorithm, grid point and episode: mean, min, max over seeds"},
+      {"study_evaluations",
+       "per study evaluation section and method pair: genie fraction, uploads, cycles over runs"},
   };
   return views;
 }

@@ -21,6 +21,7 @@ set(COSEARCH_SCENARIO_SOURCES
   cmd_report.cpp
   progress.cpp
   cmd_serve.cpp
+  cli/cmd_study.cpp
   server/bench_server.cpp
   server/json.cpp
   server/protocol.cpp
@@ -33,6 +34,15 @@ cosearch_add_module(NAME scenarios
   SOURCES ${COSEARCH_SCENARIO_SOURCES}
   DEPS ${COSEARCH_SCENARIO_DEPS}
   LIBS Boost::program_options Threads::Threads)
+
+# The study room (scenarios/study): study files expanded into cells, run as child processes
+# and merged into one database. It reads scenarios (Scenario::load) and the CLI's study command
+# calls it: the two static libraries name each other until the rooms split the scenario
+# reader out (then study depends on config, and cli on study).
+cosearch_add_module(NAME study
+  SOURCES study/study_file.cpp study/runner.cpp
+  DEPS scenarios analysis mission radio)
+target_link_libraries(cosearch_scenarios PUBLIC cosearch_study)
 
 # `bench des --ns3`: the hold model on ns-3's schedulers, when CMake found ns-3
 # (COSEARCH_NS3, cmake/CosearchNs3.cmake); without it, --ns3 says what to install.

@@ -18,6 +18,8 @@ const std::vector<Command>& commands() {
       {"run", "run episodes of a scenario into a results database", &cmd_run},
       {"sweep", "run a grid of scenario values x seeds in parallel", &cmd_sweep},
       {"train", "train MAPPO/IPPO/QMIX/IQL on the spectrum or search task", &cmd_train},
+      {"study", "run a study file: trainings and evaluations, resumable (docs/STUDY.md)",
+       &cmd_study},
       {"keys", "list every scenario key with its default", &cmd_keys},
       {"bench", "run a benchmark: cosearch bench NAME [--json]", &cmd_bench},
       {"query", "print a view of a results database: cosearch query DB NAME [--csv|--json]",

@@ -24,5 +24,6 @@ int cmd_train(const std::vector<std::string>& args);
 int cmd_keys(const std::vector<std::string>& args);
 int cmd_report(const std::vector<std::string>& args);
 int cmd_serve(const std::vector<std::string>& args);
+int cmd_study(const std::vector<std::string>& args);
 
 }  // namespace cosearch::scenarios

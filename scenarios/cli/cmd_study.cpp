@@ -1,0 +1,97 @@
+// `cosearch study STUDY.ini --db study.db`: a grid of training runs and the evaluations of
+// their checkpoints, each cell a child `cosearch train`/`cosearch run`, merged into one
+// database by this process (the single writer). Resumable; docs/STUDY.md.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include <boost/program_options.hpp>
+#include <fmt/format.h>
+
+#include "des/error.h"
+#include "scenarios/cli.h"
+#include "scenarios/options.h"
+#include "scenarios/study/runner.h"
+#include "scenarios/study/study_file.h"
+
+namespace po = boost::program_options;
+
+namespace cosearch::scenarios {
+namespace {
+
+std::atomic<bool> g_study_stop{false};
+extern "C" void on_study_interrupt(int) { g_study_stop.store(true); }
+
+}  // namespace
+
+int cmd_study(const std::vector<std::string>& args) {
+  std::string db = "study.db", work;
+  int jobs = 2;
+  bool quiet = false, list = false;
+  po::options_description desc(
+      "cosearch study STUDY.ini [options]\n\n"
+      "Runs a study: the training cells and evaluation cells its file lists (docs/STUDY.md),\n"
+      "in parallel, each all-or-nothing, into one database. A study stopped or killed and run\n"
+      "again skips the cells that finished.\n\noptions");
+  desc.add_options()("help,h", "show this help")(
+      "db", po::value(&db)->default_value(db), "study database (SQLite)")(
+      "jobs,j", po::value(&jobs)->default_value(jobs), "cells in parallel")(
+      "work", po::value(&work), "checkpoints, logs and part databases (default: DB.cells)")(
+      "list", po::bool_switch(&list), "print the cells (key, expected seconds) and exit")(
+      "quiet,q", po::bool_switch(&quiet), "no progress on stderr");
+  ParsedCommand cmd = parse_command(args, desc, {"study"}, /*allow_overrides=*/false);
+  if (cmd.vm.count("help")) {
+    std::cout << desc << "\n";
+    return 0;
+  }
+  if (cmd.positional.empty()) throw InputError("", "study", "", "expected a study file (STUDY.ini)");
+  if (jobs < 1) throw InputError("", "--jobs", std::to_string(jobs), "must be at least 1");
+  if (work.empty()) work = db + ".cells";
+  const study::Plan plan = study::load_plan(cmd.positional[0], work);
+  if (list) {
+    double total = 0;
+    for (const study::Cell& c : plan.cells) {
+      fmt::print("{:<8.1f} {}\n", c.cost_s, c.key);
+      total += c.cost_s;
+    }
+    fmt::print(stderr, "{} cells, about {:.0f} s of work on one core\n", plan.cells.size(), total);
+    return 0;
+  }
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find this program (/proc/self/exe)");
+
+  g_study_stop.store(false);
+  auto old_int = std::signal(SIGINT, on_study_interrupt);
+  auto old_term = std::signal(SIGTERM, on_study_interrupt);
+  study::RunSummary s;
+  try {
+    s = study::run_plan(plan, study::RunOptions{.db = db,
+                                                .program = self.string(),
+                                                .jobs = jobs,
+                                                .quiet = quiet,
+                                                .stop = &g_study_stop});
+  } catch (...) {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    throw;
+  }
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+  fmt::print(stderr,
+             "study {}: {} cells: {} done before, {} ran now, {} failed, {} not started (a "
+             "checkpoint failed), {} stopped; {:.1f} s\n",
+             plan.path, s.cells, s.skipped, s.ran, s.failed, s.blocked, s.discarded, s.wall_s);
+  fmt::print(stderr, "results: {} (cosearch query {} study_runs; cosearch report {} --out DIR); "
+                     "checkpoints and logs: {}\n",
+             db, db, db, work);
+  if (s.interrupted) {
+    fmt::print(stderr, "interrupted: finished cells are kept; run the same command to resume\n");
+    return 130;
+  }
+  return s.failed + s.blocked > 0 ? 1 : 0;
+}
+
+}  // namespace cosearch::scenarios

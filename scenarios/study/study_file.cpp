@@ -1,0 +1,488 @@
+#include "scenarios/study/study_file.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string_view>
+
+#include <fmt/format.h>
+
+#include "des/error.h"
+#include "des/random.h"
+#include "mission/policy.h"
+#include "radio/channel_policy.h"
+#include "scenarios/scenario.h"
+
+namespace cosearch::scenarios::study {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Entry {
+  std::string key, value, where;
+};
+struct Section {
+  std::string name, where;
+  std::vector<Entry> entries;
+};
+
+std::string_view trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+// The scenario reader's comment rule (scenarios/scenario.cpp): `#` or `;` at the start of the
+// line or right after a space, a tab or `=` starts a comment.
+bool starts_comment(std::string_view text, std::size_t i) {
+  const char c = text[i];
+  if (c != '#' && c != ';') return false;
+  return i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '=';
+}
+
+std::vector<Section> read_ini(std::string_view text, const std::string& name) {
+  std::vector<Section> out;
+  std::map<std::string, std::string> seen_sections;
+  std::map<std::string, std::string> seen_keys;  // "section.key" -> where
+  int line_no = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const auto nl = text.find('\n', pos);
+    std::string_view line = text.substr(pos, nl == std::string_view::npos ? text.npos : nl - pos);
+    pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
+    ++line_no;
+    const std::string where = fmt::format("{}:{}", name, line_no);
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      if (starts_comment(line, i)) {
+        line = line.substr(0, i);
+        break;
+      }
+    }
+    line = trim(line);
+    if (line.empty()) continue;
+    if (line.front() == '[') {
+      if (line.back() != ']' || line.size() < 3) {
+        throw InputError(where, "", "", fmt::format("malformed section header '{}'", line));
+      }
+      const std::string sec(trim(line.substr(1, line.size() - 2)));
+      if (auto it = seen_sections.find(sec); it != seen_sections.end()) {
+        throw InputError(where, "", "",
+                         fmt::format("duplicate section [{}] (first at {})", sec, it->second));
+      }
+      seen_sections[sec] = where;
+      out.push_back(Section{sec, where, {}});
+      continue;
+    }
+    const auto eq = line.find('=');
+    if (eq == std::string_view::npos) {
+      throw InputError(where, "", "", fmt::format("expected 'key = value', got '{}'", line));
+    }
+    const std::string key(trim(line.substr(0, eq)));
+    const std::string value(trim(line.substr(eq + 1)));
+    if (out.empty()) throw InputError(where, key, value, "key outside a [section]");
+    const std::string full = out.back().name + "." + key;
+    if (auto it = seen_keys.find(full); it != seen_keys.end()) {
+      throw InputError(where, key, value, fmt::format("duplicate key (first set at {})", it->second));
+    }
+    seen_keys[full] = where;
+    out.back().entries.push_back(Entry{key, value, where});
+  }
+  return out;
+}
+
+std::vector<std::string> split_list(const Entry& e) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : e.value + ",") {
+    if (c == ',') {
+      const std::string v(trim(cur));
+      if (v.empty()) throw InputError(e.where, e.key, e.value, "empty item in the list");
+      out.push_back(v);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  return out;
+}
+
+std::int64_t to_int(const Entry& e, std::string_view text, std::int64_t lo, std::int64_t hi) {
+  std::int64_t v = 0;
+  std::size_t used = 0;
+  try {
+    v = std::stoll(std::string(text), &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size()) {
+    throw InputError(e.where, e.key, e.value, "expected an integer");
+  }
+  if (v < lo || v > hi) {
+    throw InputError(e.where, e.key, e.value, fmt::format("must be in [{}, {}]", lo, hi));
+  }
+  return v;
+}
+
+std::string hex(std::uint64_t v) { return fmt::format("{:016x}", v); }
+
+/// The settings of one section, read once: unknown keys are errors.
+struct SectionReader {
+  const Section& s;
+  std::set<std::string> allowed;
+  std::map<std::string, const Entry*> by_key;
+  std::vector<const Entry*> grid, set;
+
+  SectionReader(const Section& sec, std::set<std::string> keys, bool scenario_keys)
+      : s(sec), allowed(std::move(keys)) {
+    for (const Entry& e : s.entries) {
+      if (scenario_keys && e.key.rfind("grid.", 0) == 0 && s.name.rfind("train.", 0) == 0) {
+        grid.push_back(&e);
+      } else if (scenario_keys && e.key.rfind("set.", 0) == 0) {
+        set.push_back(&e);
+      } else if (allowed.count(e.key) != 0) {
+        by_key[e.key] = &e;
+      } else {
+        std::string list;
+        for (const std::string& k : allowed) list += (list.empty() ? "" : ", ") + k;
+        if (scenario_keys) {
+          list += s.name.rfind("train.", 0) == 0 ? ", grid.KEY, set.KEY" : ", set.KEY";
+        }
+        throw InputError(e.where, e.key, e.value,
+                         fmt::format("unknown key in [{}] (keys: {})", s.name, list));
+      }
+    }
+  }
+  const Entry* get(const std::string& k) const {
+    auto it = by_key.find(k);
+    return it == by_key.end() ? nullptr : it->second;
+  }
+  const Entry& need(const std::string& k) const {
+    const Entry* e = get(k);
+    if (e == nullptr) throw InputError(s.where, k, "", fmt::format("[{}] needs this key", s.name));
+    return *e;
+  }
+};
+
+/// A fixed scenario key: checked against the base scenario at once, with the study file's line.
+Override checked_override(const std::string& scenario, const Entry& e, const std::string& key,
+                          const std::string& value) {
+  try {
+    (void)Scenario::load(scenario, {Override{key, value}});
+  } catch (const InputError& err) {
+    throw InputError(e.where, e.key, value, err.reason());
+  }
+  return Override{key, value};
+}
+
+std::string params_text(const std::vector<Override>& ov) {
+  std::string out;
+  for (const Override& o : ov) out += fmt::format("{}{}={}", out.empty() ? "" : ",", o.key, o.value);
+  return out;
+}
+
+// Expected wall time of a cell on one core, from the README's measured rates: spectrum PPO
+// 32.5 s per 10^6 slots (QMIX/IQL taken as twice), search MAPPO about 0.6 s per episode of the
+// full schedule, heuristic evaluations about 0.02 s and learned search playback 0.4 s an episode.
+double train_cost(const std::string& task, const std::string& algo, std::int64_t episodes,
+                  std::int64_t slots) {
+  const double value_based = (algo == "qmix" || algo == "iql") ? 2.0 : 1.0;
+  if (task == "spectrum") return 3.3e-5 * double(episodes * slots) * value_based + 0.2;
+  return 0.6 * double(episodes) * value_based + 1.0;
+}
+
+}  // namespace
+
+Plan load_plan(const std::string& path, const std::string& work_dir) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "", "cannot read the study file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::vector<Section> sections = read_ini(text, path);
+
+  Plan plan;
+  plan.path = path;
+  plan.work_dir = work_dir;
+  plan.digest = des::fnv1a64(text);
+  const Section* study = nullptr;
+  for (const Section& s : sections) {
+    if (s.name == "study") {
+      study = &s;
+    } else if (s.name.rfind("train.", 0) != 0 && s.name.rfind("eval.", 0) != 0) {
+      throw InputError(s.where, "", "",
+                       fmt::format("unknown section [{}] (sections: study, train.NAME, eval.NAME)",
+                                   s.name));
+    } else if (s.name.find('.') == s.name.size() - 1) {
+      throw InputError(s.where, "", "", fmt::format("section [{}] needs a NAME", s.name));
+    }
+  }
+  if (study == nullptr) throw InputError(path, "", "", "no [study] section");
+  const SectionReader sr(*study, {"scenario", "seeds", "threads"}, false);
+  {
+    const Entry& e = sr.need("scenario");
+    const fs::path p = fs::path(path).parent_path() / e.value;
+    plan.scenario = p.lexically_normal().string();
+    try {
+      (void)Scenario::load(plan.scenario);
+    } catch (const InputError& err) {
+      throw InputError(e.where, e.key, e.value, fmt::format("{} ({})", err.reason(), plan.scenario));
+    }
+  }
+  std::vector<std::int64_t> study_seeds{1};
+  if (const Entry* e = sr.get("seeds")) {
+    study_seeds.clear();
+    for (const std::string& v : split_list(*e)) study_seeds.push_back(to_int(*e, v, 0, 1LL << 53));
+  }
+  std::int64_t study_threads = 1;
+  if (const Entry* e = sr.get("threads")) study_threads = to_int(*e, e->value, 1, 256);
+
+  std::map<std::string, std::vector<std::size_t>> trained;  // train.NAME -> its cells
+  const auto cell_file = [&](const std::string& label, const char* ext) {
+    return (fs::path(work_dir) / (hex(des::fnv1a64(label)) + ext)).string();
+  };
+  const auto finish_key = [](Cell& c) {
+    std::string joined;
+    for (const std::string& a : c.args) joined += a + '\x1f';
+    c.key = fmt::format("{}#{:08x}", c.label, des::fnv1a64(joined) & 0xffffffffu);
+  };
+
+  for (const Section& s : sections) {
+    if (s.name.rfind("train.", 0) == 0) {
+      const SectionReader r(s, {"task", "algos", "episodes", "slots", "envs", "threads", "seeds"},
+                            true);
+      const Entry& te = r.need("task");
+      if (te.value != "spectrum" && te.value != "search") {
+        throw InputError(te.where, te.key, te.value, "expected spectrum or search");
+      }
+      const Entry& ae = r.need("algos");
+      std::vector<std::string> algos = split_list(ae);
+      for (const std::string& a : algos) {
+        if (a != "mappo" && a != "ippo" && a != "qmix" && a != "iql") {
+          throw InputError(ae.where, ae.key, a, "expected mappo, ippo, qmix or iql");
+        }
+      }
+      const std::int64_t episodes =
+          r.get("episodes") ? to_int(*r.get("episodes"), r.get("episodes")->value, 1, 1'000'000)
+                            : 1000;
+      std::int64_t slots = 1000;
+      if (const Entry* e = r.get("slots")) {
+        if (te.value != "spectrum") throw InputError(e->where, e->key, e->value, "only for task = spectrum");
+        slots = to_int(*e, e->value, 1, 1'000'000);
+      }
+      const std::int64_t envs = r.get("envs") ? to_int(*r.get("envs"), r.get("envs")->value, 1, 256) : 1;
+      const std::int64_t threads =
+          r.get("threads") ? to_int(*r.get("threads"), r.get("threads")->value, 1, 256) : study_threads;
+      std::vector<std::int64_t> seeds = study_seeds;
+      if (const Entry* e = r.get("seeds")) {
+        seeds.clear();
+        for (const std::string& v : split_list(*e)) seeds.push_back(to_int(*e, v, 0, 1LL << 53));
+      }
+      std::vector<Override> fixed;
+      for (const Entry* e : r.set) {
+        fixed.push_back(checked_override(plan.scenario, *e, e->key.substr(4), e->value));
+      }
+      std::vector<std::vector<Override>> points{{}};
+      for (const Entry* e : r.grid) {
+        const std::string key = e->key.substr(5);
+        std::vector<std::vector<Override>> next;
+        for (const auto& p : points) {
+          for (const std::string& v : split_list(*e)) {
+            auto q = p;
+            q.push_back(checked_override(plan.scenario, *e, key, v));
+            next.push_back(std::move(q));
+          }
+        }
+        points = std::move(next);
+      }
+      for (const std::string& algo : algos) {
+        for (std::int64_t seed : seeds) {
+          for (const auto& point : points) {
+            Cell c;
+            c.kind = CellKind::kTrain;
+            c.section = s.name;
+            c.task = te.value;
+            c.algo = algo;
+            c.seed = seed;
+            std::vector<Override> ov = fixed;
+            ov.insert(ov.end(), point.begin(), point.end());
+            c.params = params_text(ov);
+            c.label = fmt::format("{}:{}:seed={}{}{}", s.name, algo, seed, point.empty() ? "" : ":",
+                                  params_text(point));
+            try {
+              (void)Scenario::load(plan.scenario, ov);
+            } catch (const InputError& err) {
+              throw InputError(s.where, "", "", fmt::format("cell {}: {}", c.label, err.what()));
+            }
+            c.args = {"train", c.task, plan.scenario, "--algo", algo,
+                      "--episodes", std::to_string(episodes), "--seed", std::to_string(seed),
+                      "--threads", std::to_string(threads), "--envs", std::to_string(envs),
+                      "--trace-store", "none"};
+            if (c.task == "spectrum") {
+              c.args.push_back("--slots");
+              c.args.push_back(std::to_string(slots));
+            }
+            for (const Override& o : ov) c.args.push_back(fmt::format("--{}={}", o.key, o.value));
+            finish_key(c);
+            c.checkpoint = cell_file(c.key, ".ckpt");
+            c.args.push_back("--out");
+            c.args.push_back(c.checkpoint);
+            c.cost_s = train_cost(c.task, algo, episodes, slots) * (threads > 1 ? 0.7 : 1.0);
+            trained[s.name].push_back(plan.cells.size());
+            plan.cells.push_back(std::move(c));
+          }
+        }
+      }
+      continue;
+    }
+    if (s.name.rfind("eval.", 0) != 0) continue;
+    const SectionReader r(s, {"spectrum", "search", "episodes", "seed", "trace"}, true);
+    const std::int64_t episodes =
+        r.get("episodes") ? to_int(*r.get("episodes"), r.get("episodes")->value, 1, 1'000'000) : 20;
+    const std::int64_t seed =
+        r.get("seed") ? to_int(*r.get("seed"), r.get("seed")->value, 0, 1LL << 53) : 1000;
+    std::string trace = "cycles";
+    if (const Entry* e = r.get("trace")) {
+      trace = e->value;
+      if (trace != "summary" && trace != "cycles" && trace != "full") {
+        throw InputError(e->where, e->key, e->value, "expected summary, cycles or full");
+      }
+    }
+    std::vector<Override> fixed;
+    for (const Entry* e : r.set) {
+      fixed.push_back(checked_override(plan.scenario, *e, e->key.substr(4), e->value));
+    }
+    // One method of one half: a baseline by name, or a train cell's checkpoint.
+    struct Method {
+      std::string name, label, policy;
+      bool learned = false;
+      std::size_t cell = 0;
+    };
+    const auto methods = [&](const char* half) {
+      const Entry& e = r.need(half);
+      const bool spectrum = std::string_view(half) == "spectrum";
+      std::vector<Method> out;
+      for (const std::string& item : split_list(e)) {
+        if (item.front() != '@') {
+          bool known = false;
+          std::string names;
+          const auto list = spectrum ? radio::channel_policy_names() : mission::search_policy_names();
+          for (std::string_view n : list) {
+            known = known || n == item;
+            names += fmt::format("{}{}", names.empty() ? "" : ", ", n);
+          }
+          if (spectrum) {
+            known = known || item == "perfect";
+            names += ", perfect";
+          }
+          if (!known) {
+            throw InputError(e.where, e.key, item,
+                             fmt::format("unknown policy (policies: {}; or @TRAIN[.ALGO[.SEED]])",
+                                         names));
+          }
+          out.push_back(Method{item, item, item, false, 0});
+          continue;
+        }
+        // @NAME[.ALGO[.SEED]]
+        std::vector<std::string> parts;
+        std::string cur;
+        for (char ch : item.substr(1) + ".") {
+          if (ch == '.') {
+            parts.push_back(cur);
+            cur.clear();
+          } else {
+            cur += ch;
+          }
+        }
+        if (parts.empty() || parts.size() > 3 || parts[0].empty()) {
+          throw InputError(e.where, e.key, item, "expected @TRAIN, @TRAIN.ALGO or @TRAIN.ALGO.SEED");
+        }
+        auto it = trained.find("train." + parts[0]);
+        if (it == trained.end()) {
+          throw InputError(e.where, e.key, item,
+                           fmt::format("no [train.{}] section above this one", parts[0]));
+        }
+        std::size_t matched = 0;
+        for (std::size_t idx : it->second) {
+          const Cell& t = plan.cells[idx];
+          if (parts.size() > 1 && t.algo != parts[1]) continue;
+          if (parts.size() > 2 && std::to_string(t.seed) != parts[2]) continue;
+          if (t.task != half) {
+            throw InputError(e.where, e.key, item,
+                             fmt::format("[train.{}] trains the {} task, not {}", parts[0], t.task,
+                                         half));
+          }
+          out.push_back(Method{t.algo, t.label, t.checkpoint, true, idx});
+          ++matched;
+        }
+        if (matched == 0) throw InputError(e.where, e.key, item, "matches no training cell");
+      }
+      return out;
+    };
+    const std::vector<Method> spectra = methods("spectrum");
+    const std::vector<Method> searches = methods("search");
+    for (const Method& sp : spectra) {
+      for (const Method& se : searches) {
+        Cell c;
+        c.kind = CellKind::kEval;
+        c.section = s.name;
+        c.seed = seed;
+        c.spectrum = sp.name;
+        c.search = se.name;
+        c.spectrum_learned = sp.learned;
+        c.search_learned = se.learned;
+        std::vector<Override> ov;
+        for (const Method* m : {&sp, &se}) {
+          if (!m->learned) continue;
+          const Cell& t = plan.cells[m->cell];
+          c.deps.push_back(m->cell);
+          if (c.train_seed == 0) c.train_seed = t.seed;
+          // The checkpoint's own scenario keys (e.g. the switch penalty it was trained with).
+          for (const Override& o : [&] {
+                 std::vector<Override> tov;
+                 for (std::size_t i = 0; i + 1 < t.args.size(); ++i) {
+                   const std::string& a = t.args[i];
+                   if (a.rfind("--", 0) == 0 && a.find('.') != std::string::npos &&
+                       a.find('=') != std::string::npos) {
+                     const auto eq = a.find('=');
+                     tov.push_back(Override{a.substr(2, eq - 2), a.substr(eq + 1)});
+                   }
+                 }
+                 return tov;
+               }()) {
+            ov.push_back(o);
+          }
+        }
+        ov.insert(ov.end(), fixed.begin(), fixed.end());
+        c.params = params_text(ov);
+        c.label = fmt::format("{}:spectrum={}:search={}", s.name, sp.label, se.label);
+        try {
+          (void)Scenario::load(plan.scenario, ov);
+        } catch (const InputError& err) {
+          throw InputError(s.where, "", "", fmt::format("cell {}: {}", c.label, err.what()));
+        }
+        c.args = {"run", plan.scenario, "--spectrum", sp.policy, "--search", se.policy,
+                  "--episodes", std::to_string(episodes), "--seed", std::to_string(seed),
+                  "--trace", trace};
+        for (const Override& o : ov) c.args.push_back(fmt::format("--{}={}", o.key, o.value));
+        finish_key(c);
+        c.cost_s = double(episodes) * ((se.learned ? 0.4 : 0.02) + (trace == "full" ? 0.05 : 0)) + 0.1;
+        plan.cells.push_back(std::move(c));
+      }
+    }
+  }
+  if (plan.cells.empty()) throw InputError(path, "", "", "the study has no [train.NAME] or [eval.NAME] cells");
+  // Two cells with one key would run once: the grid has a repeated value.
+  std::set<std::string> keys;
+  for (const Cell& c : plan.cells) {
+    if (!keys.insert(c.key).second) {
+      throw InputError(path, "", "", fmt::format("cell {} appears twice (a repeated value?)", c.label));
+    }
+  }
+  return plan;
+}
+
+}  // namespace cosearch::scenarios::study
