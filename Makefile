@@ -27,11 +27,25 @@ test: build
 test-all: build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
 
-# The main job on the default scenario: the paper's setting with the best non-learning
-# policies (sweep-predict channels, greedy search), 5 episodes into results.db.
+# The main job on the default scenario (the paper's setting with the best non-learning
+# policies, 5 episodes into results.db), then the study pipeline on scenarios/demo_study.ini:
+# the spectrum task for the four algorithms, a short search training, the evaluations against
+# the baselines and the report (docs/STUDY.md). A second `make demo` resumes: finished cells
+# are not run again (delete demo/ to start over).
+DEMO ?= demo
 demo: build
 	$(BUILD)/bin/cosearch run scenarios/paper.ini --spectrum sweep-predict --search greedy \
 	  --episodes 5 --db results.db
+	@mkdir -p $(DEMO)
+	$(BUILD)/bin/cosearch study scenarios/demo_study.ini --db $(DEMO)/study.db --jobs $(JOBS)
+	$(BUILD)/bin/cosearch report $(DEMO)/study.db --out $(DEMO)/report
+	@echo ""
+	@echo "demo results:"
+	@echo "  results.db               the paper scenario, 5 episodes (cosearch query results.db run_summary)"
+	@echo "  $(DEMO)/study.db            the demo study: every training curve and evaluation (cosearch query $(DEMO)/study.db study_evaluations)"
+	@echo "  $(DEMO)/study.db.cells/     the checkpoints and each cell's log"
+	@echo "  $(DEMO)/report/report.md    open this first: every figure and the study tables"
+	@echo "  the paper's full study: cosearch study scenarios/paper_study.ini --db paper_study.db (docs/STUDY.md)"
 
 # Rewrites scenarios/regression/expected/*.csv from the current build, on purpose; review
 # the diff before committing it.

@@ -6,7 +6,7 @@ target_link_libraries(cosearch_test_allocation_counter PRIVATE cosearch_warnings
 
 # One test binary per unit file: tests/<module>/<unit>_test.cpp (see cmake/CosearchHelpers.cmake).
 # Each module's tests are listed in tests/<module>/CMakeLists.txt.
-foreach(module des radio mission learning analysis scenarios server)
+foreach(module des radio mission learning analysis scenarios server study)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
@@ -46,6 +46,11 @@ foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sw
     $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS cli)
 endforeach()
+
+# `cosearch study`: killed and restarted it runs each cell once; SIGINT keeps finished cells.
+add_test(NAME cli_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/cli_study.sh
+  $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_study PROPERTIES LABELS cli TIMEOUT 300)
 
 # `cosearch report`: every figure from a small database (runs, a tiny sweep and fake training
 # rows from a fixture), --run, a database missing data, and foreign files exiting 2.
