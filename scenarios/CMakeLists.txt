@@ -22,6 +22,7 @@ set(COSEARCH_SCENARIO_SOURCES
   progress.cpp
   cmd_serve.cpp
   cli/cmd_study.cpp
+  cli/cmd_merge.cpp
   server/bench_server.cpp
   server/json.cpp
   server/protocol.cpp

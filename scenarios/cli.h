@@ -25,5 +25,6 @@ int cmd_keys(const std::vector<std::string>& args);
 int cmd_report(const std::vector<std::string>& args);
 int cmd_serve(const std::vector<std::string>& args);
 int cmd_study(const std::vector<std::string>& args);
+int cmd_merge(const std::vector<std::string>& args);
 
 }  // namespace cosearch::scenarios

@@ -27,7 +27,7 @@ extern "C" void on_study_interrupt(int) { g_study_stop.store(true); }
 }  // namespace
 
 int cmd_study(const std::vector<std::string>& args) {
-  std::string db = "study.db", work;
+  std::string db = "study.db", work, shard;
   int jobs = 2;
   bool quiet = false, list = false;
   po::options_description desc(
@@ -39,6 +39,7 @@ int cmd_study(const std::vector<std::string>& args) {
       "db", po::value(&db)->default_value(db), "study database (SQLite)")(
       "jobs,j", po::value(&jobs)->default_value(jobs), "cells in parallel")(
       "work", po::value(&work), "checkpoints, logs and part databases (default: DB.cells)")(
+      "shard", po::value(&shard), "run only the I-th of N shards, I/N (0 <= I < N; docs/STUDY.md)")(
       "list", po::bool_switch(&list), "print the cells (key, expected seconds) and exit")(
       "quiet,q", po::bool_switch(&quiet), "no progress on stderr");
   ParsedCommand cmd = parse_command(args, desc, {"study"}, /*allow_overrides=*/false);
@@ -50,11 +51,22 @@ int cmd_study(const std::vector<std::string>& args) {
   if (jobs < 1) throw InputError("", "--jobs", std::to_string(jobs), "must be at least 1");
   if (work.empty()) work = db + ".cells";
   const study::Plan plan = study::load_plan(cmd.positional[0], work);
+  std::vector<char> include;
+  if (!shard.empty()) {
+    int i = -1, n = 0;
+    char tail = 0;
+    if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n) {
+      throw InputError("", "--shard", shard, "expected I/N with 0 <= I < N (e.g. 3/64)");
+    }
+    const std::vector<int> of = study::shard_cells(plan, n);
+    for (int s : of) include.push_back(s == i ? 1 : 0);
+  }
   if (list) {
     double total = 0;
-    for (const study::Cell& c : plan.cells) {
-      fmt::print("{:<8.1f} {}\n", c.cost_s, c.key);
-      total += c.cost_s;
+    for (std::size_t k = 0; k < plan.cells.size(); ++k) {
+      if (!include.empty() && include[k] == 0) continue;
+      fmt::print("{:<8.1f} {}\n", plan.cells[k].cost_s, plan.cells[k].key);
+      total += plan.cells[k].cost_s;
     }
     fmt::print(stderr, "{} cells, about {:.0f} s of work on one core\n", plan.cells.size(), total);
     return 0;
@@ -72,6 +84,7 @@ int cmd_study(const std::vector<std::string>& args) {
                                                 .program = self.string(),
                                                 .jobs = jobs,
                                                 .quiet = quiet,
+                                                .include = include,
                                                 .stop = &g_study_stop});
   } catch (...) {
     std::signal(SIGINT, old_int);
@@ -82,8 +95,9 @@ int cmd_study(const std::vector<std::string>& args) {
   std::signal(SIGTERM, old_term);
   fmt::print(stderr,
              "study {}: {} cells: {} done before, {} ran now, {} failed, {} not started (a "
-             "checkpoint failed), {} stopped; {:.1f} s\n",
-             plan.path, s.cells, s.skipped, s.ran, s.failed, s.blocked, s.discarded, s.wall_s);
+             "checkpoint failed), {} stopped, {} left for other shards; {:.1f} s\n",
+             plan.path, s.cells, s.skipped, s.ran, s.failed, s.blocked, s.discarded, s.elsewhere,
+             s.wall_s);
   fmt::print(stderr, "results: {} (cosearch query {} study_runs; cosearch report {} --out DIR); "
                      "checkpoints and logs: {}\n",
              db, db, db, work);

@@ -31,7 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-enum class State : std::uint8_t { kPending, kRunning, kDone, kFailed };
+enum class State : std::uint8_t { kPending, kRunning, kDone, kFailed, kElsewhere };
 
 // "12.3s", "3m05s", "1h02m" (as the CLI's progress line).
 std::string duration(double s) {
@@ -135,6 +135,8 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
     if (recorded.count(plan.cells[i].key) != 0) {
       state[i] = State::kDone;
       ++sum.skipped;
+    } else if (!opt.include.empty() && opt.include[i] == 0) {
+      state[i] = State::kElsewhere;
     } else {
       total_cost += plan.cells[i].cost_s;
     }
@@ -326,6 +328,11 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     draw(false);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (state[i] == State::kElsewhere || (!opt.include.empty() && state[i] == State::kPending)) {
+      ++sum.elsewhere;
+    }
   }
   sum.interrupted = opt.stop && opt.stop->load();
   sum.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();

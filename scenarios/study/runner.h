@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include "scenarios/study/study_file.h"
 
@@ -13,6 +14,9 @@ struct RunOptions {
   std::string program;  ///< the `cosearch` binary each cell runs (/proc/self/exe)
   int jobs = 2;         ///< cells in parallel
   bool quiet = false;   ///< no progress line
+  /// Which cells this run may start (empty: all): a shard of the study. The others count as
+  /// left for another job.
+  std::vector<char> include;
   /// Set by a signal handler: no new cell starts, running ones are stopped and discarded.
   const std::atomic<bool>* stop = nullptr;
 };
@@ -25,6 +29,7 @@ struct RunSummary {
   int failed = 0;     ///< exited non-zero (not recorded: a restart runs them again)
   int discarded = 0;  ///< stopped by a signal (not recorded)
   int blocked = 0;    ///< not started: a checkpoint they play failed to train
+  int elsewhere = 0;  ///< not in this shard, or playing a checkpoint of another shard
   double wall_s = 0;
   bool interrupted = false;
 };

@@ -485,4 +485,22 @@ Plan load_plan(const std::string& path, const std::string& work_dir) {
   return plan;
 }
 
+std::vector<int> shard_cells(const Plan& plan, int shards) {
+  std::vector<int> out(plan.cells.size(), -1);
+  int next = 0;
+  for (std::size_t i = 0; i < plan.cells.size(); ++i) {
+    const Cell& c = plan.cells[i];
+    if (c.deps.empty()) {
+      out[i] = next++ % shards;
+      continue;
+    }
+    int s = out[c.deps.front()];
+    for (std::size_t d : c.deps) {
+      if (out[d] != s) s = -1;
+    }
+    out[i] = s;
+  }
+  return out;
+}
+
 }  // namespace cosearch::scenarios::study

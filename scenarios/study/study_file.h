@@ -54,4 +54,11 @@ struct Plan {
 /// against the base scenario before anything runs. docs/STUDY.md describes the format.
 Plan load_plan(const std::string& path, const std::string& work_dir);
 
+/// The shard (0 .. shards - 1) of each cell when a study is split into `shards` jobs
+/// (`--shard I/N`, a job array): the training cells and the evaluations that play no
+/// checkpoint in turn by their order in the plan; an evaluation goes with the training cells
+/// it plays when they share a shard, else -1: it waits for the final pass over the merged
+/// database (docs/STUDY.md). Deterministic: the same file gives the same shards anywhere.
+std::vector<int> shard_cells(const Plan& plan, int shards);
+
 }  // namespace cosearch::scenarios::study
