@@ -1,5 +1,6 @@
 // `cosearch merge PART.db ... --db ALL.db`: the results databases of shards (`cosearch study
 // --shard I/N`, or any runs) merged into one, each part in one transaction with fresh run ids.
+#include <initializer_list>
 #include <iostream>
 #include <set>
 
@@ -74,7 +75,7 @@ int cmd_merge(const std::vector<std::string>& args) {
   analysis::Store dest(db);
   const Origin existing = origin_of(dest);
   for (std::size_t i = 0; i < origins.size() && !force; ++i) {
-    for (const Origin* other : {&first, &existing}) {
+    for (const Origin* other : std::initializer_list<const Origin*>{&first, &existing}) {
       if (other->revisions.empty()) continue;
       if (!origins[i].revisions.empty() && origins[i].revisions != other->revisions) {
         throw InputError(cmd.positional[i], "git_revision", joined(origins[i].revisions),

@@ -1,6 +1,7 @@
 #include "scenarios/study/runner.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -290,7 +291,8 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
           }
         }
         Running r{best, Clock::now(), part_path(plan, c),
-                  (fs::path(plan.work_dir) / fmt::format("{:016x}.log", des::fnv1a64(c.key))).string()};
+                  (fs::path(plan.work_dir) / fmt::format("{:016x}.log", des::fnv1a64(c.key))).string(),
+                  /*signalled=*/false};
         remove_db(r.part);  // a part left by a killed study
         const pid_t pid = launch(opt, c, r.part, r.log);
         state[best] = State::kRunning;

@@ -82,3 +82,31 @@ test $rc -eq 2
 grep -q "bad.ini:5: algos = \"ppo\": expected mappo, ippo, qmix or iql" "$tmp/bad.err"
 test ! -e "$tmp/bad.db"
 echo "bad study file: exit 2, no database"
+
+# Shards: two jobs of the same study (a job array), merged, then the final pass over the
+# merged database runs what played checkpoints of both shards. The result equals the
+# one-process study cell for cell, and every training curve matches value for value.
+for i in 0 1; do
+  "$bin" study "$tmp/s.ini" --shard $i/2 --db "$tmp/part-$i.db" --work "$tmp/shared" --quiet \
+    2> "$tmp/shard-$i.err"
+done
+"$bin" merge "$tmp/part-0.db" "$tmp/part-1.db" --db "$tmp/all.db" 2> "$tmp/merge.err"
+"$bin" study "$tmp/s.ini" --db "$tmp/all.db" --work "$tmp/shared" --quiet 2> "$tmp/final.err"
+grep -q "9 cells: .* 0 failed" "$tmp/final.err"
+q_cells="select cell from study_cells order by cell"
+test "$(sqlite3 "$tmp/all.db" "$q_cells")" = "$(sqlite3 "$db" "$q_cells")"
+q_curve="select c.cell, t.episode, t.reward, t.genie_fraction from study_runs c
+         join train_episodes t using (run_id) order by 1, 2"
+test "$(sqlite3 "$tmp/all.db" "$q_curve")" = "$(sqlite3 "$db" "$q_curve")"
+q_eval="select spectrum, search, train_seed, genie_fraction, upload_success_rate from study_runs
+        join run_summary using (run_id) where study_runs.kind = 'eval' order by 1, 2, 3"
+test "$(sqlite3 "$tmp/all.db" "$q_eval")" = "$(sqlite3 "$db" "$q_eval")"
+test "$(sqlite3 "$tmp/all.db" 'select count(*) from runs')" = 9
+echo "shards 0/2 and 1/2, merged, final pass: equal to the one-process study"
+# A part of another revision is refused (exit 2, naming it), --force merges it.
+sqlite3 "$tmp/part-1.db" "update runs set git_revision = 'other'"
+rc=0; "$bin" merge "$tmp/part-1.db" --db "$tmp/all.db" 2> "$tmp/m2.err" || rc=$?
+test $rc -eq 2
+grep -q "git_revision = \"other\": not the revision" "$tmp/m2.err"
+"$bin" merge "$tmp/part-1.db" --db "$tmp/all.db" --force 2> /dev/null
+echo "merge refuses another revision unless --force"
