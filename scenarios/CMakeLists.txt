@@ -45,6 +45,11 @@ cosearch_add_module(NAME study
   DEPS scenarios analysis mission radio)
 target_link_libraries(cosearch_scenarios PUBLIC cosearch_study)
 
+# The cluster room (scenarios/cluster): sweeps and studies over MPI ranks; the sweep and study
+# commands call it.
+add_subdirectory(cluster)
+target_link_libraries(cosearch_scenarios PUBLIC cosearch_cluster)
+
 # `bench des --ns3`: the hold model on ns-3's schedulers, when CMake found ns-3
 # (COSEARCH_NS3, cmake/CosearchNs3.cmake); without it, --ns3 says what to install.
 if(COSEARCH_HAVE_NS3)

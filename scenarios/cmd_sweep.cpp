@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 
 #include <unistd.h>
 
@@ -14,11 +15,14 @@
 #include <boost/program_options.hpp>
 #include <fmt/format.h>
 
+#include "analysis/merge.h"
 #include "analysis/query.h"
 #include "analysis/run_writer.h"
 #include "analysis/store.h"
 #include "des/error.h"
 #include "scenarios/cli.h"
+#include "scenarios/cluster/dispatch.h"
+#include "scenarios/cluster/part_file.h"
 #include "scenarios/options.h"
 #include "scenarios/progress.h"
 #include "scenarios/scenario.h"
@@ -63,6 +67,14 @@ struct Cell {
 
 struct CellTotals {
   double runs = 0, throughput = 0, genie = 0, upload = 0, cycles = 0, completed = 0, coverage = 0;
+  // As sent between MPI ranks (cluster::CellResult::figures).
+  std::vector<double> figures() const {
+    return {runs, throughput, genie, upload, cycles, completed, coverage};
+  }
+  void add(const std::vector<double>& f) {
+    double* x[] = {&runs, &throughput, &genie, &upload, &cycles, &completed, &coverage};
+    for (std::size_t i = 0; i < 7 && i < f.size(); ++i) *x[i] += f[i];
+  }
 };
 
 }  // namespace
@@ -132,56 +144,112 @@ int cmd_sweep(const std::vector<std::string>& args) {
   }
   { World probe(work.front().scenario, work.front().scenario.run.spectrum, work.front().scenario.run.search); }
 
-  analysis::Store store(db);
+  // Under mpirun, rank 0 alone opens and writes the database (scenarios/cluster).
+  const bool over_mpi = cluster::use_mpi();
+  std::optional<analysis::Store> store;
+  if (!over_mpi || cluster::place_from_env().rank == 0) store.emplace(db);
   const std::string batch = fmt::format("sweep-{}-{}", analysis::utc_now_iso(), getpid());
   std::mutex mu;
   std::vector<CellTotals> totals(cells.size());
   std::atomic<std::size_t> done{0};
   std::string first_error;
   Progress progress("sweep", work.size(), "runs");
-  progress.set_enabled(!quiet);
+  progress.set_enabled(!quiet && store.has_value());
   g_stop.store(false);
   auto old_int = std::signal(SIGINT, on_sweep_interrupt);
-  {
+  // One run of the grid into `into`; false when a signal stopped it.
+  const auto run_job = [&](const Job& job, analysis::Store& into, CellTotals& t) {
+    const Scenario& sc = job.scenario;
+    World world(sc, sc.run.spectrum, sc.run.search);
+    analysis::RunInfo info = make_run_info(sc, "sweep", sc.run.spectrum, sc.run.search);
+    info.batch = batch;
+    info.label = cells[job.cell].label;
+    info.threads = jobs;
+    analysis::RunWriter writer(std::move(info));
+    for (const Override& o : cells[job.cell].assignment) writer.add_param(o.key, o.value);
+    for (int e = 0; e < sc.run.episodes; ++e) {
+      EpisodeStats st;
+      if (!world.run_episode(e, &writer, st, &g_stop)) break;
+      t.throughput += st.mean_sum_rate_bps() / 1e6;
+      t.genie += st.genie_fraction();
+      t.upload += st.upload_success();
+      t.cycles += double(st.search.cycles);
+      t.completed += st.search.cycles_to_completion ? 1 : 0;
+      t.coverage += st.search.final_coverage;
+      t.runs += 1;
+    }
+    if (g_stop.load()) {
+      writer.abandon(into, analysis::RunStatus::kInterrupted, "interrupted by a signal");
+      return false;
+    }
+    writer.commit(into);
+    return true;
+  };
+  if (over_mpi) {
+    cluster::Grid grid;
+    grid.cost_s.assign(work.size(), double(work.front().scenario.run.episodes));
+    grid.jobs = jobs;
+    grid.in_order = true;  // run ids in the order of a one-process run with --jobs 1
+    grid.run = [&](std::size_t i) {
+      cluster::CellResult r;
+      cluster::PartFile part("sweep");
+      CellTotals t;
+      bool finished = false;
+      {
+        analysis::Store into(part.path());
+        finished = run_job(work[i], into, t);
+      }
+      r.status = finished ? 0 : 130;
+      r.message = finished ? "" : "interrupted by a signal";
+      r.figures = t.figures();
+      r.bytes = part.read();
+      return r;
+    };
+    grid.take = [&](std::size_t i, cluster::CellResult& r) {
+      cluster::PartFile part("sweep", r.bytes);
+      analysis::merge_database(*store, part.path(),
+                               [&](analysis::Connection& conn, const analysis::MergeResult& m) {
+        // One batch for the whole sweep, as in one process (each rank named its own).
+        analysis::Statement& st = conn.cached("UPDATE runs SET batch = ? WHERE run_id = ?");
+        for (const auto& [from, to] : m.run_ids) {
+          st.bind_text(1, batch);
+          st.bind_int(2, to);
+          st.run();
+        }
+      });
+      totals[work[i].cell].add(r.figures);
+      progress.update(++done, cells[work[i].cell].label);
+      return true;
+    };
+    grid.on_failed = [&](std::size_t i, const std::string& why) {
+      if (first_error.empty() && !g_stop.load()) {
+        first_error = fmt::format("{} (seed {}): {}", cells[work[i].cell].label,
+                                  work[i].scenario.run.seed, why);
+      }
+    };
+    grid.stop = [] { return g_stop.load(); };
+    const cluster::Outcome o = cluster::run(grid);
+    std::signal(SIGINT, old_int);
+    if (!o.root) return 0;  // a worker rank: rank 0 reports
+    if (o.lost_ranks > 0 || o.failed > 0) {
+      fmt::print(stderr, "\nsweep over {} ranks: {} ranks lost, {} runs handed out again, {} "
+                         "runs failed (not in {})\n", o.ranks, o.lost_ranks, o.rerun, o.failed, db);
+    }
+    if (o.failed > 0 && !g_stop.load()) {
+      progress.finish("failed");
+      throw std::runtime_error(fmt::format("{} of {} runs failed, {} committed to {}; first: {}",
+                                           o.failed, work.size(), o.done, db, first_error));
+    }
+  } else {
     boost::asio::thread_pool pool(static_cast<std::size_t>(jobs));
     for (const Job& job : work) {
       boost::asio::post(pool, [&, &job = job] {
         if (g_stop.load()) return;
-        const Scenario& sc = job.scenario;
         try {
-          World world(sc, sc.run.spectrum, sc.run.search);
-          analysis::RunInfo info = make_run_info(sc, "sweep", sc.run.spectrum, sc.run.search);
-          info.batch = batch;
-          info.label = cells[job.cell].label;
-          info.threads = jobs;
-          analysis::RunWriter writer(std::move(info));
-          for (const Override& o : cells[job.cell].assignment) writer.add_param(o.key, o.value);
           CellTotals t;
-          for (int e = 0; e < sc.run.episodes; ++e) {
-            EpisodeStats st;
-            if (!world.run_episode(e, &writer, st, &g_stop)) break;
-            t.throughput += st.mean_sum_rate_bps() / 1e6;
-            t.genie += st.genie_fraction();
-            t.upload += st.upload_success();
-            t.cycles += double(st.search.cycles);
-            t.completed += st.search.cycles_to_completion ? 1 : 0;
-            t.coverage += st.search.final_coverage;
-            t.runs += 1;
-          }
-          if (g_stop.load()) {
-            writer.abandon(store, analysis::RunStatus::kInterrupted, "interrupted by a signal");
-            return;
-          }
-          writer.commit(store);
+          if (!run_job(job, *store, t)) return;
           std::lock_guard lock(mu);
-          CellTotals& c = totals[job.cell];
-          c.runs += t.runs;
-          c.throughput += t.throughput;
-          c.genie += t.genie;
-          c.upload += t.upload;
-          c.cycles += t.cycles;
-          c.completed += t.completed;
-          c.coverage += t.coverage;
+          totals[job.cell].add(t.figures());
           progress.update(++done, cells[job.cell].label);
         } catch (const std::exception& e) {
           std::lock_guard lock(mu);

@@ -6,12 +6,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include <boost/program_options.hpp>
 #include <fmt/format.h>
 
 #include "des/error.h"
 #include "scenarios/cli.h"
+#include "scenarios/cluster/dispatch.h"
+#include "scenarios/cluster/study_mpi.h"
 #include "scenarios/options.h"
 #include "scenarios/study/runner.h"
 #include "scenarios/study/study_file.h"
@@ -80,12 +83,24 @@ int cmd_study(const std::vector<std::string>& args) {
   auto old_term = std::signal(SIGTERM, on_study_interrupt);
   study::RunSummary s;
   try {
-    s = study::run_plan(plan, study::RunOptions{.db = db,
-                                                .program = self.string(),
-                                                .jobs = jobs,
-                                                .quiet = quiet,
-                                                .include = include,
-                                                .stop = &g_study_stop});
+    const study::RunOptions options{.db = db,
+                                    .program = self.string(),
+                                    .jobs = jobs,
+                                    .quiet = quiet,
+                                    .include = include,
+                                    .assume_done = {},
+                                    .stop = &g_study_stop};
+    if (cluster::use_mpi()) {  // under mpirun: the cells spread over the ranks
+      const std::optional<study::RunSummary> root = cluster::run_study(plan, options);
+      if (!root) {  // a worker rank: rank 0 reports
+        std::signal(SIGINT, old_int);
+        std::signal(SIGTERM, old_term);
+        return 0;
+      }
+      s = *root;
+    } else {
+      s = study::run_plan(plan, options);
+    }
   } catch (...) {
     std::signal(SIGINT, old_int);
     std::signal(SIGTERM, old_term);

@@ -133,7 +133,8 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
   sum.cells = static_cast<int>(n);
   double total_cost = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (recorded.count(plan.cells[i].key) != 0) {
+    if (recorded.count(plan.cells[i].key) != 0 ||
+        (!opt.assume_done.empty() && opt.assume_done[i] != 0)) {
       state[i] = State::kDone;
       ++sum.skipped;
     } else if (!opt.include.empty() && opt.include[i] == 0) {

@@ -17,6 +17,9 @@ struct RunOptions {
   /// Which cells this run may start (empty: all): a shard of the study. The others count as
   /// left for another job.
   std::vector<char> include;
+  /// Cells to count as done though the database has no row for them: empty, or 1 for each
+  /// such cell (an MPI rank runs one cell whose checkpoints another rank trained).
+  std::vector<char> assume_done;
   /// Set by a signal handler: no new cell starts, running ones are stopped and discarded.
   const std::atomic<bool>* stop = nullptr;
 };
