@@ -282,9 +282,11 @@ Outcome run_root(const Grid& g, mpi::communicator& world) {
     return held.empty();
   };
   auto last_check = Clock::now();
+  std::vector<Finished> inbox;
   for (;;) {
     bool busy = false;
-    // Messages.
+    // Messages. Results are recorded after the next cells are handed out, so that no rank
+    // waits for this one's writing.
     while (const auto st = world.iprobe(mpi::any_source, mpi::any_tag)) {
       busy = true;
       const auto src = static_cast<std::size_t>(st->source());
@@ -302,14 +304,14 @@ Outcome run_root(const Grid& g, mpi::communicator& world) {
         world.recv(st->source(), kResult, f);
         if (!k.alive) continue;  // declared dead: its cells went elsewhere
         k.cells.erase(std::remove(k.cells.begin(), k.cells.end(), f.cell), k.cells.end());
-        arrived(f);
+        inbox.push_back(std::move(f));
       } else {
         world.recv(st->source(), st->tag());
       }
     }
     for (Finished& f : local.collect()) {
       busy = true;
-      arrived(f);
+      inbox.push_back(std::move(f));
     }
     // Liveness: a PID gone on this host, or silence past the timeout anywhere.
     const auto now = Clock::now();
@@ -351,6 +353,8 @@ Outcome run_root(const Grid& g, mpi::communicator& world) {
         busy = true;
       }
     }
+    for (Finished& f : inbox) arrived(f);
+    inbox.clear();
     // Cells waiting for a failed cell will never start.
     if (!g.deps.empty()) {
       for (std::size_t i = 0; i < n; ++i) {

@@ -6,12 +6,16 @@ and host names (TIME_COLUMNS). Exit 0 when equal; else prints the first differen
     same_rows.py --by-cell A.db B.db  run ids replaced by the study cell that made the run,
                                       rows sorted (a study: cells finish in any order)
 """
+import re
 import sqlite3
 import sys
 
 # Times (started_at, finished_at, wall_s), the sweep's batch name (a time and a pid) and the
 # machine's name: the only columns a run on other ranks or at another moment may change.
 TIME_COLUMNS = {"started_at", "finished_at", "wall_s", "batch", "host"}
+# Names made of a start time and a pid ("train-spectrum-2026-12-17T13:28:30.325Z-26185", the
+# training trace of a run) compare as their prefix.
+TIME_PID = re.compile(r"-\d{4}-\d\d-\d\dT[\d:.]+Z-\d+$")
 
 
 def dump(path, by_cell):
@@ -39,6 +43,7 @@ def dump(path, by_cell):
             if by_cell and "run_id" in keep:
                 i = keep.index("run_id")
                 r[i] = cell_of.get(r[i], f"run {r[i]} without a cell")
+            r = [TIME_PID.sub("-TIME-PID", v) if isinstance(v, str) else v for v in r]
             rows.append(tuple(repr(v) for v in r))
         out[t] = (keep, sorted(rows) if by_cell else rows)
     return out
