@@ -200,6 +200,7 @@ CREATE TABLE IF NOT EXISTS study_cells(
   train_seed       INTEGER,
   run_id           INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   wall_s           REAL,
+  cpu_s            REAL,
   finished_at      TEXT,
   command          TEXT
 ) STRICT;
@@ -319,7 +320,7 @@ GROUP BY j.run_id, j.episode, j.cycle, j.slot, j.channel;
 CREATE VIEW study_runs AS
 SELECT c.cell, c.study, c.kind, c.section, c.task, c.algo, c.seed, c.params, c.spectrum,
        c.search, c.spectrum_learned, c.search_learned, c.train_seed, c.run_id, c.wall_s,
-       c.finished_at, c.command, r.jammers
+       c.cpu_s, c.finished_at, c.command, r.jammers
 FROM study_cells c JOIN runs r USING (run_id);
 
 CREATE VIEW study_training_curve AS

@@ -382,12 +382,15 @@ def tables(rep, query) -> list[str]:
     times = query(rep.con, "study_cell_times")
     if times:
         total = sum(t["total_s"] or 0 for t in times)
+        cpu = sum(t["total_cpu_s"] or 0 for t in times)
         out += ["### Cell wall times", "",
-                f"Child process start to exit, as the study measured it; {total:.0f} s of cells "
-                "in all (`analysis/queries/study_cell_times.sql`).", ""]
+                f"Child process start to exit, as the study measured it, and the child's CPU "
+                f"time (user + system): {total:.0f} s of cells and {cpu:.0f} CPU-s in all "
+                "(`analysis/queries/study_cell_times.sql`).", ""]
         out += md_table(["section", "kind", "algo", "cells", "mean s", "min s", "max s",
-                         "total s"],
+                         "total s", "mean CPU s", "total CPU s"],
                         [[t["section"], t["kind"], t["algo"], t["cells"], t["mean_s"],
-                          t["min_s"], t["max_s"], t["total_s"]] for t in times])
+                          t["min_s"], t["max_s"], t["total_s"], t["mean_cpu_s"],
+                          t["total_cpu_s"]] for t in times])
         out.append("")
     return out

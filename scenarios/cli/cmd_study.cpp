@@ -4,7 +4,6 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
 #include <boost/program_options.hpp>
@@ -71,9 +70,8 @@ int cmd_study(const std::vector<std::string>& args) {
     fmt::print(stderr, "{} cells, about {:.0f} s of work on one core\n", plan.cells.size(), total);
     return 0;
   }
-  std::error_code ec;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find this program (/proc/self/exe)");
+  // Each cell runs this very program (/proc/self/exe), even if the file is rebuilt meanwhile.
+  const std::string self = "/proc/self/exe";
 
   g_study_stop.store(false);
   auto old_int = std::signal(SIGINT, on_study_interrupt);
@@ -81,7 +79,7 @@ int cmd_study(const std::vector<std::string>& args) {
   study::RunSummary s;
   try {
     s = study::run_plan(plan, study::RunOptions{.db = db,
-                                                .program = self.string(),
+                                                .program = self,
                                                 .jobs = jobs,
                                                 .quiet = quiet,
                                                 .include = include,

@@ -15,6 +15,7 @@
 
 #include <fcntl.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -200,7 +201,7 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
     }
     return false;
   };
-  const auto finish_cell = [&](pid_t pid, int status) {
+  const auto finish_cell = [&](pid_t pid, int status, double cpu_s) {
     Running r = running.at(pid);
     running.erase(pid);
     const Cell& c = plan.cells[r.cell];
@@ -219,7 +220,8 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
           analysis::Statement& st = conn.cached(
               "INSERT INTO study_cells(cell, study, kind, section, task, algo, seed, params, "
               "spectrum, search, spectrum_learned, search_learned, train_seed, run_id, wall_s, "
-              "finished_at, command) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+              "cpu_s, finished_at, command) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+              "?, ?)");
           const bool train = c.kind == CellKind::kTrain;
           st.bind_text(1, c.key);
           st.bind_text(2, plan.path);
@@ -242,8 +244,9 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
           }
           st.bind_int(14, m.run_ids.begin()->second);
           st.bind_double(15, wall);
-          st.bind_text(16, analysis::utc_now_iso());
-          st.bind_text(17, command);
+          st.bind_double(16, cpu_s);
+          st.bind_text(17, analysis::utc_now_iso());
+          st.bind_text(18, command);
           st.run();
         });
         state[r.cell] = State::kDone;
@@ -309,7 +312,7 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
     if (running.empty()) {
       // Nothing runs and nothing can start: done, stopped, or blocked by failed cells.
       for (std::size_t i = 0; i < n; ++i) {
-        if (state[i] == State::kPending && blocked(i)) {
+        if (!stopping && state[i] == State::kPending && blocked(i)) {
           state[i] = State::kFailed;
           ++sum.blocked;
         }
@@ -320,9 +323,13 @@ RunSummary run_plan(const Plan& plan, const RunOptions& opt) {
       continue;
     }
     int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    struct rusage ru {};
+    const pid_t pid = ::wait4(-1, &status, WNOHANG, &ru);
     if (pid > 0 && running.count(pid) != 0) {
-      finish_cell(pid, status);
+      // CPU time (user + system) of the cell: its cost on a machine shared with others.
+      const double cpu = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                         1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+      finish_cell(pid, status, cpu);
       continue;
     }
     if (pid < 0 && errno != EINTR && errno != ECHILD) {

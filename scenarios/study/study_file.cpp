@@ -240,13 +240,24 @@ Plan load_plan(const std::string& path, const std::string& work_dir) {
   std::int64_t study_threads = 1;
   if (const Entry* e = sr.get("threads")) study_threads = to_int(*e, e->value, 1, 256);
 
+  // The scenario enters the keys by its text, not its path: the same study run from another
+  // folder (or machine, for shards) has the same cells.
+  std::string scenario_id;
+  {
+    std::ifstream sin(plan.scenario, std::ios::binary);
+    std::ostringstream sss;
+    sss << sin.rdbuf();
+    scenario_id = "scenario#" + hex(des::fnv1a64(sss.str()));
+  }
   std::map<std::string, std::vector<std::size_t>> trained;  // train.NAME -> its cells
   const auto cell_file = [&](const std::string& label, const char* ext) {
     return (fs::path(work_dir) / (hex(des::fnv1a64(label)) + ext)).string();
   };
-  const auto finish_key = [](Cell& c) {
+  // The digest covers the command except where its files go (--out, checkpoint paths), so a
+  // cell's key does not depend on the work folder.
+  const auto finish_key = [](Cell& c, const std::vector<std::string>& digest_args) {
     std::string joined;
-    for (const std::string& a : c.args) joined += a + '\x1f';
+    for (const std::string& a : digest_args) joined += a + '\x1f';
     c.key = fmt::format("{}#{:08x}", c.label, des::fnv1a64(joined) & 0xffffffffu);
   };
 
@@ -326,7 +337,9 @@ Plan load_plan(const std::string& path, const std::string& work_dir) {
               c.args.push_back(std::to_string(slots));
             }
             for (const Override& o : ov) c.args.push_back(fmt::format("--{}={}", o.key, o.value));
-            finish_key(c);
+            std::vector<std::string> digest_args = c.args;
+            digest_args[2] = scenario_id;
+            finish_key(c, digest_args);
             c.checkpoint = cell_file(c.key, ".ckpt");
             c.args.push_back("--out");
             c.args.push_back(c.checkpoint);
@@ -468,7 +481,11 @@ Plan load_plan(const std::string& path, const std::string& work_dir) {
                   "--episodes", std::to_string(episodes), "--seed", std::to_string(seed),
                   "--trace", trace};
         for (const Override& o : ov) c.args.push_back(fmt::format("--{}={}", o.key, o.value));
-        finish_key(c);
+        std::vector<std::string> digest_args = c.args;
+        digest_args[1] = scenario_id;
+        if (sp.learned) digest_args[3] = "@" + plan.cells[sp.cell].key;
+        if (se.learned) digest_args[5] = "@" + plan.cells[se.cell].key;
+        finish_key(c, digest_args);
         c.cost_s = double(episodes) * ((se.learned ? 0.4 : 0.02) + (trace == "full" ? 0.05 : 0)) + 0.1;
         plan.cells.push_back(std::move(c));
       }
