@@ -20,7 +20,7 @@ namespace {
 
 // The git revisions and study files the runs of one database came from.
 struct Origin {
-  std::set<std::string> revisions, studies;
+  std::set<std::string> revisions, studies, cells;
 };
 
 Origin origin_of(analysis::Store& s) {
@@ -28,8 +28,9 @@ Origin origin_of(analysis::Store& s) {
   for (const auto& row : s.query("SELECT DISTINCT coalesce(git_revision, '') FROM runs").rows) {
     o.revisions.insert(std::get<std::string>(row.at(0)));
   }
-  for (const auto& row : s.query("SELECT DISTINCT study FROM study_cells").rows) {
+  for (const auto& row : s.query("SELECT study, cell FROM study_cells").rows) {
     o.studies.insert(std::get<std::string>(row.at(0)));
+    o.cells.insert(std::get<std::string>(row.at(1)));
   }
   return o;
 }
@@ -89,6 +90,17 @@ int cmd_merge(const std::vector<std::string>& args) {
                          fmt::format("not the study of the other parts ({}); --force merges "
                                      "anyway",
                                      joined(other->studies)));
+      }
+    }
+  }
+  // A study cell is done once: a part merged twice, or two shards that share a cell, would
+  // hold it twice.
+  std::set<std::string> cells = existing.cells;
+  for (std::size_t i = 0; i < origins.size(); ++i) {
+    for (const std::string& c : origins[i].cells) {
+      if (!cells.insert(c).second) {
+        throw InputError(cmd.positional[i], "cell", c,
+                         fmt::format("already in {} or an earlier part (merged twice?)", db));
       }
     }
   }

@@ -108,5 +108,14 @@ sqlite3 "$tmp/part-1.db" "update runs set git_revision = 'other'"
 rc=0; "$bin" merge "$tmp/part-1.db" --db "$tmp/all.db" 2> "$tmp/m2.err" || rc=$?
 test $rc -eq 2
 grep -q "git_revision = \"other\": not the revision" "$tmp/m2.err"
-"$bin" merge "$tmp/part-1.db" --db "$tmp/all.db" --force 2> /dev/null
+"$bin" merge "$tmp/part-0.db" --db "$tmp/forced.db" 2> /dev/null
+"$bin" merge "$tmp/part-1.db" --db "$tmp/forced.db" --force 2> /dev/null
+test "$(sqlite3 "$tmp/forced.db" 'select count(*) from study_cells')" = \
+  "$(( $(sqlite3 "$tmp/part-0.db" 'select count(*) from study_cells') + \
+       $(sqlite3 "$tmp/part-1.db" 'select count(*) from study_cells') ))"
 echo "merge refuses another revision unless --force"
+# A part merged twice is refused: its cells are done already.
+rc=0; "$bin" merge "$tmp/part-0.db" --db "$tmp/all.db" 2> "$tmp/m3.err" || rc=$?
+test $rc -eq 2
+grep -q "already in" "$tmp/m3.err"
+echo "merge refuses a part merged twice"
