@@ -283,13 +283,12 @@ def claims(spec, search):
                         f"MAPPO and {other} in [eval.spectrum]"])
             continue
         verdict = ("agrees in direction" if val > 0 else "disagrees: MAPPO is not above")
+        size = ("close to the paper's gap" if abs(val - paper) < paper / 4 else
+                "a smaller gap than the paper's" if val < paper else
+                "a larger gap than the paper's")
         out.append([f"MAPPO's throughput {paper}% above {other}",
                     f"{val:+.1f}% (mean sum rate in the co-simulation)",
-                    f"{verdict}; "
-                    + ("far smaller: on this task every learner nears the genie, so there is "
-                       "little room to differ" if 0 < val < paper / 4 else
-                       "close to the paper's gap" if abs(val - paper) < paper / 4 else
-                       "a different gap from the paper's")])
+                    f"{verdict}; {size}" if val > 0 else verdict])
     spec_scores = {a: spec.get(a, {}).get("genie") for a in ALGOS}
     search_scores = {a: search.get(a) for a in ALGOS}
     for task, scores, hb in (("spectrum", spec_scores, True), ("search", search_scores, False)):
