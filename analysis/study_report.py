@@ -283,13 +283,12 @@ def claims(spec, search):
                         f"MAPPO and {other} in [eval.spectrum]"])
             continue
         verdict = ("agrees in direction" if val > 0 else "disagrees: MAPPO is not above")
+        size = ("close to the paper's gap" if abs(val - paper) < paper / 4 else
+                "a smaller gap than the paper's" if val < paper else
+                "a larger gap than the paper's")
         out.append([f"MAPPO's throughput {paper}% above {other}",
                     f"{val:+.1f}% (mean sum rate in the co-simulation)",
-                    f"{verdict}; "
-                    + ("far smaller: on this task every learner nears the genie, so there is "
-                       "little room to differ" if 0 < val < paper / 4 else
-                       "close to the paper's gap" if abs(val - paper) < paper / 4 else
-                       "a different gap from the paper's")])
+                    f"{verdict}; {size}" if val > 0 else verdict])
     spec_scores = {a: spec.get(a, {}).get("genie") for a in ALGOS}
     search_scores = {a: search.get(a) for a in ALGOS}
     for task, scores, hb in (("spectrum", spec_scores, True), ("search", search_scores, False)):
@@ -382,12 +381,15 @@ def tables(rep, query) -> list[str]:
     times = query(rep.con, "study_cell_times")
     if times:
         total = sum(t["total_s"] or 0 for t in times)
+        cpu = sum(t["total_cpu_s"] or 0 for t in times)
         out += ["### Cell wall times", "",
-                f"Child process start to exit, as the study measured it; {total:.0f} s of cells "
-                "in all (`analysis/queries/study_cell_times.sql`).", ""]
+                f"Child process start to exit, as the study measured it, and the child's CPU "
+                f"time (user + system): {total:.0f} s of cells and {cpu:.0f} CPU-s in all "
+                "(`analysis/queries/study_cell_times.sql`).", ""]
         out += md_table(["section", "kind", "algo", "cells", "mean s", "min s", "max s",
-                         "total s"],
+                         "total s", "mean CPU s", "total CPU s"],
                         [[t["section"], t["kind"], t["algo"], t["cells"], t["mean_s"],
-                          t["min_s"], t["max_s"], t["total_s"]] for t in times])
+                          t["min_s"], t["max_s"], t["total_s"], t["mean_cpu_s"],
+                          t["total_cpu_s"]] for t in times])
         out.append("")
     return out
