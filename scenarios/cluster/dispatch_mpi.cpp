@@ -125,6 +125,7 @@ Outcome run_worker(const Grid& g, mpi::communicator& world) {
   world.send(0, kHello, Hello{static_cast<long>(::getpid()), host_name(), std::max(1, g.jobs)});
   LocalSlots slots(g);
   bool stop = false;
+  int lost_ranks = 0;
   auto last_beat = Clock::now();
   for (;;) {
     bool idle = true;
@@ -134,9 +135,13 @@ Outcome run_worker(const Grid& g, mpi::communicator& world) {
         std::size_t cell = 0;
         world.recv(0, kCell, cell);
         slots.start(cell);
+      } else if (st->tag() == kStop) {
+        int lost = 0;
+        world.recv(0, kStop, lost);
+        stop = true;
+        lost_ranks = lost;
       } else {
         world.recv(0, st->tag());
-        if (st->tag() == kStop) stop = true;
       }
     }
     for (Finished& f : slots.collect()) {
@@ -153,6 +158,7 @@ Outcome run_worker(const Grid& g, mpi::communicator& world) {
   Outcome o;
   o.root = false;
   o.ranks = world.size();
+  o.lost_ranks = lost_ranks;
   return o;
 }
 
@@ -378,7 +384,7 @@ Outcome run_root(const Grid& g, mpi::communicator& world) {
       for (std::size_t r = 1; r < ranks.size(); ++r) {
         Rank& k = ranks[r];
         if (k.hello && k.alive && !k.stopped) {
-          world.send(static_cast<int>(r), kStop);
+          world.send(static_cast<int>(r), kStop, o.lost_ranks);
           k.stopped = true;
         }
       }
@@ -405,12 +411,16 @@ bool available() { return true; }
 Outcome run(const Grid& g) {
   // Rank 0 records results while its own cells run on other threads: only the main thread
   // calls MPI. No MPI_Abort on an exception: the command reports it.
-  mpi::environment env(mpi::threading::funneled, /*abort_on_exception=*/false);
+  auto* env = new mpi::environment(mpi::threading::funneled, /*abort_on_exception=*/false);
   mpi::communicator world;
   // A peer's failure shows as an error code (an exception here), not an abort of the job.
   MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
-  if (world.rank() != 0) return run_worker(g, world);
-  return run_root(g, world);
+  const Outcome o = world.rank() != 0 ? run_worker(g, world) : run_root(g, world);
+  // After a rank's death Open MPI 4.1's MPI_Finalize can wait forever for it (seen here):
+  // then every rank, told by rank 0's stop, leaves MPI unfinalized (mpirun then reports the
+  // job as ended improperly; every result is already committed). Otherwise finalize.
+  if (o.lost_ranks == 0) delete env;
+  return o;
 }
 
 }  // namespace cosearch::scenarios::cluster

@@ -33,7 +33,9 @@ kill -KILL "$rank1"
 rc=0
 wait $launcher || rc=$?
 cat "$tmp/mpi.err" >&2
-test $rc -eq 0
+# After a death the ranks leave MPI unfinalized (Open MPI 4.1's MPI_Finalize waits for the dead
+# rank), so mpirun may say the job ended improperly: its status is not the test's measure.
+echo "mpirun exit status $rc"
 # Killed between two runs (its result sent, the next not yet received) it held none.
 if grep -Eq "cluster: rank 1 \(pid $rank1 on .*\) died; cell [0-9]+ handed out again" "$tmp/mpi.err"; then
   lost=1
