@@ -10,9 +10,9 @@ import re
 import sqlite3
 import sys
 
-# Times (started_at, finished_at, wall_s), the sweep's batch name (a time and a pid) and the
+# Times (started_at, finished_at, wall_s, cpu_s), the sweep's batch name (a time and a pid) and the
 # machine's name: the only columns a run on other ranks or at another moment may change.
-TIME_COLUMNS = {"started_at", "finished_at", "wall_s", "batch", "host"}
+TIME_COLUMNS = {"started_at", "finished_at", "wall_s", "cpu_s", "batch", "host"}
 # Names made of a start time and a pid ("train-spectrum-2026-12-17T13:28:30.325Z-26185", the
 # training trace of a run) compare as their prefix.
 TIME_PID = re.compile(r"-\d{4}-\d\d-\d\dT[\d:.]+Z-\d+$")
