@@ -13,7 +13,7 @@ set(modules des radio mission learning analysis scenarios)
 # The top floor's rooms (scenarios/<room>/, docs/ARCHITECTURE.md): what a file in each room may
 # include, as lower layers and as other rooms. They mirror scenarios/<room>/CMakeLists.txt.
 # Every source file of scenarios/ lives in a room; only scenario files sit at the top.
-set(rooms config tasks world server bench cli)
+set(rooms config tasks world server bench study cluster cli)
 set(room_layers_config des radio mission)
 set(room_rooms_config config)
 set(room_layers_tasks des radio mission learning)
@@ -24,8 +24,12 @@ set(room_layers_server des radio mission learning analysis)
 set(room_rooms_server config tasks world server)
 set(room_layers_bench des radio mission learning analysis)
 set(room_rooms_bench config tasks world server bench)
+set(room_layers_study des radio mission learning analysis)
+set(room_rooms_study config study)
+set(room_layers_cluster des radio mission learning analysis)
+set(room_rooms_cluster config study cluster)
 set(room_layers_cli des radio mission learning analysis)
-set(room_rooms_cli config tasks world server bench cli)
+set(room_rooms_cli config tasks world server bench study cluster cli)
 
 set(violations 0)
 macro(violation text)

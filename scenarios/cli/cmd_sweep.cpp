@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <boost/program_options.hpp>
 #include <fmt/format.h>
 
+#include "analysis/merge.h"
 #include "analysis/query.h"
 #include "analysis/run_writer.h"
 #include "analysis/store.h"
@@ -21,6 +23,8 @@
 #include "scenarios/cli/cli.h"
 #include "scenarios/cli/options.h"
 #include "scenarios/cli/progress.h"
+#include "scenarios/cluster/dispatch.h"
+#include "scenarios/cluster/part_file.h"
 #include "scenarios/config/scenario.h"
 #include "scenarios/world/world.h"
 
@@ -74,6 +78,14 @@ struct CellTotals {
     coverage += o.coverage;
     return *this;
   }
+  // As sent between MPI ranks (cluster::CellResult::figures).
+  std::vector<double> figures() const {
+    return {runs, throughput, genie, upload, cycles, completed, coverage};
+  }
+  void add(const std::vector<double>& f) {
+    double* x[] = {&runs, &throughput, &genie, &upload, &cycles, &completed, &coverage};
+    for (std::size_t i = 0; i < 7 && i < f.size(); ++i) *x[i] += f[i];
+  }
 };
 
 // One run of the sweep: a grid cell with one seed, its scenario resolved and validated.
@@ -105,7 +117,7 @@ std::vector<Cell> grid_cells(const std::vector<std::string>& grids) {
 // What every run of one sweep shares.
 struct Sweep {
   const std::vector<Cell>& cells;
-  analysis::Store& store;
+  analysis::Store* store;  // null on an MPI worker rank: rank 0 alone writes
   std::string batch;
   int jobs;
   std::mutex mu;  // guards totals, done's progress line and first_error
@@ -115,35 +127,42 @@ struct Sweep {
   Progress& progress;
 };
 
-// Runs one job's episodes and commits them as one run; a signal abandons it as interrupted.
+// Runs one job's episodes into `into` as one run, adding them to `t`; false when a signal
+// stopped it (the run is then abandoned as interrupted).
+bool run_one(const Job& job, const Sweep& sweep, analysis::Store& into, CellTotals& t) {
+  const Scenario& sc = job.scenario;
+  World world(sc, sc.run.spectrum, sc.run.search);
+  analysis::RunInfo info = make_run_info(sc, "sweep", sc.run.spectrum, sc.run.search);
+  info.batch = sweep.batch;
+  info.label = sweep.cells[job.cell].label;
+  info.threads = sweep.jobs;
+  analysis::RunWriter writer(std::move(info));
+  for (const Override& o : sweep.cells[job.cell].assignment) writer.add_param(o.key, o.value);
+  for (int e = 0; e < sc.run.episodes; ++e) {
+    EpisodeStats st;
+    if (!world.run_episode(e, &writer, st, &g_stop)) break;
+    t.throughput += st.mean_sum_rate_bps() / 1e6;
+    t.genie += st.genie_fraction();
+    t.upload += st.upload_success();
+    t.cycles += double(st.search.cycles);
+    t.completed += st.search.cycles_to_completion ? 1 : 0;
+    t.coverage += st.search.final_coverage;
+    t.runs += 1;
+  }
+  if (g_stop.load()) {
+    writer.abandon(into, analysis::RunStatus::kInterrupted, "interrupted by a signal");
+    return false;
+  }
+  writer.commit(into);
+  return true;
+}
+
+// One job on the thread pool, committed to the sweep's database.
 void run_job(const Job& job, Sweep& sweep) {
   if (g_stop.load()) return;
-  const Scenario& sc = job.scenario;
   try {
-    World world(sc, sc.run.spectrum, sc.run.search);
-    analysis::RunInfo info = make_run_info(sc, "sweep", sc.run.spectrum, sc.run.search);
-    info.batch = sweep.batch;
-    info.label = sweep.cells[job.cell].label;
-    info.threads = sweep.jobs;
-    analysis::RunWriter writer(std::move(info));
-    for (const Override& o : sweep.cells[job.cell].assignment) writer.add_param(o.key, o.value);
     CellTotals t;
-    for (int e = 0; e < sc.run.episodes; ++e) {
-      EpisodeStats st;
-      if (!world.run_episode(e, &writer, st, &g_stop)) break;
-      t.throughput += st.mean_sum_rate_bps() / 1e6;
-      t.genie += st.genie_fraction();
-      t.upload += st.upload_success();
-      t.cycles += double(st.search.cycles);
-      t.completed += st.search.cycles_to_completion ? 1 : 0;
-      t.coverage += st.search.final_coverage;
-      t.runs += 1;
-    }
-    if (g_stop.load()) {
-      writer.abandon(sweep.store, analysis::RunStatus::kInterrupted, "interrupted by a signal");
-      return;
-    }
-    writer.commit(sweep.store);
+    if (!run_one(job, sweep, *sweep.store, t)) return;
     std::lock_guard lock(sweep.mu);
     sweep.totals[job.cell] += t;
     sweep.progress.update(++sweep.done, sweep.cells[job.cell].label);
@@ -152,6 +171,65 @@ void run_job(const Job& job, Sweep& sweep) {
     if (sweep.first_error.empty()) sweep.first_error = e.what();
     g_stop.store(true);
   }
+}
+
+// The grid's jobs over MPI ranks (scenarios/cluster): each rank runs jobs into part databases,
+// rank 0 merges them in grid order. Returns false on a worker rank (rank 0 reports).
+bool run_over_mpi(const std::vector<Job>& work, Sweep& sweep, const std::string& db) {
+  cluster::Grid grid;
+  grid.cost_s.assign(work.size(), double(work.front().scenario.run.episodes));
+  grid.jobs = sweep.jobs;
+  grid.in_order = true;  // run ids in the order of a one-process run with --jobs 1
+  grid.run = [&](std::size_t i) {
+    cluster::CellResult r;
+    cluster::PartFile part("sweep");
+    CellTotals t;
+    bool finished = false;
+    {
+      analysis::Store into(part.path());
+      finished = run_one(work[i], sweep, into, t);
+    }
+    r.status = finished ? 0 : 130;
+    r.message = finished ? "" : "interrupted by a signal";
+    r.figures = t.figures();
+    r.bytes = part.read();
+    return r;
+  };
+  grid.take = [&](std::size_t i, cluster::CellResult& r) {
+    cluster::PartFile part("sweep", r.bytes);
+    analysis::merge_database(*sweep.store, part.path(),
+                             [&](analysis::Connection& conn, const analysis::MergeResult& m) {
+      // One batch for the whole sweep, as in one process (each rank named its own).
+      analysis::Statement& st = conn.cached("UPDATE runs SET batch = ? WHERE run_id = ?");
+      for (const auto& [from, to] : m.run_ids) {
+        st.bind_text(1, sweep.batch);
+        st.bind_int(2, to);
+        st.run();
+      }
+    });
+    sweep.totals[work[i].cell].add(r.figures);
+    sweep.progress.update(++sweep.done, sweep.cells[work[i].cell].label);
+    return true;
+  };
+  grid.on_failed = [&](std::size_t i, const std::string& why) {
+    if (sweep.first_error.empty() && !g_stop.load()) {
+      sweep.first_error = fmt::format("{} (seed {}): {}", sweep.cells[work[i].cell].label,
+                                      work[i].scenario.run.seed, why);
+    }
+  };
+  grid.stop = [] { return g_stop.load(); };
+  const cluster::Outcome o = cluster::run(grid);
+  if (!o.root) return false;
+  if (o.lost_ranks > 0 || o.failed > 0) {
+    fmt::print(stderr, "\nsweep over {} ranks: {} ranks lost, {} runs handed out again, {} "
+                       "runs failed (not in {})\n", o.ranks, o.lost_ranks, o.rerun, o.failed, db);
+  }
+  if (o.failed > 0 && !g_stop.load()) {
+    sweep.progress.finish("failed");
+    throw std::runtime_error(fmt::format("{} of {} runs failed, {} committed to {}; first: {}",
+                                         o.failed, work.size(), o.done, db, sweep.first_error));
+  }
+  return true;
 }
 
 // The per-cell means over every episode of the cell's runs.
@@ -219,11 +297,14 @@ int cmd_sweep(const std::vector<std::string>& args) {
   }
   { World probe(work.front().scenario, work.front().scenario.run.spectrum, work.front().scenario.run.search); }
 
-  analysis::Store store(db);
+  // Under mpirun, rank 0 alone opens and writes the database (scenarios/cluster).
+  const bool over_mpi = cluster::use_mpi();
+  std::optional<analysis::Store> store;
+  if (!over_mpi || cluster::place_from_env().rank == 0) store.emplace(db);
   Progress progress("sweep", work.size(), "runs");
-  progress.set_enabled(!quiet);
+  progress.set_enabled(!quiet && store.has_value());
   Sweep sweep{.cells = cells,
-              .store = store,
+              .store = store ? &*store : nullptr,
               .batch = fmt::format("sweep-{}-{}", analysis::utc_now_iso(), getpid()),
               .jobs = jobs,
               .mu{},
@@ -233,14 +314,18 @@ int cmd_sweep(const std::vector<std::string>& args) {
               .progress = progress};
   g_stop.store(false);
   auto old_int = std::signal(SIGINT, on_sweep_interrupt);
-  {
+  if (over_mpi) {
+    const bool root = run_over_mpi(work, sweep, db);
+    std::signal(SIGINT, old_int);
+    if (!root) return 0;  // a worker rank: rank 0 reports
+  } else {
     boost::asio::thread_pool pool(static_cast<std::size_t>(jobs));
     for (const Job& job : work) {
       boost::asio::post(pool, [&sweep, &job = job] { run_job(job, sweep); });
     }
     pool.join();
+    std::signal(SIGINT, old_int);
   }
-  std::signal(SIGINT, old_int);
   if (!sweep.first_error.empty()) throw std::runtime_error(sweep.first_error);
   if (g_stop.load()) {
     progress.finish("interrupted");

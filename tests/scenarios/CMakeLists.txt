@@ -1,4 +1,4 @@
 # The top floor's tests, one folder per room (scenarios/<room> ↔ tests/scenarios/<room>).
-foreach(room config tasks world server cli)
+foreach(room config tasks world server study cluster cli)
   add_subdirectory(${room})
 endforeach()
