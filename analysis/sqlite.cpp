@@ -1,5 +1,8 @@
 #include "analysis/sqlite.h"
 
+#include <algorithm>
+#include <chrono>
+#include <thread>
 #include <utility>
 
 #include <fmt/format.h>
@@ -134,6 +137,42 @@ Connection::Connection(const std::string& path, bool read_only) {
 Connection::~Connection() {
   cache_.clear();  // finalize statements before closing
   sqlite3_close_v2(db_);
+}
+
+void Connection::set_busy_timeout(int ms) {
+  const int rc = sqlite3_busy_timeout(db_, ms);
+  if (rc != SQLITE_OK) {
+    throw StoreError(fmt::format("cannot set the busy timeout: {}", sqlite3_errstr(rc)));
+  }
+  busy_timeout_ms_ = ms;
+}
+
+std::string Connection::enable_wal() {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point deadline = Clock::now() + std::chrono::milliseconds(busy_timeout_ms_);
+  std::chrono::milliseconds pause{1};
+  for (;;) {
+    sqlite3_stmt* st = nullptr;
+    int rc = sqlite3_prepare_v2(db_, "PRAGMA journal_mode = WAL", -1, &st, nullptr);
+    std::string mode;
+    if (rc == SQLITE_OK) {
+      rc = sqlite3_step(st);
+      if (rc == SQLITE_ROW) {
+        const auto* p = sqlite3_column_text(st, 0);
+        mode = p ? reinterpret_cast<const char*>(p) : "";
+        rc = SQLITE_OK;
+      }
+    }
+    sqlite3_finalize(st);
+    if (rc == SQLITE_OK) return mode;
+    const int primary = rc & 0xff;
+    if ((primary != SQLITE_BUSY && primary != SQLITE_LOCKED) || Clock::now() >= deadline) {
+      throw StoreError(fmt::format("cannot switch to the WAL journal ({}): {}", sqlite3_errstr(rc),
+                                   sqlite3_errmsg(db_)));
+    }
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::milliseconds{50});
+  }
 }
 
 void Connection::exec(std::string_view sql) {

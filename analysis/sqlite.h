@@ -76,6 +76,16 @@ class Connection {
   Connection& operator=(const Connection&) = delete;
   ~Connection();
 
+  /// How long a statement waits for another connection's lock before failing with
+  /// SQLITE_BUSY, ms; also the deadline of enable_wal's retries.
+  void set_busy_timeout(int ms);
+  /// Switches the file to the WAL journal and returns the journal mode it ends in ("wal";
+  /// "memory" for ":memory:"). On a file not yet in WAL (a new one) the switch upgrades a read
+  /// lock to a write lock, and SQLite returns SQLITE_BUSY at once instead of calling the busy
+  /// handler (it cannot wait while holding the read lock without risking a deadlock). So a
+  /// second process opening the same new file would fail: this retries, with a short
+  /// backoff, until the busy timeout has passed. Throws StoreError after that.
+  std::string enable_wal();
   /// Runs one or more statements that return no rows.
   void exec(std::string_view sql);
   /// The cached prepared statement for `sql` (prepared on first use), reset and ready to bind.
@@ -92,6 +102,7 @@ class Connection {
 
  private:
   sqlite3* db_ = nullptr;
+  int busy_timeout_ms_ = 0;
   std::map<std::string, Statement, std::less<>> cache_;
 };
 

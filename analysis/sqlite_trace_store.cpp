@@ -96,11 +96,24 @@ void read_array(Statement& st, int col, T* data, std::size_t count) {
 
 SqliteTraceStore::SqliteTraceStore(const std::string& path, std::string trace)
     : conn_(path, /*read_only=*/false), trace_{std::move(trace)} {
-  conn_.exec("PRAGMA journal_mode = WAL");
+  // The busy timeout first, so that enable_wal and the schema wait for another process
+  // opening the same file (the results database of a run or sweep, or a second trainer).
+  conn_.set_busy_timeout(60'000);
+  conn_.enable_wal();
   conn_.exec("PRAGMA synchronous = NORMAL");
-  conn_.exec("PRAGMA busy_timeout = 60000");
   conn_.exec("PRAGMA wal_autocheckpoint = 16384");
-  conn_.exec(kTraceSchema);
+  conn_.exec("BEGIN IMMEDIATE");
+  try {
+    conn_.exec(kTraceSchema);
+    conn_.exec("COMMIT");
+  } catch (...) {
+    try {
+      conn_.exec("ROLLBACK");
+    } catch (...) {
+      // Already rolled back by SQLite.
+    }
+    throw;
+  }
   Statement& st = conn_.cached("SELECT count(*) FROM trace_rollouts WHERE trace = ?1");
   st.reset();
   st.bind_text(1, trace_);

@@ -41,7 +41,7 @@ Value read_value(const Statement& st, int col) {
 
 Store::Store(std::string path, StoreOptions options)
     : path_{std::move(path)}, options_{options}, conn_{open_connection(path_, options.read_only)} {
-  conn_.exec(fmt::format("PRAGMA busy_timeout = {}", options_.busy_timeout_ms));
+  conn_.set_busy_timeout(options_.busy_timeout_ms);
   const Contents contents = inspect();
   if (options_.read_only) {
     if (contents == Contents::kEmpty) {
@@ -51,8 +51,11 @@ Store::Store(std::string path, StoreOptions options)
     return;
   }
   // A fresh file becomes WAL before its first table; an existing one of ours already is.
-  // (journal_mode stays "memory" for ":memory:", which is fine.)
-  (void)conn_.query_text("PRAGMA journal_mode = WAL");
+  // (journal_mode stays "memory" for ":memory:", which is fine.) Another process may be
+  // opening the same new file right now: enable_wal waits for it, as busy_timeout alone
+  // does not (see Connection::enable_wal). The schema is then created under BEGIN IMMEDIATE
+  // after a second look (create_schema), so exactly one of them creates it.
+  conn_.enable_wal();
   conn_.exec(
       "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON; PRAGMA temp_store = MEMORY; "
       "PRAGMA cache_size = -32768");
