@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis/json_writer.h"
 #include "analysis/schema.h"
 #include "des/error.h"
 
@@ -50,43 +51,16 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<unsigned>(static_cast<unsigned char>(c)));
-        } else {
-          out += c;
-        }
-    }
+void write_json_value(JsonWriter& w, const Value& v) {
+  if (std::holds_alternative<std::monostate>(v)) {
+    w.null();
+  } else if (const auto* i = std::get_if<std::int64_t>(&v)) {
+    w.value(*i);
+  } else if (const auto* d = std::get_if<double>(&v)) {
+    w.value(*d);  // NaN and infinities become null
+  } else {
+    w.value(std::get<std::string>(v));
   }
-  return out + "\"";
-}
-
-std::string json_value(const Value& v) {
-  if (std::holds_alternative<std::monostate>(v)) return "null";
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
-  if (const auto* d = std::get_if<double>(&v)) {
-    return std::isfinite(*d) ? fmt::format("{}", *d) : "null";  // JSON has no NaN/Infinity
-  }
-  return json_string(std::get<std::string>(v));
 }
 
 bool is_number(const Value& v) {
@@ -191,14 +165,14 @@ std::string format_result(const ResultTable& table, OutputFormat format) {
     case OutputFormat::kJson: {
       std::string out;
       for (const auto& row : table.rows) {
-        out += "{";
+        JsonWriter w(out);
+        w.begin_object();
         for (std::size_t c = 0; c < row.size(); ++c) {
-          if (c) out += ", ";
-          out += json_string(table.columns[c]);
-          out += ": ";
-          out += json_value(row[c]);
+          w.key(table.columns[c]);
+          write_json_value(w, row[c]);
         }
-        out += "}\n";
+        w.end_object();
+        out += "\n";
       }
       return out;
     }

@@ -9,6 +9,8 @@ set(COSEARCH_SCENARIO_SOURCES
   bench_radio.cpp
   bench_store.cpp
   cli.cpp
+  cli/interrupt.cpp
+  cli/json_lines.cpp
   cmd_run.cpp
   cmd_sweep.cpp
   cmd_train.cpp

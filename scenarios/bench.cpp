@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "analysis/json_writer.h"
+
 namespace cosearch::scenarios {
 
 namespace {
@@ -38,9 +40,23 @@ const std::vector<BenchEntry>& benchmarks() {
 void BenchReport::add(const std::string& case_name, const std::string& metric, double value,
                       const std::string& unit) {
   if (json_) {
-    fmt::print("{{\"bench\": \"{}\", \"case\": \"{}\", \"metric\": \"{}\", \"value\": {}, "
-               "\"unit\": \"{}\"}}\n",
-               bench_, case_name, metric, value, unit);
+    // A rate over no time is infinite and a ratio over nothing NaN: both print as null.
+    std::string line;
+    analysis::JsonWriter(line)
+        .begin_object()
+        .key("bench")
+        .value(bench_)
+        .key("case")
+        .value(case_name)
+        .key("metric")
+        .value(metric)
+        .key("value")
+        .value(value)
+        .key("unit")
+        .value(unit)
+        .end_object();
+    line += '\n';
+    std::fputs(line.c_str(), stdout);
     std::fflush(stdout);
   }
   rows_.push_back(Row{case_name, metric, unit, value});

@@ -1,7 +1,6 @@
 // `cosearch run`: episodes of the co-simulation for one scenario, stored as one run in the
 // results database, with a summary table on stdout.
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -13,6 +12,7 @@
 #include "analysis/store.h"
 #include "des/error.h"
 #include "scenarios/cli.h"
+#include "scenarios/cli/interrupt.h"
 #include "scenarios/options.h"
 #include "scenarios/progress.h"
 #include "scenarios/scenario.h"
@@ -22,9 +22,6 @@ namespace po = boost::program_options;
 
 namespace cosearch::scenarios {
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) { g_stop.store(true); }
 
 analysis::ResultTable summary_table(const std::vector<EpisodeStats>& eps, bool perfect) {
   analysis::ResultTable t;
@@ -120,47 +117,42 @@ int cmd_run(const std::vector<std::string>& args) {
   analysis::Store store(db);
   analysis::RunWriter writer(make_run_info(sc, "run", sc.run.spectrum, sc.run.search));
 
-  g_stop.store(false);
-  auto old_int = std::signal(SIGINT, on_interrupt);
-  auto old_term = std::signal(SIGTERM, on_interrupt);
   std::vector<EpisodeStats> eps;
   std::int64_t run_id = -1;
-  try {
-    Progress progress("run", static_cast<std::uint64_t>(sc.run.episodes), "episodes");
-    progress.set_enabled(!quiet);
-    for (int e = 0; e < sc.run.episodes; ++e) {
-      EpisodeStats st;
-      if (!world.run_episode(e, &writer, st, &g_stop)) break;
-      eps.push_back(st);
-      progress.update(static_cast<std::uint64_t>(e + 1),
-                      fmt::format("coverage {:.3f}, cycles {}", st.search.final_coverage,
-                                  st.search.cycles));
-      if (g_stop.load()) break;
-    }
-    if (g_stop.load()) {
-      progress.finish("interrupted");
-      run_id = writer.abandon(store, analysis::RunStatus::kInterrupted, "interrupted by a signal");
-      std::signal(SIGINT, old_int);
-      std::signal(SIGTERM, old_term);
-      fmt::print(stderr, "interrupted: run {} recorded as interrupted in {}, no rows kept\n",
-                 run_id, db);
-      return 130;
-    }
-    progress.finish();
-    writer.add_param("fingerprint", fmt::format("{:016x}", world.fingerprint()));
-    writer.add_param("events", std::to_string(world.kernel().events_processed()));
-    run_id = writer.commit(store);
-  } catch (const std::exception& e) {
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
+  {
+    const InterruptGuard interrupt;
     try {
-      writer.abandon(store, analysis::RunStatus::kFailed, e.what());
-    } catch (...) {
+      Progress progress("run", static_cast<std::uint64_t>(sc.run.episodes), "episodes");
+      progress.set_enabled(!quiet);
+      for (int e = 0; e < sc.run.episodes; ++e) {
+        EpisodeStats st;
+        if (!world.run_episode(e, &writer, st, &interrupt.flag())) break;
+        eps.push_back(st);
+        progress.update(
+            static_cast<std::uint64_t>(e + 1),
+            fmt::format("coverage {:.3f}, cycles {}", st.search.final_coverage, st.search.cycles));
+        if (interrupt.requested()) break;
+      }
+      if (interrupt.requested()) {
+        progress.finish("interrupted");
+        run_id =
+            writer.abandon(store, analysis::RunStatus::kInterrupted, "interrupted by a signal");
+        fmt::print(stderr, "interrupted: run {} recorded as interrupted in {}, no rows kept\n",
+                   run_id, db);
+        return kInterruptedExitCode;
+      }
+      progress.finish();
+      writer.add_param("fingerprint", fmt::format("{:016x}", world.fingerprint()));
+      writer.add_param("events", std::to_string(world.kernel().events_processed()));
+      run_id = writer.commit(store);
+    } catch (const std::exception& e) {
+      try {
+        writer.abandon(store, analysis::RunStatus::kFailed, e.what());
+      } catch (...) {
+      }
+      throw;
     }
-    throw;
   }
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
 
   const analysis::ResultTable table = summary_table(eps, world.perfect_spectrum());
   if (json) {

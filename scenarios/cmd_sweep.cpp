@@ -1,7 +1,7 @@
 // `cosearch sweep`: the cross product of scenario-key values x seeds, one run per cell and
 // seed, in parallel on a Boost.Asio thread pool, each run committed as its own transaction.
 #include <atomic>
-#include <csignal>
+#include <exception>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -19,6 +19,7 @@
 #include "analysis/store.h"
 #include "des/error.h"
 #include "scenarios/cli.h"
+#include "scenarios/cli/interrupt.h"
 #include "scenarios/options.h"
 #include "scenarios/progress.h"
 #include "scenarios/scenario.h"
@@ -29,8 +30,6 @@ namespace po = boost::program_options;
 namespace cosearch::scenarios {
 namespace {
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_sweep_interrupt(int) { g_stop.store(true); }
 
 struct GridAxis {
   std::string key;
@@ -137,16 +136,17 @@ int cmd_sweep(const std::vector<std::string>& args) {
   std::mutex mu;
   std::vector<CellTotals> totals(cells.size());
   std::atomic<std::size_t> done{0};
-  std::string first_error;
+  std::exception_ptr first_error;  // rethrown as it came, so main gives it its exit status
   Progress progress("sweep", work.size(), "runs");
   progress.set_enabled(!quiet);
-  g_stop.store(false);
-  auto old_int = std::signal(SIGINT, on_sweep_interrupt);
+  // SIGINT and SIGTERM stop every job at its next check; the runs in flight are recorded
+  // as interrupted, the ones done stay.
+  InterruptGuard interrupt;
   {
     boost::asio::thread_pool pool(static_cast<std::size_t>(jobs));
     for (const Job& job : work) {
       boost::asio::post(pool, [&, &job = job] {
-        if (g_stop.load()) return;
+        if (interrupt.requested()) return;
         const Scenario& sc = job.scenario;
         try {
           World world(sc, sc.run.spectrum, sc.run.search);
@@ -159,7 +159,7 @@ int cmd_sweep(const std::vector<std::string>& args) {
           CellTotals t;
           for (int e = 0; e < sc.run.episodes; ++e) {
             EpisodeStats st;
-            if (!world.run_episode(e, &writer, st, &g_stop)) break;
+            if (!world.run_episode(e, &writer, st, &interrupt.flag())) break;
             t.throughput += st.mean_sum_rate_bps() / 1e6;
             t.genie += st.genie_fraction();
             t.upload += st.upload_success();
@@ -168,7 +168,7 @@ int cmd_sweep(const std::vector<std::string>& args) {
             t.coverage += st.search.final_coverage;
             t.runs += 1;
           }
-          if (g_stop.load()) {
+          if (interrupt.requested()) {
             writer.abandon(store, analysis::RunStatus::kInterrupted, "interrupted by a signal");
             return;
           }
@@ -185,19 +185,18 @@ int cmd_sweep(const std::vector<std::string>& args) {
           progress.update(++done, cells[job.cell].label);
         } catch (const std::exception& e) {
           std::lock_guard lock(mu);
-          if (first_error.empty()) first_error = e.what();
-          g_stop.store(true);
+          if (!first_error) first_error = std::current_exception();
+          interrupt.request();
         }
       });
     }
     pool.join();
   }
-  std::signal(SIGINT, old_int);
-  if (!first_error.empty()) throw std::runtime_error(first_error);
-  if (g_stop.load()) {
+  if (first_error) std::rethrow_exception(first_error);
+  if (interrupt.requested()) {
     progress.finish("interrupted");
     fmt::print(stderr, "interrupted: {} of {} runs committed to {}\n", done.load(), work.size(), db);
-    return 130;
+    return kInterruptedExitCode;
   }
   progress.finish();
 

@@ -3,7 +3,6 @@
 // update reads its batch back from it; the curve goes to train_episodes with the run.
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -12,6 +11,7 @@
 #include <boost/program_options.hpp>
 #include <fmt/format.h>
 
+#include "analysis/json_writer.h"
 #include "analysis/run_writer.h"
 #include "analysis/sqlite_trace_store.h"
 #include "analysis/store.h"
@@ -19,6 +19,8 @@
 #include "learning/error.h"
 #include "learning/trainer.h"
 #include "scenarios/cli.h"
+#include "scenarios/cli/interrupt.h"
+#include "scenarios/cli/json_lines.h"
 #include "scenarios/options.h"
 #include "scenarios/progress.h"
 #include "scenarios/scenario.h"
@@ -36,10 +38,6 @@ double metric(const std::vector<learning::Metric>& ms, const std::string& name, 
   }
   return dflt;
 }
-
-// SIGINT/SIGTERM: finish the update in hand, write the checkpoint, keep the curve so far.
-std::atomic<bool> g_train_stop{false};
-extern "C" void on_train_interrupt(int) { g_train_stop.store(true); }
 
 }  // namespace
 
@@ -176,20 +174,12 @@ int cmd_train(const std::vector<std::string>& args) {
     row.wall_s = r.wall_s;
     // The learner's figures after the latest update (none before the first).
     const bool ppo = learning::is_ppo(cfg.algorithm);
-    std::string learner = "{}";
     if (r.updates > 0 && ppo) {
       row.policy_loss = r.ppo.policy_loss;
       row.value_loss = r.ppo.value_loss;
       row.entropy = r.ppo.entropy;
-      learner = fmt::format(
-          "{{\"updates\": {}, \"policy_loss\": {}, \"value_loss\": {}, \"entropy\": {}, "
-          "\"approx_kl\": {}, \"clip_fraction\": {}}}",
-          r.updates, r.ppo.policy_loss, r.ppo.value_loss, r.ppo.entropy, r.ppo.approx_kl,
-          r.ppo.clip_fraction);
     } else if (r.updates > 0) {
       row.value_loss = r.td_loss;
-      learner = fmt::format("{{\"updates\": {}, \"td_loss\": {}, \"epsilon\": {}}}", r.updates,
-                            r.td_loss, r.epsilon);
     }
     std::string status;
     const double rate = r.wall_s > 0 ? double(steps_total) / r.wall_s : 0;
@@ -197,42 +187,27 @@ int cmd_train(const std::vector<std::string>& args) {
       row.genie_fraction = metric(r.metrics, "genie_fraction");
       status = fmt::format("reward {:.3f}/step, genie {:.3f}, {:.0f} steps/s", r.mean_reward,
                            *row.genie_fraction, rate);
-      if (json) {
-        fmt::print("{{\"episode\": {}, \"reward\": {}, \"mean_reward\": {}, \"steps\": {}, "
-                   "\"wall_s\": {}, \"genie_fraction\": {}, \"learner\": {}}}\n",
-                   r.episode, r.reward, r.mean_reward, r.steps, r.wall_s, *row.genie_fraction,
-                   learner);
-      }
     } else {
       row.cycles = static_cast<std::int64_t>(metric(r.metrics, "cycles"));
       row.coverage = metric(r.metrics, "coverage");
       status = fmt::format("reward {:.3f}, cycles {}, coverage {:.3f}, {:.0f} steps/s", r.reward,
                            *row.cycles, *row.coverage, rate);
-      if (json) {
-        fmt::print("{{\"episode\": {}, \"reward\": {}, \"steps\": {}, \"wall_s\": {}, "
-                   "\"cycles\": {}, \"coverage\": {}, \"learner\": {}}}\n",
-                   r.episode, r.reward, r.steps, r.wall_s, *row.cycles, *row.coverage, learner);
-      }
     }
     if (r.updates > 0 && ppo) status += fmt::format(", entropy {:.2f}", r.ppo.entropy);
-    if (json) std::fflush(stdout);
+    if (json) {
+      std::fputs(train_episode_json(task, r, ppo).c_str(), stdout);
+      std::fflush(stdout);
+    }
     writer.add_train_episode(std::move(row));
     progress.update(static_cast<std::uint64_t>(r.episode + 1), status);
   };
   learning::TrainResult res;
-  g_train_stop.store(false);
-  cfg.stop_requested = [] { return g_train_stop.load(); };
-  auto old_int = std::signal(SIGINT, on_train_interrupt);
-  auto old_term = std::signal(SIGTERM, on_train_interrupt);
-  const auto restore_signals = [&] {
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
-  };
   try {
+    // SIGINT/SIGTERM: finish the update in hand, write the checkpoint, keep the curve so far.
+    const InterruptGuard interrupt;
+    cfg.stop_requested = [&interrupt] { return interrupt.requested(); };
     res = learning::train(factory, cfg, on_episode, store.get());
-    restore_signals();
   } catch (const std::exception& e) {
-    restore_signals();
     try {
       writer.abandon(results, analysis::RunStatus::kFailed, e.what());
     } catch (...) {
@@ -249,7 +224,7 @@ int cmd_train(const std::vector<std::string>& args) {
     fmt::print(stderr, "interrupted: {} episodes trained; checkpoint {}; curve so far: run {} in {} "
                        "(status interrupted)\n",
                res.episodes, out, run_id, db);
-    return 130;
+    return kInterruptedExitCode;
   }
   progress.finish(fmt::format("{} env steps, {} updates", res.env_steps, res.updates));
   const std::int64_t run_id = writer.commit(results);

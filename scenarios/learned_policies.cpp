@@ -33,6 +33,10 @@ std::unique_ptr<learning::Policy> checked(std::unique_ptr<learning::Policy> p,
 
 }  // namespace
 
+bool names_checkpoint(std::string_view value) {
+  return value.find('/') != std::string_view::npos || value.ends_with(".ckpt");
+}
+
 LearnedChannelPolicy::LearnedChannelPolicy(const std::string& path, int uavs, int channels)
     : policy_{checked(load_policy(path, "--spectrum"), path, "--spectrum", uavs, channels, channels)},
       obs_(static_cast<std::size_t>(channels)),

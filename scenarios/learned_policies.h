@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "learning/trainer.h"
@@ -10,6 +11,16 @@
 #include "scenarios/scenario.h"
 
 namespace cosearch::scenarios {
+
+/// The one rule that tells a checkpoint from a policy name, for --spectrum, --search and the
+/// keys run.spectrum and run.search alike: a value containing '/' or ending in ".ckpt" is a
+/// checkpoint path; anything else is a policy name, never looked up as a file (so `--search
+/// greedy` plays greedy even beside a file named `greedy`, and a mistyped checkpoint path is
+/// an error, never a policy).
+bool names_checkpoint(std::string_view value);
+/// The rule in words, for error messages.
+inline constexpr std::string_view kPolicyRule =
+    "a value containing '/' or ending in .ckpt is a checkpoint path, anything else a policy name";
 
 /// A trained spectrum checkpoint playing greedily as a channel policy: each UAV's actor sees
 /// its RSSI of the previous slot, normalised as in SpectrumTask.

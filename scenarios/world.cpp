@@ -169,6 +169,17 @@ class World::Recorder final : public mission::CycleObserver {
 
 // ---- World --------------------------------------------------------------------------------
 
+namespace {
+
+// A value that names a checkpoint (names_checkpoint) must be a file: never a policy instead.
+void require_checkpoint(const char* key, const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw InputError("", key, path, fmt::format("no such checkpoint file ({})", kPolicyRule));
+  }
+}
+
+}  // namespace
+
 World::World(const Scenario& scenario, std::string spectrum, std::string search)
     : scenario_{scenario}, perfect_{spectrum == "perfect"}, kernel_{4096} {
   const des::SeedTree seeds(scenario_.run.seed);
@@ -182,33 +193,37 @@ World::World(const Scenario& scenario, std::string spectrum, std::string search)
     opt.uav_count = mc.uav.count;
     opt.channel_count = scenario_.radio.channels;
     opt.rng = seeds.stream("radio.policy");
-    try {
-      if (std::filesystem::is_regular_file(spectrum)) {
-        channel_policy_ = std::make_unique<LearnedChannelPolicy>(spectrum, mc.uav.count,
-                                                                 scenario_.radio.channels);
-      } else {
+    if (names_checkpoint(spectrum)) {
+      require_checkpoint("--spectrum", spectrum);
+      channel_policy_ =
+          std::make_unique<LearnedChannelPolicy>(spectrum, mc.uav.count, scenario_.radio.channels);
+    } else {
+      try {
         channel_policy_ = radio::make_channel_policy(spectrum, opt);
+      } catch (const InputError&) {
+        std::string names = "perfect";
+        for (auto nm : radio::channel_policy_names()) names += fmt::format(", {}", nm);
+        throw InputError("", "--spectrum", spectrum,
+                         fmt::format("unknown channel policy (one of {}; {})", names, kPolicyRule));
       }
-    } catch (const InputError&) {
-      if (std::filesystem::is_regular_file(spectrum)) throw;
-      std::string names = "perfect";
-      for (auto nm : radio::channel_policy_names()) names += fmt::format(", {}", nm);
-      throw InputError("", "--spectrum", spectrum, "unknown channel policy (one of " + names + ")");
     }
     slots_->set_policy(*channel_policy_);
   }
-  try {
-    if (std::filesystem::is_regular_file(search)) {
-      const mission::Grid g = mission::make_grid(mc.area);
-      search_policy_ = std::make_unique<LearnedSearchPolicy>(search, mc.uav.count, g);
-    } else {
+  if (names_checkpoint(search)) {
+    require_checkpoint("--search", search);
+    search_policy_ =
+        std::make_unique<LearnedSearchPolicy>(search, mc.uav.count, mission::make_grid(mc.area));
+  } else {
+    try {
       search_policy_ = mission::make_search_policy(search);
+    } catch (const InputError&) {
+      std::string names;
+      for (auto nm : mission::search_policy_names()) {
+        names += fmt::format("{}{}", names.empty() ? "" : ", ", nm);
+      }
+      throw InputError("", "--search", search,
+                       fmt::format("unknown search policy (one of {}; {})", names, kPolicyRule));
     }
-  } catch (const InputError&) {
-    if (std::filesystem::is_regular_file(search)) throw;
-    std::string names;
-    for (auto nm : mission::search_policy_names()) names += fmt::format("{}{}", names.empty() ? "" : ", ", nm);
-    throw InputError("", "--search", search, "unknown search policy (one of " + names + ")");
   }
   if (!perfect_) {
     auto radio_link = std::make_unique<RadioUploadLink>(*slots_, mc.area.cell_m, mc.uav.altitude_m);

@@ -40,8 +40,10 @@ foreach(ini IN LISTS regression_scenarios)
 endforeach()
 
 # The command line end to end: views agree with the printed table, runs are reproducible,
-# bad input exits 2 and writes nothing, a killed run leaves no partial rows.
-foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep cli_train)
+# bad input exits 2 and writes nothing, a killed run leaves no partial rows, SIGINT and SIGTERM
+# stop every long command the same way, every --json line is JSON.
+foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep cli_train
+    cli_json cli_interrupt cli_policy_names cli_faults)
   add_test(NAME ${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${script}.sh
     $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS cli)

@@ -6,6 +6,8 @@
 #include <string_view>
 #include <vector>
 
+#include "analysis/json_writer.h"
+
 /// The `cosearch serve` wire protocol (PROTOCOL.md): a strict, allocation-free-after-warm-up
 /// JSON reader and writer for the small headers of the protocol's messages.
 namespace cosearch::scenarios::server {
@@ -81,32 +83,8 @@ class JsonView {
   std::uint32_t index_;
 };
 
-/// Appends compact JSON to a string. Keys and values are written in call order; commas are
-/// placed automatically. Numbers use the shortest text that reads back to the same double.
-class JsonWriter {
- public:
-  explicit JsonWriter(std::string& out) : out_{&out} {}
-  JsonWriter& begin_object();
-  JsonWriter& end_object();
-  JsonWriter& begin_array();
-  JsonWriter& end_array();
-  JsonWriter& key(std::string_view k);
-  JsonWriter& value(std::string_view s);
-  JsonWriter& value(const char* s) { return value(std::string_view(s)); }
-  JsonWriter& value(double x);
-  JsonWriter& value(std::int64_t x);
-  JsonWriter& value(int x) { return value(static_cast<std::int64_t>(x)); }
-  JsonWriter& value(std::uint64_t x);
-  JsonWriter& value(bool b);
-  JsonWriter& null();
-
- private:
-  void separate();
-  void write_string(std::string_view s);
-  std::string* out_;
-  int depth_ = 0;
-  bool first_[JsonDoc::kMaxDepth + 1] = {true};
-  bool after_key_ = false;
-};
+/// The one JSON writer of the project (analysis/json_writer.h), shared with the CLI's
+/// `--json` lines.
+using JsonWriter = analysis::JsonWriter;
 
 }  // namespace cosearch::scenarios::server

@@ -1,7 +1,7 @@
 # libFuzzer targets (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DCOSEARCH_FUZZ=ON
 # The scenario fuzzer builds the store's sources itself rather than linking cosearch::analysis,
 # which would pull in the learner (Eigen, OpenMP) that the parser never touches.
-set(store_sources event_recorder.cpp query.cpp run_writer.cpp schema.cpp sqlite.cpp store.cpp)
+set(store_sources event_recorder.cpp json_writer.cpp query.cpp run_writer.cpp schema.cpp sqlite.cpp store.cpp)
 list(TRANSFORM store_sources PREPEND ${PROJECT_SOURCE_DIR}/analysis/)
 add_executable(fuzz_scenario scenario_fuzz.cpp ${PROJECT_SOURCE_DIR}/scenarios/scenario.cpp
   ${store_sources})

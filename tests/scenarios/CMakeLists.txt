@@ -2,6 +2,7 @@ cosearch_add_test(scenarios scenario)
 target_compile_definitions(scenarios_scenario_test PRIVATE COSEARCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 cosearch_add_test(scenarios world)
 cosearch_add_test(scenarios tasks)
+cosearch_add_test(scenarios json_lines)
 
 # `bench des --ns3`: with ns-3 every ns3_* case and ratio appears; without it, a clear error
 # naming libns3-dev and exit 2 (COSEARCH_NS3, cmake/CosearchNs3.cmake).
