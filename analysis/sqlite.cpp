@@ -36,9 +36,21 @@ Statement& Statement::operator=(Statement&& other) noexcept {
 Statement::~Statement() { sqlite3_finalize(stmt_); }
 
 void Statement::fail(int rc, const char* what) const {
-  const char* sql = stmt_ ? sqlite3_sql(stmt_) : "";
+  // The statement on one line and cut short: the error is one line for people.
+  const char* raw = stmt_ ? sqlite3_sql(stmt_) : "";
+  std::string sql;
+  const char* p = raw ? raw : "";
+  for (; *p != '\0' && sql.size() < 80; ++p) {
+    const bool space = *p == ' ' || *p == '\n' || *p == '\t' || *p == '\r';
+    if (!space) {
+      sql += *p;
+    } else if (!sql.empty() && sql.back() != ' ') {
+      sql += ' ';
+    }
+  }
+  if (*p != '\0') sql += " ...";
   throw StoreError(fmt::format("{} failed ({}): {} [{}]", what, sqlite3_errstr(rc),
-                               db_ ? sqlite3_errmsg(db_) : "", sql ? sql : ""));
+                               db_ ? sqlite3_errmsg(db_) : "", sql));
 }
 
 void Statement::bind_int(int index, std::int64_t value) {

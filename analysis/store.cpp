@@ -73,8 +73,14 @@ Store::Contents Store::inspect() {
     objects = conn_.query_int("SELECT count(*) FROM sqlite_master").value_or(0);
     app_id = conn_.query_int("PRAGMA application_id").value_or(0);
   } catch (const StoreError&) {
-    throw InputError(path_, "", "",
-                     fmt::format("not a SQLite database ({})", sqlite3_errmsg(conn_.raw())));
+    const int code = sqlite3_errcode(conn_.raw()) & 0xff;
+    if (code == SQLITE_NOTADB || code == SQLITE_CORRUPT) {
+      throw InputError(path_, "", "",
+                       fmt::format("not a SQLite database ({})", sqlite3_errmsg(conn_.raw())));
+    }
+    // A read-only directory (no -shm/-wal can be made), a lock, an I/O error: not the file.
+    throw StoreError(fmt::format("results database {}: cannot read it ({})", path_,
+                                 sqlite3_errmsg(conn_.raw())));
   }
   if (objects == 0 && app_id == 0) return Contents::kEmpty;
   if (app_id != kApplicationId) {
@@ -183,6 +189,20 @@ void Store::refresh_derived() {
     }
   });
   conn_.clear_cache();
+}
+
+void Store::check_still_there() {
+  int moved = 0;
+  if (sqlite3_file_control(conn_.raw(), "main", SQLITE_FCNTL_HAS_MOVED, &moved) == SQLITE_OK &&
+      moved != 0) {
+    throw StoreError(fmt::format("results database {}: the file was deleted or replaced while "
+                                 "cosearch was writing it; nothing more is written",
+                                 path_));
+  }
+}
+
+void Store::fail_with_path(const StoreError& e) const {
+  throw StoreError(fmt::format("results database {}: {}", path_, e.what()));
 }
 
 void Store::rollback_noexcept() noexcept {

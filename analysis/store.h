@@ -49,10 +49,17 @@ class Store {
 
   /// Runs `fn(Connection&)` inside BEGIN IMMEDIATE ... COMMIT under the mutex; any exception
   /// rolls the transaction back and propagates. Returns what `fn` returns.
+  /// A failure of the database (disk full, the file deleted or replaced under us, a lock not
+  /// obtained) throws StoreError naming the file.
   template <class F>
   auto write_transaction(F&& fn) {
     std::lock_guard lock(mutex_);
-    conn_.exec("BEGIN IMMEDIATE");
+    check_still_there();
+    try {
+      conn_.exec("BEGIN IMMEDIATE");
+    } catch (const StoreError& e) {
+      fail_with_path(e);
+    }
     try {
       if constexpr (std::is_void_v<decltype(fn(conn_))>) {
         fn(conn_);
@@ -62,6 +69,9 @@ class Store {
         conn_.exec("COMMIT");
         return result;
       }
+    } catch (const StoreError& e) {
+      rollback_noexcept();
+      fail_with_path(e);
     } catch (...) {
       rollback_noexcept();
       throw;
@@ -81,6 +91,11 @@ class Store {
   void create_schema();
   void refresh_derived();
   void rollback_noexcept() noexcept;
+  // Throws StoreError when the file at path_ is no longer the one this connection writes
+  // (deleted, renamed or replaced while open): SQLite would go on committing into the
+  // unlinked inode, and every later run would be lost without a word.
+  void check_still_there();
+  [[noreturn]] void fail_with_path(const StoreError& e) const;
 
   std::string path_;
   StoreOptions options_;

@@ -1,5 +1,9 @@
 #include "learning/checkpoint.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -41,10 +45,33 @@ void CheckpointWriter::rng(const Rng& r) {
 }
 
 void CheckpointWriter::save(const std::string& path) const {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw Error("checkpoint " + path + ": cannot open for writing");
-  f.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
-  if (!f) throw Error("checkpoint " + path + ": write failed");
+  // Written beside the target, flushed, then renamed over it (atomic within one file
+  // system): a failure (disk full) or a kill mid-way leaves the previous checkpoint whole.
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const auto fail = [&](const char* what) {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw Error("checkpoint " + path + ": " + what + ": " + why +
+                " (the previous checkpoint, if any, is unchanged)");
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("cannot open a temporary file beside it for writing");
+  std::size_t done = 0;
+  while (done < buf_.size()) {
+    const ssize_t n = ::write(fd, buf_.data() + done, buf_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      fail("write failed");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    fail("write failed");
+  }
+  if (::close(fd) != 0) fail("write failed");
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename the temporary file over it");
 }
 
 CheckpointReader CheckpointReader::open(const std::string& path) {

@@ -15,7 +15,8 @@ namespace cosearch::learning {
 /// shaped matrices). Every matrix carries its shape, checked on load.
 inline constexpr std::uint32_t kCheckpointVersion = 1;
 
-/// Builds a checkpoint in memory; save() writes it to a file.
+/// Builds a checkpoint in memory; save() writes it to a file (through a temporary file renamed
+/// over it, so the file at `path` is always a whole checkpoint).
 class CheckpointWriter {
  public:
   CheckpointWriter();

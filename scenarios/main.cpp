@@ -7,7 +7,9 @@
 #include <boost/program_options/errors.hpp>
 #include <fmt/format.h>
 
+#include "analysis/sqlite.h"
 #include "des/error.h"
+#include "learning/error.h"
 #include "scenarios/cli.h"
 #include "scenarios/world.h"
 
@@ -41,6 +43,14 @@ int main(int argc, char** argv) {
       return c.run(args);
     } catch (const cosearch::InputError& e) {
       fmt::print(stderr, "error: {}\n", e.what());
+      return 2;
+    } catch (const cosearch::analysis::StoreError& e) {
+      // The results database failed under us (disk full, file deleted, lock timeout): what
+      // was committed before stays, the run in hand rolled back.
+      fmt::print(stderr, "error: cosearch {}: {}\n", name, e.what());
+      return 2;
+    } catch (const cosearch::learning::Error& e) {
+      fmt::print(stderr, "error: cosearch {}: {}\n", name, e.what());
       return 2;
     } catch (const boost::program_options::error& e) {
       fmt::print(stderr, "error: cosearch {}: {}\n", name, e.what());
