@@ -130,5 +130,47 @@ TEST(Rng, StateRoundTripContinuesTheStream) {
   for (int i = 0; i < 10; ++i) ASSERT_EQ(a.next_u64(), b.next_u64());
 }
 
+// Golden values: the first outputs of every distribution for seed 42, printed by this
+// implementation (hex floats, exact) and pinned, so that a compiler, libm or standard-library
+// change that shifts any trace fails here first. The same values come out of the portable
+// (COSEARCH_NATIVE=OFF) and -march=native builds. learning::Rng must give the same numbers
+// (tests/learning/rng_test.cpp).
+TEST(RngGolden, FirstOutputsOfEveryDistributionArePinned) {
+  Rng r(42);
+  EXPECT_EQ(r.next_u64(), 0xbe15272cdf80b6c2ULL);
+  EXPECT_EQ(r.next_u64(), 0xaf6e2ee49ff5d0e3ULL);
+  EXPECT_EQ(r.next_u64(), 0xca56edd0338a318fULL);
+  EXPECT_EQ(r.uniform(), 0x1.2517c76456b86p-2);
+  EXPECT_EQ(r.uniform(), 0x1.bb7f75933296p-5);
+  EXPECT_EQ(r.uniform(), 0x1.a1390160e9ap-3);
+  for (std::uint64_t want : {8, 0, 9, 9, 5, 0}) EXPECT_EQ(r.uniform_int(10), want);
+  EXPECT_EQ(r.normal(), 0x1.111f9d8aee6c6p+0);
+  EXPECT_EQ(r.normal(), -0x1.f124466048239p-2);
+  EXPECT_EQ(r.normal(), -0x1.4563a725f135dp-3);
+  EXPECT_EQ(r.normal(), -0x1.9d8fe7651c95bp+0);
+
+  Rng d(42);
+  EXPECT_EQ(d.standard_exponential(), 0x1.03b60a728e4b2p+1);
+  EXPECT_EQ(d.standard_exponential(), 0x1.47933036c9289p+1);
+  EXPECT_EQ(d.standard_exponential(), 0x1.7991d01d14e09p+0);
+  EXPECT_EQ(d.standard_exponential(), 0x1.54511f3d2bf8ap+0);
+  EXPECT_EQ(d.exponential(2.5), 0x1.4a02f40bef6dcp-4);
+  EXPECT_EQ(d.exponential(2.5), 0x1.53a7a3f5e2569p+0);
+  EXPECT_EQ(d.normal(3, 2), 0x1.b750939012c2ep+2);
+  EXPECT_EQ(d.normal(3, 2), 0x1.072f1646ef66p+2);
+  for (bool want : {false, false, false, true, false, false, false, false}) {
+    EXPECT_EQ(d.bernoulli(0.3), want);
+  }
+  EXPECT_EQ(d.uniform(-1, 3), 0x1.a43ac71ba376cp+0);
+  EXPECT_EQ(d.uniform(-1, 3), 0x1.09acee006c66ep+1);
+}
+
+TEST(SeedTreeGolden, DerivedSeedsArePinned) {
+  const SeedTree t(7);
+  EXPECT_EQ(t.derive("radio.fading"), 0x2dc1cb0b717ad783ULL);
+  EXPECT_EQ(t.stream("radio.jammer", 2).next_u64(), 0xf9829c2dd47a6f9eULL);
+  EXPECT_EQ(t.child("episode", 3).derive("x"), 0x69a60b3081de5474ULL);
+}
+
 }  // namespace
 }  // namespace cosearch::des
