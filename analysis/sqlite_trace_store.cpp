@@ -92,6 +92,15 @@ void read_array(Statement& st, int col, T* data, std::size_t count) {
   if (count > 0) std::memcpy(data, sqlite3_column_blob(st.raw(), col), count * sizeof(T));
 }
 
+// After a failed statement inside BEGIN ... COMMIT; SQLite may have rolled back already.
+void rollback_quietly(Connection& c) noexcept {
+  try {
+    c.exec("ROLLBACK");
+  } catch (...) {
+    // Nothing left to roll back.
+  }
+}
+
 }  // namespace
 
 SqliteTraceStore::SqliteTraceStore(const std::string& path, std::string trace)
@@ -107,11 +116,7 @@ SqliteTraceStore::SqliteTraceStore(const std::string& path, std::string trace)
     conn_.exec(kTraceSchema);
     conn_.exec("COMMIT");
   } catch (...) {
-    try {
-      conn_.exec("ROLLBACK");
-    } catch (...) {
-      // Already rolled back by SQLite.
-    }
+    rollback_quietly(conn_);
     throw;
   }
   Statement& st = conn_.cached("SELECT count(*) FROM trace_rollouts WHERE trace = ?1");
@@ -208,10 +213,7 @@ std::int64_t SqliteTraceStore::write_rollout(const learning::Rollout& r) {
     }
     conn_.exec("COMMIT");
   } catch (...) {
-    try {
-      conn_.exec("ROLLBACK");
-    } catch (...) {
-    }
+    rollback_quietly(conn_);
     throw;
   }
   ++count_;

@@ -44,9 +44,9 @@ TEST(FormatResult, CsvQuotesFieldsAndLeavesNullEmpty) {
 
 TEST(FormatResult, JsonLinesHaveOneObjectPerRow) {
   EXPECT_EQ(format_result(small_table(), OutputFormat::kJson),
-            "{\"run_id\": 1, \"name\": \"a\", \"rate\": 0.5}\n"
-            "{\"run_id\": 12, \"name\": null, \"rate\": 1234.5}\n"
-            "{\"run_id\": 3, \"name\": \"x,\\\"y\\\"\", \"rate\": 0.6176470588235294}\n");
+            "{\"run_id\":1,\"name\":\"a\",\"rate\":0.5}\n"
+            "{\"run_id\":12,\"name\":null,\"rate\":1234.5}\n"
+            "{\"run_id\":3,\"name\":\"x,\\\"y\\\"\",\"rate\":0.6176470588235294}\n");
 }
 
 TEST(FormatResult, EmptyResultStillPrintsTheHeader) {

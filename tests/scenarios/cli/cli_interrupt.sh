@@ -11,16 +11,7 @@ tmp=$(mktemp -d); trap '[ -z "$pid" ] || kill -KILL $pid 2> /dev/null; rm -rf "$
 ini=$src/scenarios/paper.ini
 db=$tmp/i.db
 
-wait_for_handlers() {  # SIGINT is bit 1 and SIGTERM bit 14 of the caught-signal mask
-  local pid=$1 mask
-  for _ in $(seq 1200); do
-    mask=$(awk '/^SigCgt:/ {print $2}' "/proc/$pid/status" 2> /dev/null || echo 0)
-    if (( (16#${mask:-0} & 0x4002) == 0x4002 )); then return 0; fi
-    sleep 0.05
-  done
-  echo "FAIL: process $pid never caught SIGINT and SIGTERM"
-  return 1
-}
+. "$(dirname "$0")/wait_for_handlers.sh"
 
 last_run() { sqlite3 "$db" "select max(run_id) from runs"; }
 

@@ -6,15 +6,7 @@ set -euo pipefail
 bin=$1 src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 db=$tmp/k.db
-wait_for_handlers() {  # until SIGINT (bit 1) and SIGTERM (bit 14) are caught: no sleep race
-  local pid=$1 mask
-  for _ in $(seq 1200); do
-    mask=$(awk '/^SigCgt:/ {print $2}' "/proc/$pid/status" 2> /dev/null || echo 0)
-    if (( (16#${mask:-0} & 0x4002) == 0x4002 )); then return 0; fi
-    sleep 0.05
-  done
-  return 1
-}
+. "$(dirname "$0")/wait_for_handlers.sh"
 "$bin" run "$src/scenarios/paper.ini" --episodes 1 --quiet --db "$db" > /dev/null
 before=$(sqlite3 "$db" "select count(*) from episodes")
 "$bin" run "$src/scenarios/paper.ini" --episodes 100000 --trace full --quiet --db "$db" > /dev/null 2>&1 &
