@@ -7,7 +7,7 @@
 set -euo pipefail
 bin=$1 src=$2
 pid=
-tmp=$(mktemp -d); trap '[ -z "$pid" ] || kill -KILL $pid 2> /dev/null; rm -rf "$tmp"' EXIT
+tmp=$(mktemp -d); trap '[ -z "$pid" ] || kill -KILL $pid 2> /dev/null || true; rm -rf "$tmp"' EXIT
 ini=$src/scenarios/paper.ini
 db=$tmp/i.db
 

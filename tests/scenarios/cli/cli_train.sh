@@ -35,14 +35,14 @@ grep -Eq '^ *0 ' run.txt
 "$bin" train search "$src/scenarios/paper.ini" --algo ippo --episodes 2 --run.max_cycles=15 \
   --learning.search_conv=4 --learning.search_hidden=32 \
   --db t.db --out s.ckpt --json --quiet > search.json
-grep -q '"cycles": 15' search.json
+grep -q '"cycles":15' search.json
 "$bin" run "$src/scenarios/paper.ini" --spectrum genie --search s.ckpt --episodes 1 \
   --run.max_cycles=20 --db t.db --quiet > /dev/null
 # The ego observation trains and plays back from its checkpoint alone (no scenario key).
 "$bin" train search "$src/scenarios/paper.ini" --algo mappo --episodes 1 --run.max_cycles=10 \
   --learning.search_obs=ego --learning.search_conv=4 --learning.search_hidden=32 \
   --db t.db --out e.ckpt --json --quiet > ego.json
-grep -q '"cycles": 10' ego.json
+grep -q '"cycles":10' ego.json
 "$bin" run "$src/scenarios/paper.ini" --spectrum perfect --search e.ckpt --episodes 1 \
   --run.max_cycles=10 --db t.db --quiet > /dev/null
 # The paper-shape search networks (conv 16, 32 then 256, 128) are exercised by the learner's
