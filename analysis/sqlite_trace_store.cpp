@@ -92,15 +92,33 @@ void read_array(Statement& st, int col, T* data, std::size_t count) {
   if (count > 0) std::memcpy(data, sqlite3_column_blob(st.raw(), col), count * sizeof(T));
 }
 
+// After a failed statement inside BEGIN ... COMMIT; SQLite may have rolled back already.
+void rollback_quietly(Connection& c) noexcept {
+  try {
+    c.exec("ROLLBACK");
+  } catch (...) {
+    // Nothing left to roll back.
+  }
+}
+
 }  // namespace
 
 SqliteTraceStore::SqliteTraceStore(const std::string& path, std::string trace)
     : conn_(path, /*read_only=*/false), trace_{std::move(trace)} {
-  conn_.exec("PRAGMA journal_mode = WAL");
+  // The busy timeout first, so that enable_wal and the schema wait for another process
+  // opening the same file (the results database of a run or sweep, or a second trainer).
+  conn_.set_busy_timeout(60'000);
+  conn_.enable_wal();
   conn_.exec("PRAGMA synchronous = NORMAL");
-  conn_.exec("PRAGMA busy_timeout = 60000");
   conn_.exec("PRAGMA wal_autocheckpoint = 16384");
-  conn_.exec(kTraceSchema);
+  conn_.exec("BEGIN IMMEDIATE");
+  try {
+    conn_.exec(kTraceSchema);
+    conn_.exec("COMMIT");
+  } catch (...) {
+    rollback_quietly(conn_);
+    throw;
+  }
   Statement& st = conn_.cached("SELECT count(*) FROM trace_rollouts WHERE trace = ?1");
   st.reset();
   st.bind_text(1, trace_);
@@ -195,10 +213,7 @@ std::int64_t SqliteTraceStore::write_rollout(const learning::Rollout& r) {
     }
     conn_.exec("COMMIT");
   } catch (...) {
-    try {
-      conn_.exec("ROLLBACK");
-    } catch (...) {
-    }
+    rollback_quietly(conn_);
     throw;
   }
   ++count_;

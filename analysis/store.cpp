@@ -41,7 +41,7 @@ Value read_value(const Statement& st, int col) {
 
 Store::Store(std::string path, StoreOptions options)
     : path_{std::move(path)}, options_{options}, conn_{open_connection(path_, options.read_only)} {
-  conn_.exec(fmt::format("PRAGMA busy_timeout = {}", options_.busy_timeout_ms));
+  conn_.set_busy_timeout(options_.busy_timeout_ms);
   const Contents contents = inspect();
   if (options_.read_only) {
     if (contents == Contents::kEmpty) {
@@ -51,8 +51,11 @@ Store::Store(std::string path, StoreOptions options)
     return;
   }
   // A fresh file becomes WAL before its first table; an existing one of ours already is.
-  // (journal_mode stays "memory" for ":memory:", which is fine.)
-  (void)conn_.query_text("PRAGMA journal_mode = WAL");
+  // (journal_mode stays "memory" for ":memory:", which is fine.) Another process may be
+  // opening the same new file right now: enable_wal waits for it, as busy_timeout alone
+  // does not (see Connection::enable_wal). The schema is then created under BEGIN IMMEDIATE
+  // after a second look (create_schema), so exactly one of them creates it.
+  conn_.enable_wal();
   conn_.exec(
       "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON; PRAGMA temp_store = MEMORY; "
       "PRAGMA cache_size = -32768");
@@ -70,8 +73,14 @@ Store::Contents Store::inspect() {
     objects = conn_.query_int("SELECT count(*) FROM sqlite_master").value_or(0);
     app_id = conn_.query_int("PRAGMA application_id").value_or(0);
   } catch (const StoreError&) {
-    throw InputError(path_, "", "",
-                     fmt::format("not a SQLite database ({})", sqlite3_errmsg(conn_.raw())));
+    const int code = sqlite3_errcode(conn_.raw()) & 0xff;
+    if (code == SQLITE_NOTADB || code == SQLITE_CORRUPT) {
+      throw InputError(path_, "", "",
+                       fmt::format("not a SQLite database ({})", sqlite3_errmsg(conn_.raw())));
+    }
+    // A read-only directory (no -shm/-wal can be made), a lock, an I/O error: not the file.
+    throw StoreError(fmt::format("results database {}: cannot read it ({})", path_,
+                                 sqlite3_errmsg(conn_.raw())));
   }
   if (objects == 0 && app_id == 0) return Contents::kEmpty;
   if (app_id != kApplicationId) {
@@ -180,6 +189,20 @@ void Store::refresh_derived() {
     }
   });
   conn_.clear_cache();
+}
+
+void Store::check_still_there() {
+  int moved = 0;
+  if (sqlite3_file_control(conn_.raw(), "main", SQLITE_FCNTL_HAS_MOVED, &moved) == SQLITE_OK &&
+      moved != 0) {
+    throw StoreError(fmt::format("results database {}: the file was deleted or replaced while "
+                                 "cosearch was writing it; nothing more is written",
+                                 path_));
+  }
+}
+
+void Store::fail_with_path(const StoreError& e) const {
+  throw StoreError(fmt::format("results database {}: {}", path_, e.what()));
 }
 
 void Store::rollback_noexcept() noexcept {

@@ -1,8 +1,8 @@
 // `cosearch sweep`: the cross product of scenario-key values x seeds, one run per cell and
 // seed, in parallel on a Boost.Asio thread pool, each run committed as its own transaction.
 #include <atomic>
-#include <csignal>
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -21,6 +21,7 @@
 #include "analysis/store.h"
 #include "des/error.h"
 #include "scenarios/cli/cli.h"
+#include "scenarios/cli/interrupt.h"
 #include "scenarios/cli/options.h"
 #include "scenarios/cli/progress.h"
 #include "scenarios/cluster/dispatch.h"
@@ -32,9 +33,6 @@ namespace po = boost::program_options;
 
 namespace cosearch::scenarios {
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_sweep_interrupt(int) { g_stop.store(true); }
 
 struct GridAxis {
   std::string key;
@@ -120,10 +118,14 @@ struct Sweep {
   analysis::Store* store;  // null on an MPI worker rank: rank 0 alone writes
   std::string batch;
   int jobs;
+  // SIGINT and SIGTERM stop every job at its next check; the runs in flight are recorded as
+  // interrupted, the ones done stay. A job's error raises it too, to stop the others.
+  InterruptGuard& interrupt;
   std::mutex mu;  // guards totals, done's progress line and first_error
   std::vector<CellTotals> totals;
   std::atomic<std::size_t> done{0};
-  std::string first_error;
+  std::exception_ptr first_error;  // rethrown as it came, so main gives it its exit status
+  std::string first_failure;       // a run that failed on an MPI rank
   Progress& progress;
 };
 
@@ -140,7 +142,7 @@ bool run_one(const Job& job, const Sweep& sweep, analysis::Store& into, CellTota
   for (const Override& o : sweep.cells[job.cell].assignment) writer.add_param(o.key, o.value);
   for (int e = 0; e < sc.run.episodes; ++e) {
     EpisodeStats st;
-    if (!world.run_episode(e, &writer, st, &g_stop)) break;
+    if (!world.run_episode(e, &writer, st, &sweep.interrupt.flag())) break;
     t.throughput += st.mean_sum_rate_bps() / 1e6;
     t.genie += st.genie_fraction();
     t.upload += st.upload_success();
@@ -149,7 +151,7 @@ bool run_one(const Job& job, const Sweep& sweep, analysis::Store& into, CellTota
     t.coverage += st.search.final_coverage;
     t.runs += 1;
   }
-  if (g_stop.load()) {
+  if (sweep.interrupt.requested()) {
     writer.abandon(into, analysis::RunStatus::kInterrupted, "interrupted by a signal");
     return false;
   }
@@ -159,7 +161,7 @@ bool run_one(const Job& job, const Sweep& sweep, analysis::Store& into, CellTota
 
 // One job on the thread pool, committed to the sweep's database.
 void run_job(const Job& job, Sweep& sweep) {
-  if (g_stop.load()) return;
+  if (sweep.interrupt.requested()) return;
   try {
     CellTotals t;
     if (!run_one(job, sweep, *sweep.store, t)) return;
@@ -168,8 +170,8 @@ void run_job(const Job& job, Sweep& sweep) {
     sweep.progress.update(++sweep.done, sweep.cells[job.cell].label);
   } catch (const std::exception& e) {
     std::lock_guard lock(sweep.mu);
-    if (sweep.first_error.empty()) sweep.first_error = e.what();
-    g_stop.store(true);
+    if (!sweep.first_error) sweep.first_error = std::current_exception();
+    sweep.interrupt.request();
   }
 }
 
@@ -212,22 +214,22 @@ bool run_over_mpi(const std::vector<Job>& work, Sweep& sweep, const std::string&
     return true;
   };
   grid.on_failed = [&](std::size_t i, const std::string& why) {
-    if (sweep.first_error.empty() && !g_stop.load()) {
-      sweep.first_error = fmt::format("{} (seed {}): {}", sweep.cells[work[i].cell].label,
+    if (sweep.first_failure.empty() && !sweep.interrupt.requested()) {
+      sweep.first_failure = fmt::format("{} (seed {}): {}", sweep.cells[work[i].cell].label,
                                       work[i].scenario.run.seed, why);
     }
   };
-  grid.stop = [] { return g_stop.load(); };
+  grid.stop = [&sweep] { return sweep.interrupt.requested(); };
   const cluster::Outcome o = cluster::run(grid);
   if (!o.root) return false;
   if (o.lost_ranks > 0 || o.failed > 0) {
     fmt::print(stderr, "\nsweep over {} ranks: {} ranks lost, {} runs handed out again, {} "
                        "runs failed (not in {})\n", o.ranks, o.lost_ranks, o.rerun, o.failed, db);
   }
-  if (o.failed > 0 && !g_stop.load()) {
+  if (o.failed > 0 && !sweep.interrupt.requested()) {
     sweep.progress.finish("failed");
     throw std::runtime_error(fmt::format("{} of {} runs failed, {} committed to {}; first: {}",
-                                         o.failed, work.size(), o.done, db, sweep.first_error));
+                                         o.failed, work.size(), o.done, db, sweep.first_failure));
   }
   return true;
 }
@@ -303,35 +305,33 @@ int cmd_sweep(const std::vector<std::string>& args) {
   if (!over_mpi || cluster::place_from_env().rank == 0) store.emplace(db);
   Progress progress("sweep", work.size(), "runs");
   progress.set_enabled(!quiet && store.has_value());
+  InterruptGuard interrupt;
   Sweep sweep{.cells = cells,
               .store = store ? &*store : nullptr,
               .batch = fmt::format("sweep-{}-{}", analysis::utc_now_iso(), getpid()),
               .jobs = jobs,
+              .interrupt = interrupt,
               .mu{},
               .totals = std::vector<CellTotals>(cells.size()),
               .done{0},
               .first_error{},
+              .first_failure{},
               .progress = progress};
-  g_stop.store(false);
-  auto old_int = std::signal(SIGINT, on_sweep_interrupt);
   if (over_mpi) {
-    const bool root = run_over_mpi(work, sweep, db);
-    std::signal(SIGINT, old_int);
-    if (!root) return 0;  // a worker rank: rank 0 reports
+    if (!run_over_mpi(work, sweep, db)) return 0;  // a worker rank: rank 0 reports
   } else {
     boost::asio::thread_pool pool(static_cast<std::size_t>(jobs));
     for (const Job& job : work) {
       boost::asio::post(pool, [&sweep, &job = job] { run_job(job, sweep); });
     }
     pool.join();
-    std::signal(SIGINT, old_int);
   }
-  if (!sweep.first_error.empty()) throw std::runtime_error(sweep.first_error);
-  if (g_stop.load()) {
+  if (sweep.first_error) std::rethrow_exception(sweep.first_error);
+  if (interrupt.requested()) {
     progress.finish("interrupted");
     fmt::print(stderr, "interrupted: {} of {} runs committed to {}\n", sweep.done.load(),
                work.size(), db);
-    return 130;
+    return kInterruptedExitCode;
   }
   progress.finish();
 

@@ -4,7 +4,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -20,6 +19,8 @@
 #include "learning/error.h"
 #include "learning/trainer.h"
 #include "scenarios/cli/cli.h"
+#include "scenarios/cli/interrupt.h"
+#include "scenarios/cli/json_lines.h"
 #include "scenarios/cli/options.h"
 #include "scenarios/cli/progress.h"
 #include "scenarios/config/scenario.h"
@@ -37,10 +38,6 @@ double metric(const std::vector<learning::Metric>& ms, const std::string& name, 
   }
   return dflt;
 }
-
-// SIGINT/SIGTERM: finish the update in hand, write the checkpoint, keep the curve so far.
-std::atomic<bool> g_train_stop{false};
-extern "C" void on_train_interrupt(int) { g_train_stop.store(true); }
 
 // The command line of `cosearch train`.
 struct TrainOptions {
@@ -185,28 +182,6 @@ analysis::RunWriter train_run_writer(const Scenario& sc, const TrainOptions& o,
   return writer;
 }
 
-// The learner's figures after the latest update (none before the first), as a JSON object,
-// copied into `row`.
-std::string learner_figures(const learning::EpisodeReport& r, bool ppo,
-                            analysis::TrainEpisodeRow& row) {
-  if (r.updates > 0 && ppo) {
-    row.policy_loss = r.ppo.policy_loss;
-    row.value_loss = r.ppo.value_loss;
-    row.entropy = r.ppo.entropy;
-    return fmt::format(
-        "{{\"updates\": {}, \"policy_loss\": {}, \"value_loss\": {}, \"entropy\": {}, "
-        "\"approx_kl\": {}, \"clip_fraction\": {}}}",
-        r.updates, r.ppo.policy_loss, r.ppo.value_loss, r.ppo.entropy, r.ppo.approx_kl,
-        r.ppo.clip_fraction);
-  }
-  if (r.updates > 0) {
-    row.value_loss = r.td_loss;
-    return fmt::format("{{\"updates\": {}, \"td_loss\": {}, \"epsilon\": {}}}", r.updates,
-                       r.td_loss, r.epsilon);
-  }
-  return "{}";
-}
-
 // One finished training episode: its train_episodes row (returned), its JSON line on stdout
 // with --json, and the progress status in `status`.
 analysis::TrainEpisodeRow report_episode(const TrainOptions& o, bool ppo,
@@ -219,31 +194,29 @@ analysis::TrainEpisodeRow report_episode(const TrainOptions& o, bool ppo,
   row.reward = r.reward;
   row.steps = r.steps;
   row.wall_s = r.wall_s;
-  const std::string learner = learner_figures(r, ppo, row);
+  // The learner's figures after the latest update (none before the first).
+  if (r.updates > 0 && ppo) {
+    row.policy_loss = r.ppo.policy_loss;
+    row.value_loss = r.ppo.value_loss;
+    row.entropy = r.ppo.entropy;
+  } else if (r.updates > 0) {
+    row.value_loss = r.td_loss;
+  }
   if (o.task == "spectrum") {
     row.genie_fraction = metric(r.metrics, "genie_fraction");
     status = fmt::format("reward {:.3f}/step, genie {:.3f}, {:.0f} steps/s", r.mean_reward,
                          *row.genie_fraction, rate);
-    if (o.json) {
-      fmt::print(
-          "{{\"episode\": {}, \"reward\": {}, \"mean_reward\": {}, \"steps\": {}, "
-          "\"wall_s\": {}, \"genie_fraction\": {}, \"learner\": {}}}\n",
-          r.episode, r.reward, r.mean_reward, r.steps, r.wall_s, *row.genie_fraction, learner);
-    }
   } else {
     row.cycles = static_cast<std::int64_t>(metric(r.metrics, "cycles"));
     row.coverage = metric(r.metrics, "coverage");
     status = fmt::format("reward {:.3f}, cycles {}, coverage {:.3f}, {:.0f} steps/s", r.reward,
                          *row.cycles, *row.coverage, rate);
-    if (o.json) {
-      fmt::print(
-          "{{\"episode\": {}, \"reward\": {}, \"steps\": {}, \"wall_s\": {}, "
-          "\"cycles\": {}, \"coverage\": {}, \"learner\": {}}}\n",
-          r.episode, r.reward, r.steps, r.wall_s, *row.cycles, *row.coverage, learner);
-    }
   }
   if (r.updates > 0 && ppo) status += fmt::format(", entropy {:.2f}", r.ppo.entropy);
-  if (o.json) std::fflush(stdout);
+  if (o.json) {
+    std::fputs(train_episode_json(o.task, r, ppo).c_str(), stdout);
+    std::fflush(stdout);
+  }
   return row;
 }
 
@@ -256,19 +229,12 @@ learning::TrainResult train_until_done_or_stopped(const learning::TaskFactory& f
                                                   analysis::RunWriter& writer,
                                                   analysis::Store& results) {
   learning::TrainResult res;
-  g_train_stop.store(false);
-  cfg.stop_requested = [] { return g_train_stop.load(); };
-  auto old_int = std::signal(SIGINT, on_train_interrupt);
-  auto old_term = std::signal(SIGTERM, on_train_interrupt);
-  const auto restore_signals = [&] {
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
-  };
   try {
+    // SIGINT/SIGTERM: finish the update in hand, write the checkpoint, keep the curve so far.
+    const InterruptGuard interrupt;
+    cfg.stop_requested = [&interrupt] { return interrupt.requested(); };
     res = learning::train(factory, cfg, on_episode, store);
-    restore_signals();
   } catch (const std::exception& e) {
-    restore_signals();
     try {
       writer.abandon(results, analysis::RunStatus::kFailed, e.what());
     } catch (...) {
@@ -345,7 +311,7 @@ int cmd_train(const std::vector<std::string>& args) {
                "interrupted: {} episodes trained; checkpoint {}; curve so far: run {} in {} "
                "(status interrupted)\n",
                res.episodes, o.out, run_id, o.db);
-    return 130;
+    return kInterruptedExitCode;
   }
   progress.finish(fmt::format("{} env steps, {} updates", res.env_steps, res.updates));
   const std::int64_t run_id = writer.commit(results);

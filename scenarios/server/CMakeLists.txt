@@ -3,7 +3,7 @@
 # it with clang) and `server` (the Asio TCP server over sessions).
 cosearch_add_module(NAME session
   SOURCES json.cpp protocol.cpp session.cpp
-  DEPS config tasks des learning
+  DEPS config tasks des learning analysis
   LIBS fmt::fmt)
 cosearch_add_module(NAME server
   SOURCES server.cpp

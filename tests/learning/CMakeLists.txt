@@ -15,3 +15,4 @@ cosearch_add_test(learning gemm SLOW "Gemm.MatchesADoubleLoopOnRandomShapesAndEp
 cosearch_add_test(learning navigation SLOW "Navigation.*")
 cosearch_add_test(learning replay)
 cosearch_add_test(learning qmix LIBS cosearch_test_allocation_counter)
+cosearch_add_test(learning rng)

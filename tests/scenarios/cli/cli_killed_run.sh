@@ -6,6 +6,7 @@ set -euo pipefail
 bin=$1 src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 db=$tmp/k.db
+. "$(dirname "$0")/wait_for_handlers.sh"
 "$bin" run "$src/scenarios/paper.ini" --episodes 1 --quiet --db "$db" > /dev/null
 before=$(sqlite3 "$db" "select count(*) from episodes")
 "$bin" run "$src/scenarios/paper.ini" --episodes 100000 --trace full --quiet --db "$db" > /dev/null 2>&1 &
@@ -20,7 +21,7 @@ test "$(sqlite3 "$db" 'select count(*) from slots')" = 0
 echo "SIGKILL: no partial run, integrity ok"
 "$bin" run "$src/scenarios/paper.ini" --episodes 100000 --quiet --db "$db" > /dev/null 2>&1 &
 pid=$!
-sleep 2
+wait_for_handlers $pid
 kill -INT $pid
 rc=0; wait $pid || rc=$?
 test $rc -eq 130
