@@ -66,6 +66,11 @@ struct JammerConfig {
   int reactive_window_slots = 10;  ///< k of the reactive pattern
   /// Exp(1) small-scale fading on the jammer -> GCS link (SPEC §4); false fixes f = 1.
   bool fading = true;
+  /// Between slot runs (upload windows) the jammers' clocks stop and the next run's first slot
+  /// brings them to their state in one step (JammerBank::resume): the same channels as hop by
+  /// hop for sweeping and reactive jammers, the same law (other draws) for random hopping.
+  /// false runs every hop as a kernel event (the reference the benchmark compares).
+  bool fast_forward = true;
 };
 
 /// Radio parameters (SPEC §1 and §4). The UAVs' positions and altitude are not configuration:

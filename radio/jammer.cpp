@@ -1,6 +1,7 @@
 #include "radio/jammer.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
 
@@ -17,6 +18,24 @@ int random_hop_channel(int current, int channels, des::Rng& rng) {
   // Uniform over the other channels: draw from M-1 and skip the current one.
   const int c = static_cast<int>(rng.uniform_int(static_cast<std::uint64_t>(channels - 1)));
   return c >= current ? c + 1 : c;
+}
+
+double random_return_probability(std::int64_t hops, int channels) {
+  if (channels <= 1 || hops == 0) return 1.0;
+  // Two-state reduction of the uniform-other-channel chain: with q_k = P(on the start channel
+  // after k hops), q_{k+1} = (1 - q_k) / (M - 1), q_0 = 1; its solution is
+  // q_k = 1/M + (1 - 1/M) (-1/(M-1))^k.
+  const double m = channels;
+  return 1.0 / m + (1.0 - 1.0 / m) * std::pow(-1.0 / (m - 1.0), static_cast<double>(hops));
+}
+
+int random_channel_after(int current, int channels, std::int64_t hops, des::Rng& rng) {
+  if (hops <= 0 || channels <= 1) return current;
+  if (hops == 1) return random_hop_channel(current, channels, rng);
+  // By symmetry every other channel is equally likely after k hops, so one Bernoulli draw for
+  // "back where it started" and, if not, one uniform draw among the others is the exact law.
+  if (rng.bernoulli(random_return_probability(hops, channels))) return current;
+  return random_hop_channel(current, channels, rng);
 }
 
 ChannelUsage::ChannelUsage(int channels, std::size_t uav_count, int window_slots)
@@ -88,6 +107,7 @@ JammerBank::JammerBank(des::Kernel& kernel, const RadioConfig& cfg, std::size_t 
   next_random_.assign(n, 0);
   next_hop_.assign(n, des::Time::max());
   hops_.assign(n, 0);
+  suspended_.assign(n, 0);
   rng_.reserve(n);
   hoppers_.reserve(n);  // never grows: the clocks keep pointers into it
   clocks_.reserve(n);
@@ -121,6 +141,7 @@ void JammerBank::restart(des::Time epoch, std::span<const int> start_channels) {
       next_random_[j] = random_hop_channel(channel_[j], channels_, rng_[j]);
     }
     next_hop_[j] = epoch + offset_ + dwell_ * k;
+    suspended_[j] = 0;
     clocks_[j]->start(next_hop_[j], dwell_, static_cast<std::uint64_t>(k));
   }
 }
@@ -128,6 +149,45 @@ void JammerBank::restart(des::Time epoch, std::span<const int> start_channels) {
 void JammerBank::stop() {
   for (auto& c : clocks_) c->stop();
   std::fill(next_hop_.begin(), next_hop_.end(), des::Time::max());
+  std::fill(suspended_.begin(), suspended_.end(), 0);
+}
+
+void JammerBank::suspend() {
+  for (std::size_t j = 0; j < clocks_.size(); ++j) {
+    if (next_hop_[j] == des::Time::max()) continue;  // stopped, not running
+    clocks_[j]->stop();
+    suspended_[j] = 1;
+  }
+}
+
+void JammerBank::resume(des::Time t) {
+  for (std::size_t j = 0; j < channel_.size(); ++j) {
+    if (!suspended_[j]) continue;
+    suspended_[j] = 0;
+    // Jammer j's hop k falls at epoch + offset + k dwell, and next_hop_ is hop hops_ + 1.
+    // Hops hops_ + 1 .. last (all at or before t) are due.
+    std::int64_t due = 0;
+    if (next_hop_[j] <= t) due = 1 + (t - next_hop_[j]) / dwell_;
+    if (due > 0) {
+      const std::int64_t last = hops_[j] + due;
+      switch (pattern_) {
+        case JammerPattern::kSweep:
+          channel_[j] = sweep_channel(start_[j], step_, last, channels_);
+          break;
+        case JammerPattern::kRandom:
+          // The first due hop goes to the channel drawn ahead; the other due - 1 in one draw.
+          channel_[j] = random_channel_after(next_random_[j], channels_, due - 1, rng_[j]);
+          next_random_[j] = random_hop_channel(channel_[j], channels_, rng_[j]);
+          break;
+        case JammerPattern::kReactive:
+          channel_[j] = reactive_choice(j);
+          break;
+      }
+      hops_[j] = last;
+      next_hop_[j] = next_hop_[j] + dwell_ * due;
+    }
+    clocks_[j]->start(next_hop_[j], dwell_, static_cast<std::uint64_t>(hops_[j] + 1));
+  }
 }
 
 int JammerBank::reactive_choice(std::size_t j) const {

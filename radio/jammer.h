@@ -27,6 +27,15 @@ inline constexpr des::Priority kSlotStartPriority = 6;
 int sweep_channel(int start, int step, std::int64_t hops, int channels);
 /// A random hop: uniform over the other channels-1 channels (the current one when channels = 1).
 int random_hop_channel(int current, int channels, des::Rng& rng);
+/// Probability that a random-hopping jammer is back on its channel after `hops` hops: the
+/// k-step return probability of the chain that hops uniformly to one of the other M - 1
+/// channels, p_k = 1/M + (M-1)/M (-1/(M-1))^k (p_0 = 1, p_1 = 0; 1 when channels = 1).
+double random_return_probability(std::int64_t hops, int channels);
+/// The channel `hops` (>= 0) random hops after `current`, drawn in one go from the exact k-step
+/// distribution: `current` with random_return_probability(hops), else uniform over the other
+/// channels. Consumes no draw for hops = 0 and one for hops = 1 (as random_hop_channel);
+/// one uniform, plus one hop draw when it moves, for hops >= 2.
+int random_channel_after(int current, int channels, std::int64_t hops, des::Rng& rng);
 
 /// How often the UAVs used each channel over the last k slots (the reactive jammer's memory).
 /// Fixed memory: k x uav_count channel entries, allocated at construction.
@@ -77,6 +86,17 @@ class JammerBank {
   void restart(des::Time epoch, std::span<const int> start_channels);
   /// Stops every clock (the jammers keep their channels).
   void stop();
+  /// Stops the clocks but keeps each jammer's schedule: the hops until the next resume() are
+  /// not run as events, resume() applies them in one step (fast-forward between windows).
+  void suspend();
+  /// Brings every suspended jammer to its state at `t` (>= its last hop; every hop at or
+  /// before `t` applied, so call it where a hop at `t` would already have run) and restarts
+  /// its clock at the next hop after `t`. Sweeps jump in closed form (sweep_channel); random
+  /// hopping draws the k-step channel exactly (random_channel_after); a reactive jammer's
+  /// memory does not change between slots, so any number of hops equals one. No-op for a
+  /// running clock.
+  void resume(des::Time t);
+  bool suspended(std::size_t j) const { return suspended_[j] != 0; }
   void set_hop_listener(HopListener fn, void* ctx) {
     listener_ = fn;
     listener_ctx_ = ctx;
@@ -121,6 +141,7 @@ class JammerBank {
   std::vector<int> next_random_;  // random pattern: the channel of the next hop, drawn ahead
   std::vector<des::Time> next_hop_;
   std::vector<std::int64_t> hops_;  // hop index of the current channel
+  std::vector<char> suspended_;
   std::vector<des::Rng> rng_;
   std::vector<Hopper> hoppers_;
   std::vector<std::unique_ptr<des::PeriodicClock>> clocks_;

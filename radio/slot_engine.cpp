@@ -165,6 +165,8 @@ void SlotEngine::start_jammers(des::Time epoch, std::span<const int> start_chann
   COSEARCH_ASSERT(!in_slot_, "restart the jammers between slots");
   jammers_.restart(epoch,
                    start_channels.empty() ? std::span<const int>(jammer_start_) : start_channels);
+  // Fast-forward: nothing hops as an event until a slot needs the channels.
+  if (cfg_.jammer.fast_forward) jammers_.suspend();
 }
 
 void SlotEngine::reset_observations() {
@@ -224,6 +226,9 @@ const SlotResult& SlotEngine::step_idle_slot() {
 
 void SlotEngine::on_slot_start(const SlotStart& e) {
   const des::Time now = kernel_.now();
+  // Before in_slot_: the hops due at `now` belong before the slot (as the priorities order
+  // them when they run as events), so they open no sub-interval.
+  if (cfg_.jammer.fast_forward) jammers_.resume(now);
   in_slot_ = true;
   slot_start_ = sub_start_ = now;
   subs_.clear();
@@ -448,6 +453,8 @@ void SlotEngine::on_slot_end(const SlotEnd& e) {
     kernel_.schedule_at(now, start_type_, SlotStart{e.remaining - 1}, kSlotStartPriority);
   } else {
     run_active_ = false;
+    // The hops from here to the next run's first slot are applied there in one step.
+    if (cfg_.jammer.fast_forward) jammers_.suspend();
     if (stop_at_end_) {
       stop_at_end_ = false;
       kernel_.stop();

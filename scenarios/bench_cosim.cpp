@@ -1,10 +1,12 @@
 // `cosearch bench cosim`: whole co-simulation episodes per second for the paper scenario
 // (sweep-predict channels, greedy search), at each trace level, including the store's commit
-// into a scratch database; and the cost of trace = full relative to cycles.
+// into a scratch database, with the jammers hopping as kernel events through the whole cycle
+// (`jammer.fast_forward = false`) and fast-forwarded between upload windows (the default),
+// interleaved level by level so both figures share the machine's load; and the cost of
+// trace = full relative to cycles.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -16,40 +18,71 @@
 #include "scenarios/world.h"
 
 namespace cosearch::scenarios {
+namespace {
+
+struct Measured {
+  double episodes_per_s = 0, cycles_per_s = 0, store_share = 0, events_per_cycle = 0;
+};
+
+Measured run_level(const std::string& dir, const char* level, bool fast_forward, int episodes) {
+  const Scenario sc = Scenario::defaults(
+      {{"run.trace", level}, {"jammer.fast_forward", fast_forward ? "true" : "false"}});
+  analysis::Store store(fmt::format("{}/{}-{}.db", dir, level, fast_forward ? "ff" : "hop"));
+  World world(sc, "sweep-predict", "greedy");
+  analysis::RunWriter writer(make_run_info(sc, "bench", "sweep-predict", "greedy"));
+  std::uint64_t cycles = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int e = 0; e < episodes; ++e) {
+    EpisodeStats st;
+    world.run_episode(e, &writer, st);
+    cycles += st.search.cycles;
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  writer.commit(store);
+  const auto t2 = std::chrono::steady_clock::now();
+  const double sim_s = std::chrono::duration<double>(t1 - t0).count();
+  const double all_s = std::chrono::duration<double>(t2 - t0).count();
+  Measured m;
+  m.episodes_per_s = episodes / all_s;
+  m.cycles_per_s = double(cycles) / all_s;
+  m.store_share = (all_s - sim_s) / all_s;
+  m.events_per_cycle = cycles ? double(world.kernel().events_processed()) / double(cycles) : 0;
+  return m;
+}
+
+}  // namespace
 
 int bench_cosim(const BenchOptions& options) {
   BenchReport report("cosim", options.json);
   const int episodes = options.quick ? 3 : 40;
   const std::string dir =
-      (std::filesystem::temp_directory_path() / fmt::format("cosearch-bench-{}", ::getpid())).string();
+      (std::filesystem::temp_directory_path() / fmt::format("cosearch-bench-{}", ::getpid()))
+          .string();
   std::filesystem::create_directories(dir);
-  double rate[3] = {0, 0, 0};
+  double rate[2][3] = {{0, 0, 0}, {0, 0, 0}};
   const char* levels[3] = {"summary", "cycles", "full"};
+  const char* modes[2] = {"hop", "ff"};
   for (int l = 0; l < 3; ++l) {
-    const Scenario sc = Scenario::defaults({{"run.trace", levels[l]}});
-    analysis::Store store(fmt::format("{}/{}.db", dir, levels[l]));
-    World world(sc, "sweep-predict", "greedy");
-    analysis::RunWriter writer(make_run_info(sc, "bench", "sweep-predict", "greedy"));
-    std::uint64_t cycles = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int e = 0; e < episodes; ++e) {
-      EpisodeStats st;
-      world.run_episode(e, &writer, st);
-      cycles += st.search.cycles;
+    for (int f = 0; f < 2; ++f) {
+      const Measured m = run_level(dir, levels[l], f == 1, episodes);
+      rate[f][l] = m.episodes_per_s;
+      const std::string name = fmt::format("paper/{}/{}", levels[l], modes[f]);
+      report.add(name, "episodes_per_s", m.episodes_per_s, "1/s");
+      report.add(name, "cycles_per_s", m.cycles_per_s, "1/s");
+      report.add(name, "store_share", m.store_share, "");
+      report.add(name, "events_per_cycle", m.events_per_cycle, "");
     }
-    const auto t1 = std::chrono::steady_clock::now();
-    writer.commit(store);
-    const auto t2 = std::chrono::steady_clock::now();
-    const double sim_s = std::chrono::duration<double>(t1 - t0).count();
-    const double all_s = std::chrono::duration<double>(t2 - t0).count();
-    rate[l] = episodes / all_s;
-    report.add(fmt::format("paper/{}", levels[l]), "episodes_per_s", rate[l], "1/s");
-    report.add(fmt::format("paper/{}", levels[l]), "cycles_per_s", double(cycles) / all_s, "1/s");
-    report.add(fmt::format("paper/{}", levels[l]), "store_share", (all_s - sim_s) / all_s, "");
+    report.add(fmt::format("paper/{}", levels[l]), "ff_speedup", rate[1][l] / rate[0][l], "x");
   }
-  report.add("full_vs_cycles", "slowdown", rate[1] / rate[2], "x");
-  report.note(fmt::format("1 thread; {} episodes per level (sweep-predict + greedy, ~50 cycles, "
-                          "10 slots each), commit into a fresh SQLite file included", episodes));
+  for (int f = 0; f < 2; ++f) {
+    report.add(fmt::format("full_vs_cycles/{}", modes[f]), "slowdown", rate[f][1] / rate[f][2],
+               "x");
+  }
+  report.note(
+      fmt::format("1 thread; {} episodes per level and mode (sweep-predict + greedy, "
+                  "~50 cycles, 10 slots each), commit into a fresh SQLite file included; "
+                  "hop = jammer.fast_forward = false (every hop an event), ff = true",
+                  episodes));
   std::filesystem::remove_all(dir);
   return 0;
 }

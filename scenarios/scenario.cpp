@@ -333,6 +333,9 @@ const std::vector<KeyDef>& key_table() {
                              "reactive jammer: slots of channel use it looks back on"));
     t.push_back(COSEARCH_BOOL("jammer.fading", radio.jammer.fading,
                               "Exp(1) small-scale fading on the jammer-to-GCS link"));
+    t.push_back(COSEARCH_BOOL("jammer.fast_forward", radio.jammer.fast_forward,
+                              "advance the jammers in one step between slot runs (false: "
+                              "every hop is a kernel event)"));
     // [learning]
     auto int_list = [](std::vector<int> LearningConfig::*field, const char* key, const char* help) {
       return KeyDef{key, "list", help,

@@ -41,7 +41,8 @@ endforeach()
 
 # The command line end to end: views agree with the printed table, runs are reproducible,
 # bad input exits 2 and writes nothing, a killed run leaves no partial rows.
-foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep cli_train)
+foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep cli_train
+               cli_fast_forward)
   add_test(NAME ${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${script}.sh
     $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS cli)

@@ -198,6 +198,59 @@ TEST(SlotEngine, ScheduledWindowReportsAtTheEndOfItsLastSlot) {
   EXPECT_TRUE(seen.mu);  // channel 8 is jammed in slot 40 only (30..39 cover channels 14..7)
 }
 
+TEST(SlotEngine, FastForwardRatesEveryWindowSlotAsHopByHop) {
+  // Twelve windows of 10 slots, one every 10 s, with fading on and hops inside the slots
+  // (dwell 1.3, offset 0.5) and on the boundaries (dwell 1, offset 0): every slot's rates,
+  // SINRs, sub-intervals, RSSI and jammer channels are bit-identical with the jammers
+  // fast-forwarded between windows and with every hop an event; the events are far fewer.
+  for (double dwell : {1.0, 1.3}) {
+    RadioConfig c = jammers_at({0, 5, 15}, {{3500, 2500}, {2500, 4000}, {1000, 1000}});
+    c.jammer.fading = true;
+    c.jammer.dwell_slots = dwell;
+    c.jammer.hop_offset_slots = dwell == 1.0 ? 0.0 : 0.5;
+    RadioConfig slow = c;
+    slow.jammer.fast_forward = false;
+    Rig ff(c, {kEast2_5Km, kWest2_5Km, kAboveGcs}, 7);
+    Rig hop(slow, {kEast2_5Km, kWest2_5Km, kAboveGcs}, 7);
+    // The jammer channels as an observer (the recorder) sees them at each slot's end.
+    std::vector<int> seen_ff, seen_hop;
+    const auto keep = +[](void* v, const SlotResult& r) {
+      auto& out = *static_cast<std::vector<int>*>(v);
+      out.insert(out.end(), r.jammer_channels.begin(), r.jammer_channels.end());
+    };
+    ff.engine.set_slot_observer(keep, &seen_ff);
+    hop.engine.set_slot_observer(keep, &seen_hop);
+    for (int w = 0; w < 12; ++w) {
+      const des::Time t0 = des::Time::from_ms(10000 * w + 500);
+      for (Rig* r : {&ff, &hop}) {
+        r->policy.set_channels(std::vector<int>{w % 16, (w + 3) % 16, (w + 9) % 16});
+        r->engine.schedule_window(t0, nullptr, nullptr);
+      }
+      for (int s = 0; s < 10; ++s) {
+        // Just past the slot's end, so that its SlotEnd has run.
+        const des::Time end = t0 + des::Time::from_ms(100 * (s + 1)) + des::Time::from_ns(1);
+        ff.kernel.run_until(end);
+        hop.kernel.run_until(end);
+        const SlotResult& a = ff.engine.last_slot();
+        const SlotResult& b = hop.engine.last_slot();
+        ASSERT_EQ(a.start, b.start);
+        ASSERT_EQ(a.sub_intervals.size(), b.sub_intervals.size()) << "window " << w;
+        for (std::size_t i = 0; i < 3; ++i) {
+          ASSERT_EQ(a.uavs[i].rate_bps, b.uavs[i].rate_bps) << "window " << w << " slot " << s;
+          ASSERT_EQ(a.uavs[i].sinr_db, b.uavs[i].sinr_db);
+          ASSERT_EQ(a.uavs[i].jammed, b.uavs[i].jammed);
+        }
+        for (std::size_t k = 0; k < a.rssi_dbm.size(); ++k) ASSERT_EQ(a.rssi_dbm[k], b.rssi_dbm[k]);
+        ASSERT_EQ(seen_ff, seen_hop) << "window " << w << " slot " << s;
+      }
+      ASSERT_EQ(ff.engine.last_window().uavs[0].data_bits,
+                hop.engine.last_window().uavs[0].data_bits);
+    }
+    // Hop by hop: ~3 x 1200 hops over the 120 s against ~3 x 10 per window fast-forwarded.
+    EXPECT_LT(ff.kernel.events_processed() * 5, hop.kernel.events_processed()) << dwell;
+  }
+}
+
 TEST(SlotEngine, IdleSlotRssiShowsTheJammersAboveTheNoise) {
   Rig rig(jammers_at({3, 9}, {{3500, 2500}, {5500 - 3000, 2500 + 3000}}), {kEast2_5Km, kAboveGcs});
   const SlotResult& s = rig.engine.step_idle_slot();
