@@ -123,6 +123,8 @@ Point gcs_position(const RadioConfig& cfg) {
                cfg.gcs_y_m.value_or(cfg.area_side_m / 2.0)};
 }
 
+int window_slots(const RadioConfig& cfg) { return cfg.upload_slots + (cfg.sensing_slot ? 1 : 0); }
+
 des::Time slot_length(const RadioConfig& cfg) { return des::Time::from_seconds(cfg.slot_s); }
 
 des::Time jammer_dwell(const RadioConfig& cfg) {

@@ -92,6 +92,11 @@ struct RadioConfig {
   double switch_penalty = 0.1;    ///< varsigma_0, in [0, 1]
   double slot_s = 0.1;            ///< spectrum slot length
   int upload_slots = 10;          ///< N_c
+  /// A listen-only slot opens every upload window: no UAV transmits, and its RSSI (the jammers
+  /// and noise alone, as a radio senses before it sends) is the observation of the window's
+  /// first upload slot; the N_c upload slots follow it. false: the paper's literal window of
+  /// N_c slots, whose first slot sees the previous window's last RSSI (a cycle earlier).
+  bool sensing_slot = true;
   double area_side_m = 5000.0;    ///< square area (for the GCS and jammer placement)
   std::optional<double> gcs_x_m;  ///< GCS position; default the area centre
   std::optional<double> gcs_y_m;
@@ -108,6 +113,8 @@ AirToGroundParams air_to_ground_params(const RadioConfig& cfg);
 Point gcs_position(const RadioConfig& cfg);
 /// The slot length as kernel time (rounded to the nanosecond).
 des::Time slot_length(const RadioConfig& cfg);
+/// Slots one upload window occupies: N_c, plus the sensing slot when there is one.
+int window_slots(const RadioConfig& cfg);
 /// The jammer dwell and hop offset as kernel time.
 des::Time jammer_dwell(const RadioConfig& cfg);
 des::Time jammer_hop_offset(const RadioConfig& cfg);

@@ -188,10 +188,11 @@ void SlotEngine::schedule_window(des::Time start, WindowCallback done, void* ctx
   window_done_ = done;
   window_ctx_ = ctx;
   window_open_ = true;
+  sensing_pending_ = cfg_.sensing_slot;
   window_slots_left_ = cfg_.upload_slots;
   window_result_.start = start;
   window_result_.slots = cfg_.upload_slots;
-  begin_run(start, static_cast<std::uint64_t>(cfg_.upload_slots), false);
+  begin_run(start, static_cast<std::uint64_t>(window_slots(cfg_)), false);
 }
 
 void SlotEngine::schedule_slots(des::Time start, std::uint64_t count) {
@@ -234,8 +235,10 @@ void SlotEngine::on_slot_start(const SlotStart& e) {
   subs_.clear();
   sub_sinr_db_.clear();
   std::copy(channels_.begin(), channels_.end(), prev_channels_.begin());
-  if (idle_ || policy_ == nullptr) {
-    COSEARCH_ASSERT(idle_, "SlotEngine needs a policy (set_policy)");
+  listening_ = idle_ || sensing_pending_;
+  sensing_pending_ = false;
+  if (listening_ || policy_ == nullptr) {
+    COSEARCH_ASSERT(listening_, "SlotEngine needs a policy (set_policy)");
     std::fill(next_channels_.begin(), next_channels_.end(), kNoChannel);
   } else {
     SlotContext ctx{.slot = slot_counter_,
@@ -266,7 +269,7 @@ void SlotEngine::on_slot_start(const SlotStart& e) {
   }
   std::fill(rate_acc_.begin(), rate_acc_.end(), 0.0);
   std::fill(jammed_.begin(), jammed_.end(), 0);
-  if (window_open_ && window_slots_left_ == cfg_.upload_slots) {
+  if (window_open_ && !listening_ && window_slots_left_ == cfg_.upload_slots) {
     // SPEC §3: R_max,i(t) = N_c x interference-free rate x slot length, at the window's start.
     for (std::size_t i = 0; i < n_; ++i) {
       window_uavs_[i] = UavWindowResult{
@@ -420,7 +423,7 @@ void SlotEngine::on_slot_end(const SlotEnd& e) {
   }
   compute_rssi();
   if (cfg_.jammer.pattern == JammerPattern::kReactive) jammers_.record_slot(channels_);
-  if (window_open_) {
+  if (window_open_ && !listening_) {
     for (std::size_t i = 0; i < n_; ++i)
       window_uavs_[i].data_bits += uav_results_[i].rate_bps * slot_s_;
     --window_slots_left_;
@@ -430,6 +433,7 @@ void SlotEngine::on_slot_end(const SlotEnd& e) {
   slot_result_.sub_intervals = subs_;
   slot_result_.sub_sinr_db = sub_sinr_db_;
   slot_result_.jammer_channels = jammers_.channels();
+  slot_result_.listen_only = listening_;
   ++slot_counter_;
   for (int c : touched_) {
     const auto uc = static_cast<std::size_t>(c);

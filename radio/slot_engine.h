@@ -57,6 +57,9 @@ struct SlotResult {
   /// over the sub-intervals.
   std::span<const double> rssi_dbm;
   std::span<const int> jammer_channels;  ///< at the slot's end
+  /// No UAV transmitted (a window's sensing slot or step_idle_slot()): the slot counts towards
+  /// no rate, window or statistic; its RSSI is the next observation.
+  bool listen_only = false;
 };
 
 /// One UAV's upload window (SPEC §3, "Upload success", paper Eq. 26).
@@ -130,8 +133,9 @@ class SlotEngine {
   void reset_observations();
 
   // --- inside a larger simulation ------------------------------------------------------------
-  /// Schedules an upload window of N_c slots starting at `start`; `done` is called at the end
-  /// of its last slot with the window's R_i, R_max,i and mu_i.
+  /// Schedules an upload window starting at `start`: the sensing slot when
+  /// RadioConfig::sensing_slot (listen-only), then N_c upload slots; `done` is called at the end
+  /// of the last slot with the window's R_i, R_max,i and mu_i (upload slots only).
   void schedule_window(des::Time start, WindowCallback done, void* ctx);
   /// Schedules `count` back-to-back slots starting at `start` (no window accounting).
   void schedule_slots(des::Time start, std::uint64_t count);
@@ -226,7 +230,9 @@ class SlotEngine {
   bool run_active_ = false;
   bool stop_at_end_ = false;
   bool idle_ = false;
+  bool listening_ = false;  // the current slot is listen-only
   bool window_open_ = false;
+  bool sensing_pending_ = false;  // the open window's sensing slot is still to come
   int window_slots_left_ = 0;
   std::uint64_t slot_counter_ = 0;
   des::Time slot_start_{}, sub_start_{};

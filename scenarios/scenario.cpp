@@ -266,6 +266,9 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(COSEARCH_REAL("radio.slot_s", radio.slot_s, "seconds", "spectrum slot length"));
     t.push_back(COSEARCH_INT("radio.upload_slots", radio.upload_slots,
                              "spectrum slots N_c in the upload window T2"));
+    t.push_back(COSEARCH_BOOL("radio.sensing_slot", radio.sensing_slot,
+                              "a listen-only slot opens each upload window (false: the paper's "
+                              "N_c slots alone)"));
     t.push_back(KeyDef{"radio.gcs_x_m", "real", "GCS position x (empty: the area centre)",
                        [](Scenario& s, std::string_view v) {
                          if (trim(v).empty()) s.radio.gcs_x_m.reset(); else s.radio.gcs_x_m = to_real(v, "metres");
@@ -372,6 +375,9 @@ const std::vector<KeyDef>& key_table() {
                        [](const Scenario& s) {
                          return std::string(s.learning.search_obs == SearchObs::kEgo ? "ego" : "map");
                        }});
+    t.push_back(COSEARCH_BOOL("learning.spectrum_windows", learning.spectrum_windows,
+                              "spectrum task in upload windows, as the co-simulation plays "
+                              "(false: contiguous slots)"));
     t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
                               "search reward cost per cycle (SPEC §5's optional time cost)"));
     t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
@@ -541,7 +547,7 @@ void validate_all(Scenario& s, const std::string& name) {
     problems.push_back({"learning.spectrum_hidden", "", "needs at least one hidden layer"});
   }
   for (auto& p : radio::validate(s.radio)) problems.push_back(std::move(p));
-  const double window_s = s.radio.slot_s * s.radio.upload_slots;
+  const double window_s = s.radio.slot_s * radio::window_slots(s.radio);
   for (auto& p : mission::validate(s.mission, s.radio.slot_s > 0 && s.radio.upload_slots > 0 ? window_s : 0.0)) {
     problems.push_back(std::move(p));
   }

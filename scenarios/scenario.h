@@ -41,6 +41,11 @@ struct LearningConfig {
   /// Subtracted from the search reward per cycle (SPEC §5's optional time cost; 0: the
   /// paper's reward). The default makes finishing sooner pay (README, model notes).
   double search_time_cost = 0.003;
+  /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots
+  /// (each window opened by the sensing slot when radio.sensing_slot), one window per search
+  /// cycle, the jammers running on through the rest of the cycle. false: one contiguous run of
+  /// slots, the paper's training setting (docs/RADIO_NOTES.md).
+  bool spectrum_windows = true;
 };
 
 /// Where a key's value came from, for error messages ("paper.ini:14", "--jammer.count").

@@ -75,16 +75,33 @@ void SpectrumTask::reset(std::uint64_t seed) {
   des::Rng phase_rng = seeds.stream("radio.jammer_phases");
   const std::vector<int> phases = radio::jammer_start_channels(scenario_.radio, phase_rng);
   engine_->start_jammers(kernel_->now(), phases);
-  const radio::SlotResult& idle = engine_->step_idle_slot();
-  for (std::size_t k = 0; k < rssi_.size(); ++k) {
-    rssi_[k] = static_cast<float>((idle.rssi_dbm[k] + 100.0) / 100.0);
-  }
+  window_start_ = kernel_->now();
+  slot_in_window_ = 0;
+  // SPEC §5: the first observation is a slot without UAV transmissions, which is also the
+  // first window's sensing slot when there is one.
+  set_rssi(engine_->step_idle_slot());
   step_ = 0;
   rate_sum_ = free_sum_ = 0;
   jammed_ = collided_ = switches_ = 0;
 }
 
+void SpectrumTask::set_rssi(const radio::SlotResult& r) {
+  for (std::size_t k = 0; k < rssi_.size(); ++k) {
+    rssi_[k] = static_cast<float>((r.rssi_dbm[k] + 100.0) / 100.0);
+  }
+}
+
+void SpectrumTask::open_window() {
+  // The next window one search cycle after the last (the co-simulation's T2 of the next
+  // cycle); the kernel runs the jammers up to it (hop by hop or in one step).
+  window_start_ = window_start_ + des::Time::from_seconds(scenario_.mission.timing.cycle_s);
+  kernel_->run_until(window_start_);
+  slot_in_window_ = 0;
+  if (scenario_.radio.sensing_slot) set_rssi(engine_->step_idle_slot());
+}
+
 learning::StepOutcome SpectrumTask::step(std::span<const int> actions, std::span<float> rewards) {
+  ++slot_in_window_;
   policy_.set(actions);
   const radio::SlotResult& r = engine_->step_slot();
   const auto free = engine_->free_rate_bps();
@@ -100,11 +117,15 @@ learning::StepOutcome SpectrumTask::step(std::span<const int> actions, std::span
     collided_ += u.collided;
     switches_ += (u.switched && step_ > 0);
   }
-  for (std::size_t k = 0; k < rssi_.size(); ++k) {
-    rssi_[k] = static_cast<float>((r.rssi_dbm[k] + 100.0) / 100.0);
-  }
+  set_rssi(r);
   ++step_;
-  return learning::StepOutcome{false, step_ >= slots_};
+  const bool truncated = step_ >= slots_;
+  // After a window's last slot the next observation is the next window's sensing slot.
+  if (scenario_.learning.spectrum_windows && slot_in_window_ == scenario_.radio.upload_slots &&
+      !truncated) {
+    open_window();
+  }
+  return learning::StepOutcome{false, truncated};
 }
 
 void SpectrumTask::observation(int agent, std::span<float> out) const {

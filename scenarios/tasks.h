@@ -34,9 +34,13 @@ class ExternalChannelPolicy final : public radio::ChannelPolicy {
 /// State: every agent's observation, concatenated (paper Eq. 39). Action: a channel.
 /// Reward r_i = (1 - varsigma_i) R_i / R_free,i: the slot's rate as a fraction of the UAV's
 /// interference-free rate, less the switch penalty when it changed channel.
-/// Episode: `slots` slots (SPEC: 1000) with UAV positions drawn uniformly over the area at
-/// reset and held, jammer phases drawn per episode; the first observation is the RSSI of a
-/// slot in which no UAV transmitted. Episodes are truncated, never terminated.
+/// Episode: `slots` upload slots (SPEC: 1000) with UAV positions drawn uniformly over the area
+/// at reset and held, jammer phases drawn per episode; the first observation is the RSSI of a
+/// slot in which no UAV transmitted. With learning.spectrum_windows (the default) the slots
+/// come in the co-simulation's windows: every N_c slots the next window opens one search cycle
+/// (timing.cycle_s) after the last, the jammers running on in between, and with
+/// radio.sensing_slot each window starts with a listen-only slot whose RSSI is the next
+/// observation. Episodes are truncated, never terminated.
 class SpectrumTask final : public learning::Task {
  public:
   SpectrumTask(const Scenario& scenario, int slots);
@@ -57,6 +61,10 @@ class SpectrumTask final : public learning::Task {
   std::unique_ptr<radio::SlotEngine> engine_;
   ExternalChannelPolicy policy_;
   std::vector<float> rssi_;  // N x M, normalised
+  void set_rssi(const radio::SlotResult& r);
+  void open_window();
+  des::Time window_start_{};
+  int slot_in_window_ = 0;
   int step_ = 0;
   double rate_sum_ = 0, free_sum_ = 0;
   std::uint64_t jammed_ = 0, collided_ = 0, switches_ = 0;

@@ -106,6 +106,8 @@ class World::Recorder final : public mission::CycleObserver {
 
  private:
   void slot(const radio::SlotResult& slot) {
+    // A window's sensing slot carries no upload: no statistic, no stored row.
+    if (slot.listen_only) return;
     EpisodeStats& s = *stats_;
     ++s.slots;
     const auto free = world_.slots_->free_rate_bps();

@@ -159,8 +159,9 @@ TEST(SlotEngine, ASlotSplitByAHopIsRatedPiecewise) {
 TEST(SlotEngine, UploadWindowComparesDataWithTau0TimesRmax) {
   // Jammers on 0, 1, 2 sweeping up: in slots 0..9 they cover {s, s+1, s+2}, so channel 5 is
   // jammed in slots 3, 4, 5 (7 of 10 slots usable, 0.7 < tau_0 = 0.9) and channel 15 never.
-  Rig rig(jammers_at({0, 1, 2}, {{3500, 2500}, {2500, 4000}, {1000, 1000}}),
-          {kEast2_5Km, kWest2_5Km});
+  RadioConfig c = jammers_at({0, 1, 2}, {{3500, 2500}, {2500, 4000}, {1000, 1000}});
+  c.sensing_slot = false;  // the paper's window of N_c slots alone
+  Rig rig(c, {kEast2_5Km, kWest2_5Km});
   rig.policy.set_channels(std::vector<int>{5, 15});
   const WindowResult& w = rig.engine.run_window(des::Time::zero());
   EXPECT_EQ(w.slots, 10);
@@ -174,8 +175,48 @@ TEST(SlotEngine, UploadWindowComparesDataWithTau0TimesRmax) {
   EXPECT_EQ(rig.kernel.now(), 1_s);
 }
 
+TEST(SlotEngine, SensingSlotListensThenTheUploadSlotsFollow) {
+  // Jammers on 0, 1, 2 sweeping up, a window at 0: the sensing slot [0, 100 ms) has no UAV
+  // on air, and its RSSI shows channels 0, 1, 2 jammed (the first upload slot's observation);
+  // upload slots 1..10 [0.1, 1.1 s) see jammers on {s, s+1, s+2}, so channel 5 is jammed in
+  // slots 3, 4, 5: 7 of 10 usable, R = 0.7 R_max, R_max = N_c = 10 slots of the free rate.
+  RadioConfig c = jammers_at({0, 1, 2}, {{3500, 2500}, {2500, 4000}, {1000, 1000}});
+  Rig rig(c, {kEast2_5Km, kWest2_5Km});
+  rig.policy.set_channels(std::vector<int>{5, 15});
+  struct Seen {
+    std::vector<int> listen;        // listen_only per slot
+    std::vector<double> rssi0;      // UAV 0's RSSI after the sensing slot
+    int uavs_on_air_in_sensing = 0;
+  } seen;
+  rig.engine.set_slot_observer(
+      +[](void* v, const SlotResult& r) {
+        auto& s = *static_cast<Seen*>(v);
+        s.listen.push_back(r.listen_only ? 1 : 0);
+        if (r.listen_only) {
+          s.rssi0.assign(r.rssi_dbm.begin(), r.rssi_dbm.begin() + 16);
+          for (const auto& u : r.uavs) s.uavs_on_air_in_sensing += u.channel >= 0;
+        }
+      },
+      &seen);
+  const WindowResult& w = rig.engine.run_window(des::Time::zero());
+  EXPECT_EQ(seen.listen, (std::vector<int>{1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(seen.uavs_on_air_in_sensing, 0);
+  for (int m = 0; m < 16; ++m) {
+    if (m <= 2) EXPECT_GT(seen.rssi0[static_cast<std::size_t>(m)], -70.0) << m;
+    else EXPECT_DOUBLE_EQ(seen.rssi0[static_cast<std::size_t>(m)], -100.0) << m;
+  }
+  EXPECT_EQ(w.slots, 10);
+  const double r_max = 10 * rig.engine.free_rate_bps()[0] * 0.1;
+  EXPECT_NEAR(w.uavs[0].r_max_bits, r_max, 1e-6);
+  EXPECT_NEAR(w.uavs[0].data_bits, 0.7 * r_max, 1.0);
+  EXPECT_NEAR(w.uavs[1].data_bits, w.uavs[1].r_max_bits, 1e-6);
+  EXPECT_EQ(rig.kernel.now(), 1100_ms);
+}
+
 TEST(SlotEngine, ScheduledWindowReportsAtTheEndOfItsLastSlot) {
-  Rig rig(jammers_at({0}, {{3500, 2500}}), {kEast2_5Km});
+  RadioConfig cfg = jammers_at({0}, {{3500, 2500}});
+  cfg.sensing_slot = false;
+  Rig rig(cfg, {kEast2_5Km});
   rig.policy.set_channels(std::vector<int>{8});
   struct Seen {
     des::Kernel* k;

@@ -98,6 +98,55 @@ TEST(SpectrumTask, TruncatesAfterTheSlotBudgetAndReportsTheGenieFraction) {
   EXPECT_LT(m[0].value, 0.95);
 }
 
+// The hot channels (> 30 dB above the noise floor) of agent 0's observation.
+std::vector<int> hot_channels(const SpectrumTask& t) {
+  std::vector<float> obs(16);
+  t.observation(0, obs);
+  std::vector<int> hot;
+  for (int m = 0; m < 16; ++m) {
+    if (obs[static_cast<std::size_t>(m)] > 0.3f) hot.push_back(m);
+  }
+  return hot;
+}
+
+TEST(SpectrumTask, PlaysTheCoSimulationsWindowsWithASensingSlot) {
+  // Jammers start on 0, 5, 10 and sweep up one channel per 100 ms slot from the episode's
+  // start. Window 0: the sensing slot [0, 0.1 s) shows 0, 5, 10; upload slots [0.1, 1.1 s).
+  // Window 1 opens one cycle later, 10 s: its sensing slot [10, 10.1 s) is 100 hops on,
+  // 100 mod 16 = 4: channels 4, 9, 14; its first upload slot starts at 10.1 s. The same with
+  // the jammers hopping as events in between.
+  for (const char* ff : {"true", "false"}) {
+    SpectrumTask t(Scenario::defaults({{"jammer.phase", "explicit"},
+                                       {"jammer.start_channels", "0, 5, 10"},
+                                       {"jammer.fast_forward", ff}}),
+                   30);
+    t.reset(5);
+    EXPECT_EQ(hot_channels(t), (std::vector<int>{0, 5, 10}));
+    std::vector<float> r(3);
+    const std::vector<int> a = {1, 6, 11};  // always jammed one slot behind the sweep, never at
+    for (int k = 0; k < 9; ++k) t.step(a, r);
+    EXPECT_EQ(t.engine().last_slot().start, des::Time::from_ms(900));  // upload slot 9 of 10
+    t.step(a, r);  // the window's last slot; then the next window's sensing slot has run
+    EXPECT_EQ(t.engine().last_slot().start, des::Time::from_ms(10000));
+    EXPECT_TRUE(t.engine().last_slot().listen_only);
+    EXPECT_EQ(hot_channels(t), (std::vector<int>{4, 9, 14})) << ff;
+    t.step(a, r);
+    EXPECT_EQ(t.engine().last_slot().start, des::Time::from_ms(10100));
+    EXPECT_FALSE(t.engine().last_slot().uavs[0].switched);  // nothing sent while sensing
+  }
+}
+
+TEST(SpectrumTask, ContiguousSlotsWithoutWindows) {
+  // learning.spectrum_windows = false: the paper's 1000 back-to-back slots; after the idle
+  // first slot and 10 upload slots the 11th starts at 1.1 s and sees the 10th's RSSI.
+  SpectrumTask t(Scenario::defaults({{"learning.spectrum_windows", "false"}}), 30);
+  t.reset(5);
+  std::vector<float> r(3);
+  const std::vector<int> a = {1, 6, 11};
+  for (int k = 0; k < 11; ++k) t.step(a, r);
+  EXPECT_EQ(t.engine().last_slot().start, des::Time::from_ms(1100));
+}
+
 TEST(SpectrumTask, ResetWithTheSameSeedReplaysTheEpisode) {
   SpectrumTask t(Scenario::defaults(), 50);
   auto roll = [&](std::uint64_t seed) {
