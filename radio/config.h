@@ -66,6 +66,11 @@ struct JammerConfig {
   int reactive_window_slots = 10;  ///< k of the reactive pattern
   /// Exp(1) small-scale fading on the jammer -> GCS link (SPEC §4); false fixes f = 1.
   bool fading = true;
+  /// Between slot runs (upload windows) the jammers' clocks stop and the next run's first slot
+  /// brings them to their state in one step (JammerBank::resume): the same channels as hop by
+  /// hop for sweeping and reactive jammers, the same law (other draws) for random hopping.
+  /// false runs every hop as a kernel event (the reference the benchmark compares).
+  bool fast_forward = true;
 };
 
 /// Radio parameters (SPEC §1 and §4). The UAVs' positions and altitude are not configuration:
@@ -87,6 +92,11 @@ struct RadioConfig {
   double switch_penalty = 0.1;    ///< varsigma_0, in [0, 1]
   double slot_s = 0.1;            ///< spectrum slot length
   int upload_slots = 10;          ///< N_c
+  /// A listen-only slot opens every upload window: no UAV transmits, and its RSSI (the jammers
+  /// and noise alone, as a radio senses before it sends) is the observation of the window's
+  /// first upload slot; the N_c upload slots follow it. false: the paper's literal window of
+  /// N_c slots, whose first slot sees the previous window's last RSSI (a cycle earlier).
+  bool sensing_slot = true;
   double area_side_m = 5000.0;    ///< square area (for the GCS and jammer placement)
   std::optional<double> gcs_x_m;  ///< GCS position; default the area centre
   std::optional<double> gcs_y_m;
@@ -103,6 +113,8 @@ AirToGroundParams air_to_ground_params(const RadioConfig& cfg);
 Point gcs_position(const RadioConfig& cfg);
 /// The slot length as kernel time (rounded to the nanosecond).
 des::Time slot_length(const RadioConfig& cfg);
+/// Slots one upload window occupies: N_c, plus the sensing slot when there is one.
+int window_slots(const RadioConfig& cfg);
 /// The jammer dwell and hop offset as kernel time.
 des::Time jammer_dwell(const RadioConfig& cfg);
 des::Time jammer_hop_offset(const RadioConfig& cfg);

@@ -293,6 +293,9 @@ void add_radio_keys(std::vector<KeyDef>& t) {
   t.push_back(COSEARCH_REAL("radio.slot_s", radio.slot_s, "seconds", "spectrum slot length"));
   t.push_back(COSEARCH_INT("radio.upload_slots", radio.upload_slots,
                            "spectrum slots N_c in the upload window T2"));
+  t.push_back(COSEARCH_BOOL("radio.sensing_slot", radio.sensing_slot,
+                            "a listen-only slot opens each upload window (false: the paper's "
+                            "N_c slots alone)"));
   t.push_back(COSEARCH_OPTIONAL_REAL("radio.gcs_x_m", radio.gcs_x_m, "metres",
                                      "GCS position x (empty: the area centre)"));
   t.push_back(COSEARCH_OPTIONAL_REAL("radio.gcs_y_m", radio.gcs_y_m, "metres",
@@ -347,6 +350,9 @@ void add_jammer_keys(std::vector<KeyDef>& t) {
                            "reactive jammer: slots of channel use it looks back on"));
   t.push_back(COSEARCH_BOOL("jammer.fading", radio.jammer.fading,
                             "Exp(1) small-scale fading on the jammer-to-GCS link"));
+  t.push_back(COSEARCH_BOOL("jammer.fast_forward", radio.jammer.fast_forward,
+                            "advance the jammers in one step between slot runs (false: "
+                            "every hop is a kernel event)"));
 }
 
 void add_learning_keys(std::vector<KeyDef>& t) {
@@ -388,6 +394,9 @@ void add_learning_keys(std::vector<KeyDef>& t) {
                      [](const Scenario& s) {
                        return std::string(s.learning.search_obs == SearchObs::kEgo ? "ego" : "map");
                      }});
+  t.push_back(COSEARCH_BOOL("learning.spectrum_windows", learning.spectrum_windows,
+                            "spectrum task in upload windows, as the co-simulation plays "
+                            "(false: contiguous slots)"));
   t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
                             "search reward cost per cycle (SPEC §5's optional time cost)"));
   t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "",
@@ -651,7 +660,7 @@ void validate_all(Scenario& s, const std::string& name) {
   }
   validate_learning(s.learning, problems);
   for (auto& p : radio::validate(s.radio)) problems.push_back(std::move(p));
-  const double window_s = s.radio.slot_s * s.radio.upload_slots;
+  const double window_s = s.radio.slot_s * radio::window_slots(s.radio);
   for (auto& p : mission::validate(s.mission, s.radio.slot_s > 0 && s.radio.upload_slots > 0 ? window_s : 0.0)) {
     problems.push_back(std::move(p));
   }

@@ -41,6 +41,11 @@ struct LearningConfig {
   /// Subtracted from the search reward per cycle (SPEC §5's optional time cost; 0: the
   /// paper's reward). The default makes finishing sooner pay (README, model notes).
   double search_time_cost = 0.003;
+  /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots
+  /// (each window opened by the sensing slot when radio.sensing_slot), one window per search
+  /// cycle, the jammers running on through the rest of the cycle. false: one contiguous run of
+  /// slots, the paper's training setting (docs/RADIO_NOTES.md).
+  bool spectrum_windows = true;
 
   // The learners' hyperparameters (defaults as learning::PpoConfig and QmixConfig, which
   // cite their sources; docs/QMIX.md). The learning rates of PPO are the *_lr keys above.

@@ -159,8 +159,9 @@ TEST(SlotEngine, ASlotSplitByAHopIsRatedPiecewise) {
 TEST(SlotEngine, UploadWindowComparesDataWithTau0TimesRmax) {
   // Jammers on 0, 1, 2 sweeping up: in slots 0..9 they cover {s, s+1, s+2}, so channel 5 is
   // jammed in slots 3, 4, 5 (7 of 10 slots usable, 0.7 < tau_0 = 0.9) and channel 15 never.
-  Rig rig(jammers_at({0, 1, 2}, {{3500, 2500}, {2500, 4000}, {1000, 1000}}),
-          {kEast2_5Km, kWest2_5Km});
+  RadioConfig c = jammers_at({0, 1, 2}, {{3500, 2500}, {2500, 4000}, {1000, 1000}});
+  c.sensing_slot = false;  // the paper's window of N_c slots alone
+  Rig rig(c, {kEast2_5Km, kWest2_5Km});
   rig.policy.set_channels(std::vector<int>{5, 15});
   const WindowResult& w = rig.engine.run_window(des::Time::zero());
   EXPECT_EQ(w.slots, 10);
@@ -174,8 +175,48 @@ TEST(SlotEngine, UploadWindowComparesDataWithTau0TimesRmax) {
   EXPECT_EQ(rig.kernel.now(), 1_s);
 }
 
+TEST(SlotEngine, SensingSlotListensThenTheUploadSlotsFollow) {
+  // Jammers on 0, 1, 2 sweeping up, a window at 0: the sensing slot [0, 100 ms) has no UAV
+  // on air, and its RSSI shows channels 0, 1, 2 jammed (the first upload slot's observation);
+  // upload slots 1..10 [0.1, 1.1 s) see jammers on {s, s+1, s+2}, so channel 5 is jammed in
+  // slots 3, 4, 5: 7 of 10 usable, R = 0.7 R_max, R_max = N_c = 10 slots of the free rate.
+  RadioConfig c = jammers_at({0, 1, 2}, {{3500, 2500}, {2500, 4000}, {1000, 1000}});
+  Rig rig(c, {kEast2_5Km, kWest2_5Km});
+  rig.policy.set_channels(std::vector<int>{5, 15});
+  struct Seen {
+    std::vector<int> listen;        // listen_only per slot
+    std::vector<double> rssi0;      // UAV 0's RSSI after the sensing slot
+    int uavs_on_air_in_sensing = 0;
+  } seen;
+  rig.engine.set_slot_observer(
+      +[](void* v, const SlotResult& r) {
+        auto& s = *static_cast<Seen*>(v);
+        s.listen.push_back(r.listen_only ? 1 : 0);
+        if (r.listen_only) {
+          s.rssi0.assign(r.rssi_dbm.begin(), r.rssi_dbm.begin() + 16);
+          for (const auto& u : r.uavs) s.uavs_on_air_in_sensing += u.channel >= 0;
+        }
+      },
+      &seen);
+  const WindowResult& w = rig.engine.run_window(des::Time::zero());
+  EXPECT_EQ(seen.listen, (std::vector<int>{1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(seen.uavs_on_air_in_sensing, 0);
+  for (int m = 0; m < 16; ++m) {
+    if (m <= 2) EXPECT_GT(seen.rssi0[static_cast<std::size_t>(m)], -70.0) << m;
+    else EXPECT_DOUBLE_EQ(seen.rssi0[static_cast<std::size_t>(m)], -100.0) << m;
+  }
+  EXPECT_EQ(w.slots, 10);
+  const double r_max = 10 * rig.engine.free_rate_bps()[0] * 0.1;
+  EXPECT_NEAR(w.uavs[0].r_max_bits, r_max, 1e-6);
+  EXPECT_NEAR(w.uavs[0].data_bits, 0.7 * r_max, 1.0);
+  EXPECT_NEAR(w.uavs[1].data_bits, w.uavs[1].r_max_bits, 1e-6);
+  EXPECT_EQ(rig.kernel.now(), 1100_ms);
+}
+
 TEST(SlotEngine, ScheduledWindowReportsAtTheEndOfItsLastSlot) {
-  Rig rig(jammers_at({0}, {{3500, 2500}}), {kEast2_5Km});
+  RadioConfig cfg = jammers_at({0}, {{3500, 2500}});
+  cfg.sensing_slot = false;
+  Rig rig(cfg, {kEast2_5Km});
   rig.policy.set_channels(std::vector<int>{8});
   struct Seen {
     des::Kernel* k;
@@ -196,6 +237,59 @@ TEST(SlotEngine, ScheduledWindowReportsAtTheEndOfItsLastSlot) {
   EXPECT_EQ(seen.calls, 1);
   EXPECT_EQ(seen.at, 4_s);
   EXPECT_TRUE(seen.mu);  // channel 8 is jammed in slot 40 only (30..39 cover channels 14..7)
+}
+
+TEST(SlotEngine, FastForwardRatesEveryWindowSlotAsHopByHop) {
+  // Twelve windows of 10 slots, one every 10 s, with fading on and hops inside the slots
+  // (dwell 1.3, offset 0.5) and on the boundaries (dwell 1, offset 0): every slot's rates,
+  // SINRs, sub-intervals, RSSI and jammer channels are bit-identical with the jammers
+  // fast-forwarded between windows and with every hop an event; the events are far fewer.
+  for (double dwell : {1.0, 1.3}) {
+    RadioConfig c = jammers_at({0, 5, 15}, {{3500, 2500}, {2500, 4000}, {1000, 1000}});
+    c.jammer.fading = true;
+    c.jammer.dwell_slots = dwell;
+    c.jammer.hop_offset_slots = dwell == 1.0 ? 0.0 : 0.5;
+    RadioConfig slow = c;
+    slow.jammer.fast_forward = false;
+    Rig ff(c, {kEast2_5Km, kWest2_5Km, kAboveGcs}, 7);
+    Rig hop(slow, {kEast2_5Km, kWest2_5Km, kAboveGcs}, 7);
+    // The jammer channels as an observer (the recorder) sees them at each slot's end.
+    std::vector<int> seen_ff, seen_hop;
+    const auto keep = +[](void* v, const SlotResult& r) {
+      auto& out = *static_cast<std::vector<int>*>(v);
+      out.insert(out.end(), r.jammer_channels.begin(), r.jammer_channels.end());
+    };
+    ff.engine.set_slot_observer(keep, &seen_ff);
+    hop.engine.set_slot_observer(keep, &seen_hop);
+    for (int w = 0; w < 12; ++w) {
+      const des::Time t0 = des::Time::from_ms(10000 * w + 500);
+      for (Rig* r : {&ff, &hop}) {
+        r->policy.set_channels(std::vector<int>{w % 16, (w + 3) % 16, (w + 9) % 16});
+        r->engine.schedule_window(t0, nullptr, nullptr);
+      }
+      for (int s = 0; s < 10; ++s) {
+        // Just past the slot's end, so that its SlotEnd has run.
+        const des::Time end = t0 + des::Time::from_ms(100 * (s + 1)) + des::Time::from_ns(1);
+        ff.kernel.run_until(end);
+        hop.kernel.run_until(end);
+        const SlotResult& a = ff.engine.last_slot();
+        const SlotResult& b = hop.engine.last_slot();
+        ASSERT_EQ(a.start, b.start);
+        ASSERT_EQ(a.sub_intervals.size(), b.sub_intervals.size()) << "window " << w;
+        for (std::size_t i = 0; i < 3; ++i) {
+          ASSERT_EQ(a.uavs[i].rate_bps, b.uavs[i].rate_bps) << "window " << w << " slot " << s;
+          ASSERT_EQ(a.uavs[i].sinr_db, b.uavs[i].sinr_db);
+          ASSERT_EQ(a.uavs[i].jammed, b.uavs[i].jammed);
+        }
+        for (std::size_t k = 0; k < a.rssi_dbm.size(); ++k) ASSERT_EQ(a.rssi_dbm[k], b.rssi_dbm[k]);
+        ASSERT_EQ(seen_ff, seen_hop) << "window " << w << " slot " << s;
+      }
+      ASSERT_EQ(ff.engine.last_window().uavs[0].data_bits,
+                hop.engine.last_window().uavs[0].data_bits);
+    }
+    // Hop by hop: ~3 x 1200 hops over the 120 s against ~3 x 10 per window fast-forwarded.
+    EXPECT_LT(ff.kernel.events_processed() * 5, hop.kernel.events_processed()) << dwell;
+  }
 }
 
 TEST(SlotEngine, IdleSlotRssiShowsTheJammersAboveTheNoise) {
