@@ -130,6 +130,16 @@ struct TpmCellRow {
   double p = 0;  ///< probability of a target, in [0, 1]
 };
 
+/// One cell of the GTPM whose probability changed in one search cycle (trace level cycles and
+/// up): the map after cycle k is the initial map with every change of cycles 1..k applied.
+struct TpmChangeRow {
+  std::int64_t episode = 0;
+  std::int64_t cycle = 1;  ///< from 1
+  std::int64_t x = 0;
+  std::int64_t y = 0;
+  double p = 0;  ///< probability of a target after this cycle's fusion, in [0, 1]
+};
+
 /// One UAV in one spectrum slot (trace level full).
 struct SlotRow {
   std::int64_t episode = 0;
@@ -179,6 +189,22 @@ struct TrainEpisodeRow {
   std::optional<double> policy_loss{};
   std::optional<double> value_loss{};
   std::optional<double> entropy{};
+};
+
+/// Sees every row a RunWriter keeps, as it is added (rows above the trace level are not
+/// shown): a live view of a run before its commit. Called on the thread adding the rows; the
+/// default implementations ignore the row.
+class RowObserver {
+ public:
+  virtual ~RowObserver() = default;
+  virtual void on_episode(const EpisodeRow& /*row*/) {}
+  virtual void on_cycle(const CycleRow& /*row*/) {}
+  virtual void on_uav_cycle(const UavCycleRow& /*row*/) {}
+  virtual void on_target(const TargetRow& /*row*/) {}
+  virtual void on_tpm_cell(const TpmCellRow& /*row*/) {}
+  virtual void on_tpm_change(const TpmChangeRow& /*row*/) {}
+  virtual void on_slot(const SlotRow& /*row*/) {}
+  virtual void on_jammer_slot(const JammerSlotRow& /*row*/) {}
 };
 
 }  // namespace cosearch::analysis

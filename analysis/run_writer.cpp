@@ -102,20 +102,36 @@ RunWriter::RunWriter(RunInfo info) : info_{std::move(info)}, t0_{std::chrono::st
 void RunWriter::add_param(std::string key, std::string value) {
   params_.emplace_back(std::move(key), std::move(value));
 }
-void RunWriter::add_episode(const EpisodeRow& row) { episodes_.push_back(row); }
+void RunWriter::add_episode(const EpisodeRow& row) {
+  episodes_.push_back(row);
+  if (observer_ != nullptr) observer_->on_episode(row);
+}
 void RunWriter::add_train_episode(TrainEpisodeRow row) { train_.push_back(std::move(row)); }
 
 void RunWriter::add_cycle(const CycleRow& row) {
-  if (wants(TraceLevel::kCycles)) cycles_.push_back(row);
+  if (!wants(TraceLevel::kCycles)) return;
+  cycles_.push_back(row);
+  if (observer_ != nullptr) observer_->on_cycle(row);
 }
 void RunWriter::add_uav_cycle(const UavCycleRow& row) {
-  if (wants(TraceLevel::kCycles)) uav_cycles_.push_back(row);
+  if (!wants(TraceLevel::kCycles)) return;
+  uav_cycles_.push_back(row);
+  if (observer_ != nullptr) observer_->on_uav_cycle(row);
 }
 void RunWriter::add_target(const TargetRow& row) {
-  if (wants(TraceLevel::kCycles)) targets_.push_back(row);
+  if (!wants(TraceLevel::kCycles)) return;
+  targets_.push_back(row);
+  if (observer_ != nullptr) observer_->on_target(row);
 }
 void RunWriter::add_tpm_cell(const TpmCellRow& row) {
-  if (wants(TraceLevel::kCycles)) tpm_.push_back(row);
+  if (!wants(TraceLevel::kCycles)) return;
+  tpm_.push_back(row);
+  if (observer_ != nullptr) observer_->on_tpm_cell(row);
+}
+void RunWriter::add_tpm_change(const TpmChangeRow& row) {
+  if (!wants(TraceLevel::kCycles)) return;
+  tpm_changes_.push_back(row);
+  if (observer_ != nullptr) observer_->on_tpm_change(row);
 }
 void RunWriter::add_tpm(std::int64_t episode, TpmStage stage, std::int64_t nx, std::int64_t ny,
                         std::span<const double> p) {
@@ -129,15 +145,20 @@ void RunWriter::add_tpm(std::int64_t episode, TpmStage stage, std::int64_t nx, s
                                 .x = x,
                                 .y = y,
                                 .p = p[static_cast<std::size_t>(y * nx + x)]});
+      if (observer_ != nullptr) observer_->on_tpm_cell(tpm_.back());
     }
   }
 }
 
 void RunWriter::add_slot(const SlotRow& row) {
-  if (wants(TraceLevel::kFull)) slots_.push_back(row);
+  if (!wants(TraceLevel::kFull)) return;
+  slots_.push_back(row);
+  if (observer_ != nullptr) observer_->on_slot(row);
 }
 void RunWriter::add_jammer_slot(const JammerSlotRow& row) {
-  if (wants(TraceLevel::kFull)) jammer_slots_.push_back(row);
+  if (!wants(TraceLevel::kFull)) return;
+  jammer_slots_.push_back(row);
+  if (observer_ != nullptr) observer_->on_jammer_slot(row);
 }
 void RunWriter::add_event(const EventRow& row) {
   if (wants(TraceLevel::kFull)) events_.push_back(row);
@@ -158,7 +179,7 @@ void RunWriter::reserve(std::size_t slots, std::size_t events) {
 
 std::size_t RunWriter::row_count() const {
   return params_.size() + episodes_.size() + train_.size() + cycles_.size() + uav_cycles_.size() +
-         targets_.size() + tpm_.size() + slots_.size() + jammer_slots_.size() + events_.size() +
+         targets_.size() + tpm_.size() + tpm_changes_.size() + slots_.size() + jammer_slots_.size() + events_.size() +
          static_cast<std::size_t>(std::count_if(event_type_names_.begin(), event_type_names_.end(),
                                                 [](const std::string& s) { return !s.empty(); }));
 }
@@ -178,6 +199,7 @@ void RunWriter::clear() {
   uav_cycles_ = {};
   targets_ = {};
   tpm_ = {};
+  tpm_changes_ = {};
   slots_ = {};
   jammer_slots_ = {};
   events_ = {};
@@ -349,6 +371,15 @@ std::int64_t RunWriter::commit(Store& store, RunStatus status, std::string_view 
                   st.bind_int(p, id);
                   st.bind_int(p + 1, r.episode);
                   st.bind_text(p + 2, tpm_stage_name(r.stage));
+                  st.bind_int(p + 3, r.x);
+                  st.bind_int(p + 4, r.y);
+                  st.bind_double(p + 5, r.p);
+                });
+    insert_rows(c, "INSERT INTO tpm_changes(run_id, episode, cycle, x, y, p) VALUES ", 6,
+                tpm_changes_, pc, [id](Statement& st, int p, const TpmChangeRow& r) {
+                  st.bind_int(p, id);
+                  st.bind_int(p + 1, r.episode);
+                  st.bind_int(p + 2, r.cycle);
                   st.bind_int(p + 3, r.x);
                   st.bind_int(p + 4, r.y);
                   st.bind_double(p + 5, r.p);

@@ -43,12 +43,18 @@ class RunWriter {
   /// A whole map: p[y * nx + x] for 0 <= x < nx, 0 <= y < ny.
   void add_tpm(std::int64_t episode, TpmStage stage, std::int64_t nx, std::int64_t ny,
                std::span<const double> p);
+  /// A cell whose GTPM probability changed in a cycle (stored in cycle order, then by cell).
+  void add_tpm_change(const TpmChangeRow& row);
   // trace level full
   void add_slot(const SlotRow& row);
   void add_jammer_slot(const JammerSlotRow& row);
   void add_event(const EventRow& row);
   /// The name of a kernel event type id (the first name given for an id wins).
   void add_event_type(std::int64_t type, std::string_view name);
+
+  /// Shows every row kept from now on to `observer` as it is added (nullptr: none). The
+  /// observer must outlive the writer or be reset first.
+  void set_observer(RowObserver* observer) { observer_ = observer; }
 
   /// Pre-sizes the buffers (rows expected); optional.
   void reserve(std::size_t slots, std::size_t events);
@@ -86,10 +92,12 @@ class RunWriter {
   std::vector<UavCycleRow> uav_cycles_;
   std::vector<TargetRow> targets_;
   std::vector<TpmCellRow> tpm_;
+  std::vector<TpmChangeRow> tpm_changes_;
   std::vector<SlotRow> slots_;
   std::vector<JammerSlotRow> jammer_slots_;
   std::vector<EventRow> events_;
   std::vector<std::string> event_type_names_;
+  RowObserver* observer_ = nullptr;
 };
 
 /// Inserts the runs row for `info` with `status` and `error` (empty: NULL) through an open

@@ -123,6 +123,16 @@ CREATE TABLE IF NOT EXISTS tpm(
   PRIMARY KEY (run_id, episode, stage, x, y)
 ) STRICT, WITHOUT ROWID;
 
+CREATE TABLE IF NOT EXISTS tpm_changes(
+  run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
+  episode INTEGER NOT NULL,
+  cycle   INTEGER NOT NULL,
+  x       INTEGER NOT NULL,
+  y       INTEGER NOT NULL,
+  p       REAL NOT NULL,
+  PRIMARY KEY (run_id, episode, cycle, x, y)
+) STRICT, WITHOUT ROWID;
+
 CREATE TABLE IF NOT EXISTS slots(
   run_id   INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
   episode  INTEGER NOT NULL,
@@ -281,6 +291,10 @@ CREATE VIEW tpm_map AS
 SELECT run_id, episode, stage, x, y, p
 FROM tpm;
 
+CREATE VIEW map_changes AS
+SELECT run_id, episode, cycle, x, y, p
+FROM tpm_changes;
+
 CREATE VIEW slot_choices AS
 SELECT s.run_id, s.episode, s.cycle, s.slot,
        (s.cycle - 1) * r.slots_per_cycle + s.slot AS slot_index,
@@ -320,6 +334,7 @@ const std::vector<ViewInfo>& documented_views() {
       {"trajectories", "per run, episode, UAV and cycle: cell, heading, mu (trace >= cycles)"},
       {"target_layout", "per run and episode: target cells and how they ended"},
       {"tpm_map", "per run, episode and stage (initial/final): the GTPM cell by cell"},
+      {"map_changes", "per run, episode, cycle and changed cell: the GTPM's new p (trace >= cycles)"},
       {"slot_choices", "per UAV and slot: channel, SINR, rate, jammed/collided (trace full)"},
       {"jammed_channels", "per slot and channel: jammers on it (trace full)"},
       {"event_trace", "every kernel event with its type name (trace full)"},

@@ -26,6 +26,7 @@ set(COSEARCH_SCENARIO_SOURCES
   server/protocol.cpp
   server/server.cpp
   server/session.cpp
+  cli/cmd_view.cpp
 )
 set(COSEARCH_SCENARIO_DEPS des mission radio analysis learning)
 
@@ -33,6 +34,13 @@ cosearch_add_module(NAME scenarios
   SOURCES ${COSEARCH_SCENARIO_SOURCES}
   DEPS ${COSEARCH_SCENARIO_DEPS}
   LIBS Boost::program_options Threads::Threads)
+
+# The view room (scenarios/view): its own target over the scenario reader and analysis. Until
+# the top floor's rooms split cosearch_scenarios, the view and the CLI that starts it depend on
+# each other (static libraries may).
+set(COSEARCH_VIEW_DEPS scenarios analysis)
+add_subdirectory(view)
+target_link_libraries(cosearch_scenarios PRIVATE cosearch::view)
 
 # `bench des --ns3`: the hold model on ns-3's schedulers, when CMake found ns-3
 # (COSEARCH_NS3, cmake/CosearchNs3.cmake); without it, --ns3 says what to install.

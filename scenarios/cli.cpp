@@ -25,6 +25,8 @@ const std::vector<Command>& commands() {
       {"report", "draw the paper's figures from a results database: cosearch report DB --out DIR",
        &cmd_report},
       {"serve", "serve the learning tasks to external agents over TCP (PROTOCOL.md)", &cmd_serve},
+      {"view", "replay stored runs in the browser: cosearch view DB [--port P] (docs/VIEW.md)",
+       &cmd_view},
   };
   return table;
 }

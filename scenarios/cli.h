@@ -3,6 +3,12 @@
 #include <string>
 #include <vector>
 
+#include <boost/program_options/options_description.hpp>
+
+namespace cosearch::scenarios::view {
+struct ViewOptions;
+}
+
 namespace cosearch::scenarios {
 
 /// One `cosearch` subcommand. `run` gets the arguments after the subcommand's name and
@@ -24,5 +30,12 @@ int cmd_train(const std::vector<std::string>& args);
 int cmd_keys(const std::vector<std::string>& args);
 int cmd_report(const std::vector<std::string>& args);
 int cmd_serve(const std::vector<std::string>& args);
+int cmd_view(const std::vector<std::string>& args);
+
+/// The view server's options (--bind, --allow-remote, --idle-timeout, --max-connections),
+/// shared by `view` and `run --view` (scenarios/cli/cmd_view.cpp).
+boost::program_options::options_description view_server_options(view::ViewOptions& opt);
+/// Throws InputError unless `port` is in [0, 65535]; `key` names the option.
+void check_view_port(int port, const char* key);
 
 }  // namespace cosearch::scenarios

@@ -1,9 +1,12 @@
 // `cosearch run`: episodes of the co-simulation for one scenario, stored as one run in the
 // results database, with a summary table on stdout.
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <thread>
 
 #include <boost/program_options.hpp>
 #include <fmt/format.h>
@@ -16,6 +19,8 @@
 #include "scenarios/options.h"
 #include "scenarios/progress.h"
 #include "scenarios/scenario.h"
+#include "scenarios/view/live_feed.h"
+#include "scenarios/view/view_server.h"
 #include "scenarios/world.h"
 
 namespace po = boost::program_options;
@@ -82,7 +87,9 @@ int cmd_run(const std::vector<std::string>& args) {
   std::string scenario_path, spectrum, search, db = "results.db", trace;
   int episodes = 0;
   std::uint64_t seed = 0;
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, view_wait = false;
+  int view_port = -1, view_pace_ms = 0;
+  view::ViewOptions view_opt;
   po::options_description desc(
       "cosearch run [SCENARIO] [options] [--section.key=value ...]\n\n"
       "Runs episodes of the co-simulation and stores them as one run (one transaction).\n"
@@ -99,7 +106,14 @@ int cmd_run(const std::vector<std::string>& args) {
       "trace", po::value(&trace), "summary|cycles|full (default: run.trace)")(
       "db", po::value(&db)->default_value(db), "results database (SQLite)")(
       "json", po::bool_switch(&json), "one JSON object per summary row on stdout")(
-      "quiet,q", po::bool_switch(&quiet), "no progress on stderr");
+      "quiet,q", po::bool_switch(&quiet), "no progress on stderr")(
+      "view", po::value(&view_port),
+      "serve the run as it happens to a browser on this port (0: pick one; docs/VIEW.md); "
+      "after the run, keep serving until SIGINT/SIGTERM")(
+      "view-wait", po::bool_switch(&view_wait), "with --view: start only once a page is open")(
+      "view-pace", po::value(&view_pace_ms)->default_value(0),
+      "with --view: wait this many ms of wall time after each cycle (the results do not change)");
+  desc.add(view_server_options(view_opt));
   ParsedCommand cmd = parse_command(args, desc, {"scenario"});
   if (cmd.vm.count("help")) {
     std::cout << desc << "\n";
@@ -120,9 +134,48 @@ int cmd_run(const std::vector<std::string>& args) {
   analysis::Store store(db);
   analysis::RunWriter writer(make_run_info(sc, "run", sc.run.spectrum, sc.run.search));
 
+  // --view: a live feed on the writer's rows and a server on its own thread.
+  std::unique_ptr<view::LiveFeed> feed;
+  std::unique_ptr<view::ViewServer> viewer;
+  if (cmd.vm.count("view")) {
+    check_view_port(view_port, "--view");
+    if (view_pace_ms < 0 || view_pace_ms > 60000) {
+      throw InputError("", "--view-pace", std::to_string(view_pace_ms), "must be in [0, 60000] ms");
+    }
+    view_opt.port = static_cast<std::uint16_t>(view_port);
+    const analysis::RunInfo& info = writer.info();
+    view::RunMeta meta;
+    meta.kind = "run";
+    meta.status = "running";
+    meta.trace_level = std::string(analysis::trace_level_name(info.trace_level));
+    meta.spectrum = info.spectrum_policy;
+    meta.search = info.search_policy;
+    meta.episodes = info.episodes;
+    meta.nx = info.grid_x.value_or(0);
+    meta.ny = info.grid_y.value_or(0);
+    meta.uavs = info.uavs.value_or(0);
+    meta.channels = info.channels.value_or(0);
+    meta.slots_per_cycle = info.slots_per_cycle.value_or(0);
+    meta.cycle_limit = info.cycle_limit.value_or(0);
+    view::fill_scene(meta, info.scenario_text, sc.run.seed);
+    feed = std::make_unique<view::LiveFeed>(std::move(meta));
+    feed->set_pace(std::chrono::milliseconds(view_pace_ms));
+    viewer = std::make_unique<view::ViewServer>(view_opt, "", feed.get());
+    feed->set_notify([v = viewer.get()] { v->wake_live(); });
+    writer.set_observer(feed.get());
+    viewer->start_background();
+    fmt::print(stderr, "view: live at {}\n", viewer->url());
+  }
+
   g_stop.store(false);
   auto old_int = std::signal(SIGINT, on_interrupt);
   auto old_term = std::signal(SIGTERM, on_interrupt);
+  if (viewer && view_wait) {
+    fmt::print(stderr, "view: waiting for a page to open {}\n", viewer->url());
+    while (viewer->websocket_sessions() == 0 && !g_stop.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
   std::vector<EpisodeStats> eps;
   std::int64_t run_id = -1;
   try {
@@ -150,6 +203,7 @@ int cmd_run(const std::vector<std::string>& args) {
     writer.add_param("fingerprint", fmt::format("{:016x}", world.fingerprint()));
     writer.add_param("events", std::to_string(world.kernel().events_processed()));
     run_id = writer.commit(store);
+    if (feed) feed->finish(run_id);
   } catch (const std::exception& e) {
     std::signal(SIGINT, old_int);
     std::signal(SIGTERM, old_term);
@@ -173,6 +227,19 @@ int cmd_run(const std::vector<std::string>& args) {
   }
   fmt::print(stderr, "results: run {} in {} (sqlite3 {} \"select * from throughput where run_id = {}\")\n",
              run_id, db, db, run_id);
+  if (viewer) {
+    // The run is stored; the page may still replay it from the live feed.
+    fmt::print(stderr, "view: run {} done; still serving {} (Ctrl-C to stop)\n", run_id,
+               viewer->url());
+    g_stop.store(false);
+    old_int = std::signal(SIGINT, on_interrupt);
+    old_term = std::signal(SIGTERM, on_interrupt);
+    while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    writer.set_observer(nullptr);
+    viewer->stop();
+  }
   return 0;
 }
 

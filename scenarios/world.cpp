@@ -51,6 +51,7 @@ class World::Recorder final : public mission::CycleObserver {
     writer_ = writer;
     stats_ = stats;
     pending_.clear();
+    map_started_ = false;
     full_ = writer_ != nullptr && writer_->wants(analysis::TraceLevel::kFull);
     cycles_ = writer_ != nullptr && writer_->wants(analysis::TraceLevel::kCycles);
     if (full_) events_ = std::make_unique<analysis::EventRecorder>(*writer_, world_.kernel_, episode);
@@ -71,7 +72,7 @@ class World::Recorder final : public mission::CycleObserver {
       else if (mission::resolved_absent(q, m.model())) row.found = false;
       writer_->add_target(row);
     }
-    add_map(analysis::TpmStage::kInitial, m.initial_map());
+    if (!map_started_) add_map(analysis::TpmStage::kInitial, m.initial_map());
     add_map(analysis::TpmStage::kFinal, m.gtpm());
   }
 
@@ -90,6 +91,7 @@ class World::Recorder final : public mission::CycleObserver {
     for (std::uint8_t m : r.mu) ok += m;
     writer_->add_cycle(analysis::CycleRow{episode_, cycle, r.time.seconds(), r.coverage,
                                           r.total_uncertainty, ok, r.uncertainty_drop});
+    add_map_changes(cycle);
     // The heading chosen at the end of the previous cycle is where this one's UAVs came from.
     flush_pending(1);
     const radio::WindowResult* w = world_.radio_link_ ? &world_.radio_link_->last_window() : nullptr;
@@ -152,6 +154,28 @@ class World::Recorder final : public mission::CycleObserver {
     pending_.clear();
   }
 
+  // The initial map goes out with the first cycle (a live view needs it then), and after each
+  // cycle the cells whose GTPM log-odds changed, in key order (x, then y).
+  void add_map_changes(std::int64_t cycle) {
+    const auto& m = *world_.mission_;
+    if (!map_started_) {
+      add_map(analysis::TpmStage::kInitial, m.initial_map());
+      last_q_ = m.initial_map().q;
+      map_started_ = true;
+    }
+    const mission::Tpm& g = m.gtpm();
+    const std::int64_t nx = g.grid.nx, ny = g.grid.ny;
+    for (std::int64_t x = 0; x < nx; ++x) {
+      for (std::int64_t y = 0; y < ny; ++y) {
+        const auto k = static_cast<std::size_t>(y * nx + x);
+        if (g.q[k] == last_q_[k]) continue;
+        last_q_[k] = g.q[k];
+        writer_->add_tpm_change(analysis::TpmChangeRow{
+            episode_, cycle, x, y, mission::probability_from_log_odds(g.q[k])});
+      }
+    }
+  }
+
   void add_map(analysis::TpmStage stage, const mission::Tpm& tpm) {
     std::vector<double> p(tpm.q.size());
     for (std::size_t k = 0; k < p.size(); ++k) p[k] = mission::probability_from_log_odds(tpm.q[k]);
@@ -162,7 +186,8 @@ class World::Recorder final : public mission::CycleObserver {
   std::int64_t episode_ = 0;
   analysis::RunWriter* writer_ = nullptr;
   EpisodeStats* stats_ = nullptr;
-  bool full_ = false, cycles_ = false;
+  bool full_ = false, cycles_ = false, map_started_ = false;
+  std::vector<double> last_q_;
   std::vector<analysis::UavCycleRow> pending_;
   std::unique_ptr<analysis::EventRecorder> events_;
 };

@@ -6,7 +6,7 @@ target_link_libraries(cosearch_test_allocation_counter PRIVATE cosearch_warnings
 
 # One test binary per unit file: tests/<module>/<unit>_test.cpp (see cmake/CosearchHelpers.cmake).
 # Each module's tests are listed in tests/<module>/CMakeLists.txt.
-foreach(module des radio mission learning analysis scenarios server)
+foreach(module des radio mission learning analysis scenarios server view)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -58,7 +58,7 @@ TEST(Store, FirstOpenCreatesVersionedSchema) {
   EXPECT_EQ(int_at(s, "PRAGMA synchronous"), 1);  // NORMAL
   EXPECT_EQ(int_at(s, "PRAGMA busy_timeout"), 60000);
   for (const char* table :
-       {"runs", "run_params", "episodes", "cycles", "uav_cycles", "targets", "tpm", "slots",
+       {"runs", "run_params", "episodes", "cycles", "uav_cycles", "targets", "tpm", "tpm_changes", "slots",
         "jammer_slots", "events", "event_types", "train_episodes"}) {
     EXPECT_EQ(int_at(s, fmt::format("SELECT count(*) FROM sqlite_master WHERE type = 'table' "
                                     "AND name = '{}'",

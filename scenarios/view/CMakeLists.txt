@@ -1,0 +1,16 @@
+# scenarios/view: `cosearch view` and `run --view`, runs in the browser over HTTP + WebSocket
+# (Boost.Beast, header-only). Reads results through analysis's views and the scenario reader;
+# never the CLI or the benchmarks.
+set(page_cpp ${CMAKE_CURRENT_BINARY_DIR}/page_html.cpp)
+set(page_src ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html)
+add_custom_command(OUTPUT ${page_cpp}
+  COMMAND ${CMAKE_COMMAND} -DIN=${page_src} -DOUT=${page_cpp}
+    -DNAMESPACE=cosearch::scenarios::view -DFUNCTION=page_html
+    -P ${PROJECT_SOURCE_DIR}/cmake/EmbedFile.cmake
+  DEPENDS ${page_src} ${PROJECT_SOURCE_DIR}/cmake/EmbedFile.cmake
+  COMMENT "embedding the view page")
+
+cosearch_add_module(NAME view
+  SOURCES episode.cpp live_feed.cpp view_server.cpp ${page_cpp}
+  DEPS ${COSEARCH_VIEW_DEPS}
+  LIBS Threads::Threads fmt::fmt)
