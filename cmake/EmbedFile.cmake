@@ -12,9 +12,11 @@ file(WRITE "${OUT}.tmp"
 "#include <string_view>\n\n"
 "namespace ${NAMESPACE} {\n"
 "namespace {\n"
-"const char kBytes[] = {\n  ${body}0x00};\n"
+"const unsigned char kBytes[] = {\n  ${body}0x00};\n"
 "}  // namespace\n"
-"std::string_view ${FUNCTION}() { return std::string_view(kBytes, ${bytes}); }\n"
+"std::string_view ${FUNCTION}() {\n"
+"  return std::string_view(reinterpret_cast<const char*>(kBytes), ${bytes});\n"
+"}\n"
 "}  // namespace ${NAMESPACE}\n")
 file(COPY_FILE "${OUT}.tmp" "${OUT}" ONLY_IF_DIFFERENT)
 file(REMOVE "${OUT}.tmp")

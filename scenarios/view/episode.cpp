@@ -57,6 +57,15 @@ bool has_view(analysis::Store& store, std::string_view name) {
 
 }  // namespace
 
+int cell_code(double p, const mission::TpmModel& model) {
+  if (!(p > 0.0)) return 0;
+  if (!(p < 1.0)) return 1000;
+  const double q = mission::log_odds_from_probability(p);
+  if (mission::resolved_absent(q, model)) return 0;
+  if (mission::resolved_present(q, model)) return 1000;
+  return static_cast<int>(std::clamp<long>(std::lround(p * 1000), 1, 999));
+}
+
 void fill_scene(RunMeta& meta, const std::string& scenario_text, std::uint64_t seed) {
   if (scenario_text.empty()) return;
   Scenario sc;
@@ -67,6 +76,7 @@ void fill_scene(RunMeta& meta, const std::string& scenario_text, std::uint64_t s
   }
   meta.cell_m = sc.mission.area.cell_m;
   meta.footprint_reach = mission::make_footprint(sc.mission.sensor.radius_m, meta.cell_m).reach;
+  meta.tpm = mission::make_tpm_model(sc.mission.sensor, sc.mission.tpm);
   meta.eta_0 = sc.mission.tpm.eta_0;
   meta.eta_1 = sc.mission.tpm.eta_1;
   const radio::Point gcs = radio::gcs_position(sc.radio);
@@ -253,9 +263,9 @@ std::string header_json(const EpisodeData& ep, bool live) {
   }
   out += fmt::format("]}},\"initial_coverage\":{},\"cycles\":{},\"initial\":[",
                      num(ep.initial_coverage), ep.cycles.size());
-  // p in thousandths: the map is drawn in colour, not read as numbers.
+  // Cell codes (p in thousandths, resolved cells 0 and 1000): the map is drawn in colour.
   for (std::size_t k = 0; k < ep.initial_p.size(); ++k) {
-    out += fmt::format("{}{}", k ? "," : "", std::lround(ep.initial_p[k] * 1000));
+    out += fmt::format("{}{}", k ? "," : "", cell_code(ep.initial_p[k], m.tpm));
   }
   out += "],\"targets\":[";
   for (std::size_t k = 0; k < ep.targets.size(); ++k) {
@@ -295,7 +305,7 @@ std::string header_json(const EpisodeData& ep, bool live) {
   return out + "]}}";
 }
 
-std::string frame_json(const EpisodeData& /*ep*/, const CycleFrame& f) {
+std::string frame_json(const EpisodeData& ep, const CycleFrame& f) {
   std::string out = fmt::format("{{\"c\":{},\"cov\":{},\"ok\":{},\"mbit\":{},\"u\":[", f.cycle,
                                 num(f.coverage), f.uploads_ok, num(f.uploaded_bits / 1e6));
   for (std::size_t i = 0; i < f.uavs.size(); ++i) {
@@ -305,7 +315,7 @@ std::string frame_json(const EpisodeData& /*ep*/, const CycleFrame& f) {
   out += "],\"d\":[";
   for (std::size_t i = 0; i < f.changes.size(); ++i) {
     const MapChange& c = f.changes[i];
-    out += fmt::format("{}{},{},{}", i ? "," : "", c.x, c.y, std::lround(c.p * 1000));
+    out += fmt::format("{}{},{},{}", i ? "," : "", c.x, c.y, cell_code(c.p, ep.meta.tpm));
   }
   out += "]";
   if (f.has_slots) {
@@ -339,7 +349,8 @@ std::string frames_json(const EpisodeData& ep, std::int64_t from, std::int64_t c
   const std::int64_t lo = std::max<std::int64_t>(from, 1);
   const std::int64_t hi = std::min<std::int64_t>(from + count - 1, total);
   for (std::int64_t c = lo; c <= hi; ++c) {
-    out += (c > lo ? "," : "") + frame_json(ep, ep.cycles[static_cast<std::size_t>(c - 1)]);
+    if (c > lo) out += ',';
+    out += frame_json(ep, ep.cycles[static_cast<std::size_t>(c - 1)]);
   }
   return out + "]}";
 }

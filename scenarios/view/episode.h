@@ -7,6 +7,7 @@
 
 #include "analysis/rows.h"
 #include "analysis/store.h"
+#include "mission/tpm.h"
 
 namespace cosearch::scenarios::view {
 
@@ -20,6 +21,7 @@ struct RunMeta {
   double cell_m = 0;
   int footprint_reach = 1;                 ///< the sensor footprint's half-width, cells
   double eta_0 = 0.05, eta_1 = 0.95;       ///< a cell is resolved at p <= eta_0 or p >= eta_1
+  mission::TpmModel tpm = mission::make_tpm_model({}, {});  ///< the resolved tests, in Q
   double gcs_x = 0, gcs_y = 0;             ///< cell units (cell (0, 0) spans [0, 1))
   std::vector<double> jammer_x, jammer_y;  ///< cell units
 };
@@ -91,6 +93,11 @@ std::string header_json(const EpisodeData& ep, bool live);
 /// Frames of cycles [from, from + count) clipped to what exists, as one message
 /// {"type":"frames","frames":[...]}. Each frame holds only the map cells that changed.
 std::string frames_json(const EpisodeData& ep, std::int64_t from, std::int64_t count);
+
+/// A cell's p as the page draws it: 0 resolved absent, 1000 resolved present (the mission's
+/// own tests in log-odds, with their tolerance: filler cells sit exactly at eta_0), else p in
+/// thousandths clamped to [1, 999].
+int cell_code(double p, const mission::TpmModel& model);
 
 /// The JSON of one cycle's frame (at most a few KB: UAVs, changed cells, slots).
 std::string frame_json(const EpisodeData& ep, const CycleFrame& f);

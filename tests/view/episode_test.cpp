@@ -94,16 +94,29 @@ TEST(ViewEpisode, ReadsAStoredEpisodeThroughTheViews) {
   EXPECT_EQ(ep.targets[0].found, 1);
 
   // Cycle 2's frame: the UAV at (1, 0) with mu = 0 and heading 2, 0.5 Mbit, the two changed
-  // cells in thousandths (0.01 -> 10, 0.99 -> 990), slots as channel * 4 + flags (1*4+0,
+  // cells as codes (0.01 <= eta_0 = 0.05: resolved absent, 0; 0.99 >= eta_1: present, 1000),
+  // slots as channel * 4 + flags (1*4+0,
   // 2*4+1) and channel 2 jammed in both slots.
   EXPECT_EQ(frame_json(ep, ep.cycles[1]),
             "{\"c\":2,\"cov\":0.75,\"ok\":0,\"mbit\":0.5,\"u\":[[1,0,0,2]],"
-            "\"d\":[1,0,10,1,1,990],\"s\":[4,9],\"j\":[[2],[2]]}");
+            "\"d\":[1,0,0,1,1,1000],\"s\":[4,9],\"j\":[[2],[2]]}");
   EXPECT_NE(frames_json(ep, 1, 64).find("\"c\":2"), std::string::npos);
   EXPECT_EQ(frames_json(ep, 3, 64).find("\"c\":"), std::string::npos);  // past the end: none
   EXPECT_THROW(load_episode(store, run, 1), InputError);
   EXPECT_THROW(load_episode(store, run + 1, 0), InputError);
   std::filesystem::remove(path);
+}
+
+// The codes follow the mission's resolved tests: eta_0 = 0.05 is Q = ln(19) = 2.944, and a
+// filler cell sits exactly there (within the 1e-9 tolerance), so it is resolved (code 0).
+TEST(ViewEpisode, CellCodesFollowTheResolvedTests) {
+  const mission::TpmModel m = mission::make_tpm_model({}, {});
+  EXPECT_EQ(cell_code(0.05, m), 0);
+  EXPECT_EQ(cell_code(0.0500001, m), 50);  // just above eta_0: unresolved, 0.050 -> 50
+  EXPECT_EQ(cell_code(0.5, m), 500);
+  EXPECT_EQ(cell_code(0.95, m), 1000);
+  EXPECT_EQ(cell_code(0.9994, m), 1000);
+  EXPECT_EQ(cell_code(0.9499, m), 950);
 }
 
 TEST(ViewEpisode, HeaderSaysWhatACyclesTraceLacks) {
