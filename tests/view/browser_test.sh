@@ -103,6 +103,22 @@ echo "$mode: run $run episode $episode: cycle DOM $cycle_dom / DB $cycles_db," \
 # Not blank: the 25 x 25 map alone paints every sampled pixel of its 520 x 520 canvas.
 [ "${ink:-0}" -gt 1000 ] || fail "the map canvas is blank ($ink pixels drawn)"
 
+if [ "$mode" = replay ]; then
+  # Mid-episode too: ?stop=20 plays to cycle 20, whose coverage is not the trivial 1.
+  ok=""
+  for budget in 5000 15000 40000; do
+    browse --virtual-time-budget=$budget --dump-dom "$url&stop=20" > "$tmp/dom.html" || true
+    if grep -q 'data-state="ended"' "$tmp/dom.html"; then ok=1; break; fi
+  done
+  [ -n "$ok" ] || fail "the page did not stop at cycle 20"
+  mid_db=$(sqlite3 "$db" "SELECT printf('%.6f', coverage) FROM coverage_curve WHERE run_id = $run AND episode = $episode AND cycle = 20")
+  mid_cycle=$(grep -oE '<span id="cycle">[0-9]+</span>' "$tmp/dom.html" | grep -oE '[0-9]+')
+  mid_dom=$(grep -oE 'id="coverage" data-value="[0-9.]+"' "$tmp/dom.html" | grep -oE '[0-9]+\.[0-9]+')
+  echo "replay: stopped at cycle $mid_cycle: coverage DOM $mid_dom / DB $mid_db"
+  [ "$mid_cycle" = 20 ] || fail "stopped at cycle $mid_cycle, not 20"
+  [ "$mid_dom" = "$mid_db" ] || fail "coverage at cycle 20: $mid_dom != database $mid_db"
+fi
+
 # The screenshot, the same way; a PNG of a drawn page is tens of KB.
 shot="$out/view_$mode.png"
 if [ "$mode" = live ]; then

@@ -59,7 +59,9 @@ class WsClient:
         return out
 
     def recv(self):
-        """The next text message (pings answered on the way); raises Closed on a close."""
+        """The next text message, its fragments joined (pings answered on the way); raises
+        Closed on a close."""
+        parts = []
         while True:
             b0, b1 = self._read(2)
             n = b1 & 0x7F
@@ -75,7 +77,9 @@ class WsClient:
                 code = struct.unpack("!H", payload[:2])[0] if len(payload) >= 2 else None
                 raise Closed(code)
             elif op in (0x1, 0x0):
-                return payload.decode()
+                parts.append(payload)
+                if b0 & 0x80:
+                    return b"".join(parts).decode()
 
     def recv_json(self):
         return json.loads(self.recv())
