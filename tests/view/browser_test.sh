@@ -95,9 +95,8 @@ coverage_db=$(sqlite3 "$db" "SELECT printf('%.6f', coverage) FROM coverage_curve
 cycle_dom=$(grep -oE '<span id="cycle">[0-9]+</span>' "$tmp/dom.html" | grep -oE '[0-9]+')
 coverage_dom=$(grep -oE 'id="coverage" data-value="[0-9.]+"' "$tmp/dom.html" | grep -oE '[0-9]+\.[0-9]+')
 ink=$(grep -oE 'id="ink" hidden="" data-value="[0-9]+"' "$tmp/dom.html" | grep -oE '[0-9]+"$' | tr -d '"')
-draw_ms=$(grep -oE 'id="drawms" hidden="" data-value="[0-9.]+"' "$tmp/dom.html" | grep -oE '[0-9.]+"$' | tr -d '"')
 echo "$mode: run $run episode $episode: cycle DOM $cycle_dom / DB $cycles_db," \
-  "coverage DOM $coverage_dom / DB $coverage_db, map ink $ink px, mean draw $draw_ms ms"
+  "coverage DOM $coverage_dom / DB $coverage_db, map ink $ink px"
 [ "$cycle_dom" = "$cycles_db" ] || fail "cycle counter $cycle_dom != database $cycles_db"
 [ "$coverage_dom" = "$coverage_db" ] || fail "coverage $coverage_dom != database $coverage_db"
 # Not blank: the 25 x 25 map alone paints every sampled pixel of its 520 x 520 canvas.
@@ -121,11 +120,16 @@ fi
 
 # The screenshot, the same way; a PNG of a drawn page is tens of KB.
 shot="$out/view_$mode.png"
+shot_url="$url"
+# A replay is pictured mid-episode (cycle 25), where the map still shows work left.
+[ "$mode" = replay ] && shot_url="$url&stop=25"
 if [ "$mode" = live ]; then
   # The run is over: the server replays its stored episode to a new page from the live feed.
-  url="http://127.0.0.1:$port/?autoplay=1&truth=1"
+  shot_url="http://127.0.0.1:$port/?autoplay=1&truth=1"
 fi
-browse --virtual-time-budget=15000 --screenshot="$shot" "$url" > /dev/null || true
+# In real time over the DevTools protocol: it waits for the page to reach its end.
+timeout 150 python3 "$root/tests/view/devtools.py" shot "$chromium" "$shot_url" "$shot" \
+  2>>"$tmp/chromium.log" > /dev/null || fail "no screenshot: $(tail -3 "$tmp/chromium.log")"
 [ -s "$shot" ] || fail "no screenshot"
 size=$(stat -c %s "$shot")
 [ "$size" -gt 20000 ] || fail "the screenshot is nearly empty ($size bytes)"

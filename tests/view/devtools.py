@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
-"""How long the page takes to draw one cycle, in real time, in headless Chromium driven over
-the DevTools protocol (the browser tests use virtual time, where the clock does not run).
+"""The page in headless Chromium driven over the DevTools protocol, in real time (the
+browser tests' --dump-dom runs on virtual time, where the clock does not run and a
+screenshot may come before the WebSocket's data).
 
-    page_fps.py CHROMIUM URL      (URL with ?bench=1: the page draws every cycle once, timed)
+    devtools.py bench CHROMIUM URL      URL with ?bench=1: the page draws every cycle once,
+                                        timed; prints mean, median, p99 and max ms per draw
+                                        (60 frames per second needs < 16.7 ms)
+    devtools.py shot CHROMIUM URL OUT   waits until the page shows its last cycle
+                                        (<body data-state="ended">), saves a PNG screenshot
 
-Prints the cycles drawn and the mean, 99th percentile and largest time per draw in ms; 60
-frames per second needs each draw under 16.7 ms. Traffic goes to 127.0.0.1 only.
+Traffic goes to 127.0.0.1 only.
 """
+import base64
 import json
 import os
 import re
@@ -21,7 +26,7 @@ from wsclient import WsClient  # noqa: E402
 
 
 def main():
-    chromium, url = sys.argv[1], sys.argv[2]
+    mode, chromium, url = sys.argv[1], sys.argv[2], sys.argv[3]
     with tempfile.TemporaryDirectory() as profile:
         proc = subprocess.Popen([chromium, "--headless", "--disable-gpu", "--no-sandbox",
                                  "--no-first-run", f"--user-data-dir={profile}",
@@ -53,17 +58,27 @@ def main():
                 r = call("Runtime.evaluate", expression=expr, returnByValue=True)
                 return r.get("result", {}).get("value")
 
+            call("Emulation.setDeviceMetricsOverride", width=1000, height=960,
+                 deviceScaleFactor=1, mobile=False)
             call("Page.navigate", url=url)
+            want = "document.body && document.body.dataset." + ("bench" if mode == "bench" else "state")
+            done = "done" if mode == "bench" else "ended"
             deadline = time.monotonic() + 120
-            while js("document.body && document.body.dataset.bench") != "done":
+            while js(want) != done:
                 if time.monotonic() > deadline:
-                    sys.exit("the page did not finish its bench in 120 s")
+                    sys.exit(f"the page did not reach {done!r} in 120 s")
                 time.sleep(0.2)
-            b = js("JSON.stringify(document.getElementById('bench').dataset)")
-            d = json.loads(b)
-            print(f"cycles drawn {d['frames']}: mean {d['mean']} ms, p99 {d['p99']} ms, "
-                  f"max {d['max']} ms per draw (60 fps needs < 16.7 ms); "
-                  f"load {open('/proc/loadavg').read().split()[0]}")
+            if mode == "bench":
+                d = json.loads(js("JSON.stringify(document.getElementById('bench').dataset)"))
+                print(f"cycles drawn {d['frames']}: mean {d['mean']} ms, median {d['p50']} ms, "
+                      f"p99 {d['p99']} ms, max {d['max']} ms per draw (60 fps needs < 16.7 ms); "
+                      f"load {open('/proc/loadavg').read().split()[0]}")
+            else:
+                time.sleep(0.3)  # one more animation frame painted
+                png = base64.b64decode(call("Page.captureScreenshot", format="png")["data"])
+                with open(sys.argv[4], "wb") as f:
+                    f.write(png)
+                print(f"screenshot {sys.argv[4]} ({len(png)} bytes)")
             cdp.close()
         finally:
             proc.terminate()
