@@ -76,15 +76,17 @@ else
   exit 2
 fi
 
-# The page marks <body data-state="ended"> once it shows the last cycle (live: once the run
-# is stored). Chromium dumps the DOM when its virtual-time budget runs out, so retry a few
-# times with a longer budget rather than guess one.
-ok=""
-for budget in 5000 15000 40000; do
-  browse --virtual-time-budget=$budget --dump-dom "$url" > "$tmp/dom.html" || true
-  if grep -q 'data-state="ended"' "$tmp/dom.html"; then ok=1; break; fi
-done
-[ -n "$ok" ] || fail "the page did not reach the end of the episode"
+# The page marks <body data-state="ended"> once it shows the last cycle (or ?stop=K; live:
+# once the run is stored). Chromium dumps the DOM when its virtual-time budget runs out, so
+# retry a few times with a longer budget rather than guess one. The DOM goes to dom.html.
+play_to_end() {
+  for budget in 5000 15000 40000; do
+    browse --virtual-time-budget=$budget --dump-dom "$1" > "$tmp/dom.html" || true
+    if grep -q 'data-state="ended"' "$tmp/dom.html"; then return 0; fi
+  done
+  return 1
+}
+play_to_end "$url" || fail "the page did not reach the end of the episode"
 
 if [ "$mode" = live ]; then
   run=$(grep -oE 'data-run="[0-9]+"' "$tmp/dom.html" | grep -oE '[0-9]+')
@@ -104,12 +106,7 @@ echo "$mode: run $run episode $episode: cycle DOM $cycle_dom / DB $cycles_db," \
 
 if [ "$mode" = replay ]; then
   # Mid-episode too: ?stop=20 plays to cycle 20, whose coverage is not the trivial 1.
-  ok=""
-  for budget in 5000 15000 40000; do
-    browse --virtual-time-budget=$budget --dump-dom "$url&stop=20" > "$tmp/dom.html" || true
-    if grep -q 'data-state="ended"' "$tmp/dom.html"; then ok=1; break; fi
-  done
-  [ -n "$ok" ] || fail "the page did not stop at cycle 20"
+  play_to_end "$url&stop=20" || fail "the page did not stop at cycle 20"
   mid_db=$(sqlite3 "$db" "SELECT printf('%.6f', coverage) FROM coverage_curve WHERE run_id = $run AND episode = $episode AND cycle = 20")
   mid_cycle=$(grep -oE '<span id="cycle">[0-9]+</span>' "$tmp/dom.html" | grep -oE '[0-9]+')
   mid_dom=$(grep -oE 'id="coverage" data-value="[0-9.]+"' "$tmp/dom.html" | grep -oE '[0-9]+\.[0-9]+')
