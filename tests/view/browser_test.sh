@@ -46,13 +46,6 @@ wait_port() {
   return 1
 }
 
-# Chromium, headless, software-rendered, its profile in the temp dir; traffic to 127.0.0.1 only.
-browse() {
-  timeout 120 "$chromium" --headless --disable-gpu --no-sandbox --no-first-run \
-    --user-data-dir="$tmp/profile" --disable-background-networking --disable-extensions \
-    --disable-component-update --disable-sync --window-size=1000,1000 "$@" 2>>"$tmp/chromium.log"
-}
-
 if [ "$mode" = replay ]; then
   "$cosearch" run "$root/scenarios/paper.ini" --episodes 2 --seed 11 --trace full --db "$db" \
     --quiet > /dev/null
@@ -77,14 +70,11 @@ else
 fi
 
 # The page marks <body data-state="ended"> once it shows the last cycle (or ?stop=K; live:
-# once the run is stored). Chromium dumps the DOM when its virtual-time budget runs out, so
-# retry a few times with a longer budget rather than guess one. The DOM goes to dom.html.
+# once the run is stored). Chromium runs in real time, driven over the DevTools protocol
+# (tests/view/devtools.py waits for that mark, up to 120 s); the DOM goes to dom.html.
 play_to_end() {
-  for budget in 5000 15000 40000; do
-    browse --virtual-time-budget=$budget --dump-dom "$1" > "$tmp/dom.html" || true
-    if grep -q 'data-state="ended"' "$tmp/dom.html"; then return 0; fi
-  done
-  return 1
+  timeout 150 python3 "$root/tests/view/devtools.py" dom "$chromium" "$1" > "$tmp/dom.html" \
+    2>>"$tmp/chromium.log"
 }
 play_to_end "$url" || fail "the page did not reach the end of the episode"
 

@@ -8,6 +8,7 @@ screenshot may come before the WebSocket's data).
                                         (60 frames per second needs < 16.7 ms)
     devtools.py shot CHROMIUM URL OUT   waits until the page shows its last cycle
                                         (<body data-state="ended">), saves a PNG screenshot
+    devtools.py dom CHROMIUM URL        waits the same way, prints the DOM as HTML
 
 Traffic goes to 127.0.0.1 only.
 """
@@ -30,6 +31,8 @@ def main():
     with tempfile.TemporaryDirectory() as profile:
         proc = subprocess.Popen([chromium, "--headless", "--disable-gpu", "--no-sandbox",
                                  "--no-first-run", f"--user-data-dir={profile}",
+                                 "--disable-background-networking", "--disable-component-update",
+                                 "--disable-sync", "--disable-extensions",
                                  "--remote-debugging-address=127.0.0.1",
                                  "--remote-debugging-port=0", "--window-size=1000,1000",
                                  "about:blank"], stderr=subprocess.PIPE, text=True)
@@ -73,6 +76,8 @@ def main():
                 print(f"cycles drawn {d['frames']}: mean {d['mean']} ms, median {d['p50']} ms, "
                       f"p99 {d['p99']} ms, max {d['max']} ms per draw (60 fps needs < 16.7 ms); "
                       f"load {open('/proc/loadavg').read().split()[0]}")
+            elif mode == "dom":
+                print(js("document.documentElement.outerHTML"))
             else:
                 time.sleep(0.3)  # one more animation frame painted
                 png = base64.b64decode(call("Page.captureScreenshot", format="png")["data"])
