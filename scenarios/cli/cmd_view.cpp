@@ -6,8 +6,8 @@
 #include <fmt/format.h>
 
 #include "des/error.h"
-#include "scenarios/cli.h"
-#include "scenarios/options.h"
+#include "scenarios/cli/cli.h"
+#include "scenarios/cli/options.h"
 #include "scenarios/view/view_server.h"
 
 namespace po = boost::program_options;

@@ -1,6 +1,6 @@
 # scenarios/view: `cosearch view` and `run --view`, runs in the browser over HTTP + WebSocket
-# (Boost.Beast, header-only). Reads results through analysis's views and the scenario reader;
-# never the CLI or the benchmarks.
+# (Boost.Beast, header-only). Reads results through analysis's views and the scenario reader
+# (config); never the CLI or the benchmarks.
 set(page_cpp ${CMAKE_CURRENT_BINARY_DIR}/page_html.cpp)
 set(page_src ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html)
 add_custom_command(OUTPUT ${page_cpp}
@@ -12,5 +12,5 @@ add_custom_command(OUTPUT ${page_cpp}
 
 cosearch_add_module(NAME view
   SOURCES episode.cpp live_feed.cpp view_server.cpp ${page_cpp}
-  DEPS ${COSEARCH_VIEW_DEPS}
+  DEPS config des radio mission analysis
   LIBS Threads::Threads fmt::fmt)

@@ -9,7 +9,7 @@
 #include "des/random.h"
 #include "mission/sensor.h"
 #include "radio/config.h"
-#include "scenarios/scenario.h"
+#include "scenarios/config/scenario.h"
 
 namespace cosearch::scenarios::view {
 namespace {
