@@ -1,11 +1,12 @@
 # scenarios: the top floor, the composition root. It alone knows every concrete type. Its
 # rooms are one CMake library each, and each room's DEPS list is its layering contract
 # (cmake/CheckLayering.cmake enforces the same lists on the includes; docs/ARCHITECTURE.md):
-#   config <- tasks <- world <- server <- bench <- cli, and study <- cluster <- cli
+#   config <- tasks <- world <- server <- bench <- cli, config <- view <- cli; study <- cluster <- cli
 # config: the scenario reader, key tables and validation (des, radio, mission only);
 # tasks: the spectrum and search learning tasks over the model; world: the assembly of one
 # episode, its recorder and the learned policies; server: `cosearch serve`; bench: every
-# benchmark; study: study files expanded into cells run as child processes and merged into
+# benchmark; view: `cosearch view` and `run --view`, runs in the browser (docs/VIEW.md);
+# study: study files expanded into cells run as child processes and merged into
 # one database; cluster: the cells of a sweep or study over MPI ranks; cli: main, the
 # command line and one file per command.
 # The scenario files (*.ini) and regression/ stay at the top of this folder.
@@ -14,6 +15,7 @@ add_subdirectory(tasks)
 add_subdirectory(world)
 add_subdirectory(server)
 add_subdirectory(bench)
+add_subdirectory(view)
 add_subdirectory(study)
 add_subdirectory(cluster)
 add_subdirectory(cli)
