@@ -85,6 +85,7 @@ struct Job {
 // The cross product of the --grid axes, in the order given (the last axis varies fastest).
 std::vector<Cell> grid_cells(const std::vector<std::string>& grids) {
   std::vector<GridAxis> axes;
+  axes.reserve(grids.size());
   for (const std::string& g : grids) axes.push_back(parse_axis(g));
   std::vector<Cell> cells{Cell{}};
   for (const GridAxis& a : axes) {
