@@ -97,7 +97,7 @@ struct UavCycleRow {
   std::int64_t x = 0;  ///< cell the UAV sensed from in this cycle
   std::int64_t y = 0;
   std::int64_t heading = -1;  ///< action chosen at the end of the cycle: 0..7, 8 hover; -1 NULL
-  bool mu = false;            ///< upload succeeded (SPEC Eq. 26)
+  bool mu = false;            ///< upload succeeded (paper Eq. 26)
   double data_bits = 0;       ///< R_i(t), bits delivered in the upload window
   double r_max_bits = 0;      ///< R_max,i(t), N_c x the interference-free rate x slot length
 };

@@ -28,7 +28,7 @@ CREATE TABLE IF NOT EXISTS trace_steps(
 // Vector blobs start with a tag byte:
 //   'D' delta against the previous step: [u32 n][i32 index x n][f32 value x n];
 //   'R' raw: [f32 x width] (when most entries changed, as RSSI with fading does);
-//   'O' the state equals the agents' observations concatenated (SPEC §5's spectrum state):
+//   'O' the state equals the agents' observations concatenated (MODEL §5's spectrum state):
 //       nothing else is stored.
 constexpr char kDelta = 'D', kRaw = 'R', kObsConcat = 'O';
 

@@ -10,7 +10,7 @@
 namespace cosearch::mission {
 
 /// Lower bounds on the search cycles needed to resolve every cell of an initial map from given
-/// start cells (SPEC §6), so results can be reported as a fraction of what is possible. All
+/// start cells (MODEL §6), so results can be reported as a fraction of what is possible. All
 /// assume ideal readings (every reading agrees with the truth: a target needs its detections,
 /// an empty cell its misses) and ignore the turn limit; "cycles" count sensing cycles.
 struct CompletionBounds {

@@ -8,7 +8,7 @@
 
 namespace cosearch::mission {
 
-/// A grid cell (x, y), 0 <= x < N_x, 0 <= y < N_y, identified by its centre (SPEC §3).
+/// A grid cell (x, y), 0 <= x < N_x, 0 <= y < N_y, identified by its centre (MODEL §3).
 struct Cell {
   int x = 0;
   int y = 0;
@@ -33,20 +33,20 @@ struct UavConfig {
   int start_heading = 2;               ///< 0..7 counter-clockwise from east; 2 = north
 };
 
-/// [sensor]: the downward sensor (SPEC §3, Sensor).
+/// [sensor]: the downward sensor (MODEL §3, Sensor).
 struct SensorConfig {
   double radius_m = 300.0;  ///< r_c, horizontal; every cell whose centre lies within it is seen
   double p_d = 0.9;         ///< detection probability, in (p_f, 1)
   double p_f = 0.1;         ///< false-alarm probability, in (0, p_d)
 };
 
-/// [tpm]: the target probability maps, their prior and the fusion options (SPEC §3, TPM).
+/// [tpm]: the target probability maps, their prior and the fusion options (MODEL §3, TPM).
 struct TpmConfig {
   double eta_0 = 0.05;                 ///< absence threshold: resolved when p <= eta_0
   double eta_1 = 0.95;                 ///< presence threshold: resolved when p >= eta_1
   double q_clamp = 20.0;               ///< |Q| bound of the log-odds maps
   double k_q = 1.0;                    ///< uncertainty u = exp(-k_q |Q|)
-  double sigma_0_cells = 1.0;          ///< prior spread along x, cells (SPEC Eq. 47)
+  double sigma_0_cells = 1.0;          ///< prior spread along x, cells (paper Eq. 47)
   double sigma_1_cells = 1.0;          ///< prior spread along y, cells
   int targets = 15;                    ///< stationary targets, at most one per cell
   int min_target_separation = 3;       ///< Chebyshev distance between targets, cells
@@ -54,13 +54,13 @@ struct TpmConfig {
   double prior_error_sigma = 0.0;      ///< Gaussian offset of the prior centres, cells
   bool freeze_resolved = true;         ///< resolved cells take no further updates
   bool retain_unsent_updates = false;  ///< a failed upload's increments wait for the next one
-  /// Unset: a new target layout every episode, from the episode's seed (SPEC §5). Set: every
+  /// Unset: a new target layout every episode, from the episode's seed (MODEL §5). Set: every
   /// episode searches the one layout drawn from this seed (the paper trains its search
   /// policies from "the same initial environment"); sensor readings still vary per episode.
   std::optional<std::uint64_t> layout_seed{};
 };
 
-/// [timing]: the search cycle T_S and the stage offsets inside it (SPEC §2). Each stage runs
+/// [timing]: the search cycle T_S and the stage offsets inside it (MODEL §2). Each stage runs
 /// at cycle start + its offset; they must be ordered sense < upload <= fuse < broadcast <
 /// decide < cycle_s, and the upload window (N_c slots, given by the assembly to validate)
 /// must end by the fuse.

@@ -40,7 +40,7 @@ int sense(const UavState& uav, const TargetLayout& truth, const Footprint& footp
     const std::uint8_t a = draw_reading(truth.is_target[i] != 0, sensor, rng);
     double& q = ltpm.q[i];
     if (model.freeze_resolved && is_resolved(q, model)) continue;
-    // SPEC §3 log-odds form: dQ = ln(P_f/P_d) on a = 1, ln((1-P_f)/(1-P_d)) on a = 0.
+    // MODEL §3 log-odds form: dQ = ln(P_f/P_d) on a = 1, ln((1-P_f)/(1-P_d)) on a = 0.
     const double dq = log_odds_increment(a, model);
     q = clamp_log_odds(q + dq, model);
     add_increment(pending, idx, dq);
@@ -81,7 +81,7 @@ void fuse_updates(Tpm& gtpm, std::span<PendingUpdates> pending, std::span<const 
     const auto c = static_cast<std::size_t>(cell);
     double& q = gtpm.q[c];
     if (model.freeze_resolved && is_resolved(q, model)) continue;
-    q = clamp_log_odds(q + work.sum[c], model);  // SPEC §3: GTPM(t+1) = GTPM(t) + sum mu_i dQ_i
+    q = clamp_log_odds(q + work.sum[c], model);  // MODEL §3: GTPM(t+1) = GTPM(t) + sum mu_i dQ_i
   }
   for (std::size_t i = 0; i < pending.size(); ++i) {
     if (mu[i] != 0 || !retain_unsent) clear(pending[i]);

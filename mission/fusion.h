@@ -27,7 +27,7 @@ void add_increment(PendingUpdates& u, int cell, double dq);
 /// Drops every pending increment.
 void clear(PendingUpdates& u);
 
-/// T1 for one UAV (SPEC §3): draws a reading of every in-grid cell of the footprint at
+/// T1 for one UAV (MODEL §3): draws a reading of every in-grid cell of the footprint at
 /// `uav.cell` from the ground truth (one draw per cell, in footprint order, always, so the
 /// stream does not depend on the map), adds its increment to the LTPM (clamped) and to
 /// `pending`. With freeze_resolved a cell already resolved in the LTPM takes no increment.
@@ -47,7 +47,7 @@ struct FusionWork {
 };
 FusionWork make_fusion_work(const Grid& grid);
 
-/// T3 (SPEC §3): GTPM(t+1) = clamp(GTPM(t) + sum_i mu_i dQ_i) over the cells that delivered
+/// T3 (MODEL §3): GTPM(t+1) = clamp(GTPM(t) + sum_i mu_i dQ_i) over the cells that delivered
 /// updates touch; with freeze_resolved, cells resolved in GTPM(t) stay as they are. Delivered
 /// updates (mu_i = 1) are cleared; a failed UAV's are dropped, or kept for its next upload
 /// when `retain_unsent`. On return `work.cells` / `work.old_q` list the cells fused and their
@@ -55,7 +55,7 @@ FusionWork make_fusion_work(const Grid& grid);
 void fuse_updates(Tpm& gtpm, std::span<PendingUpdates> pending, std::span<const std::uint8_t> mu,
                   const TpmModel& model, bool retain_unsent, FusionWork& work);
 
-/// T4 (SPEC §3): every LTPM becomes the GTPM, copying only `cells` (those where any map may
+/// T4 (MODEL §3): every LTPM becomes the GTPM, copying only `cells` (those where any map may
 /// differ: the cells sensed or fused this cycle).
 void broadcast(const Tpm& gtpm, std::span<Tpm> ltpms, std::span<const int> cells);
 

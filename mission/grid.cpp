@@ -12,10 +12,10 @@ Grid make_grid(const AreaConfig& area) {
 ActionMask action_mask(const UavState& uav, const Grid& grid) {
   std::uint16_t bits = 0;
   for (int d = 0; d < kHeadingCount; ++d) {
-    // SPEC §3 (a): |d - d(t-1)| <= 1 modulo 8, i.e. a turn of at most 45 degrees.
+    // MODEL §3 (a): |d - d(t-1)| <= 1 modulo 8, i.e. a turn of at most 45 degrees.
     const int diff = (d - uav.last_heading + kHeadingCount) % kHeadingCount;
     const bool turn_ok = uav.unconstrained || diff == 0 || diff == 1 || diff == kHeadingCount - 1;
-    // SPEC §3 (b): the next cell stays inside the grid.
+    // MODEL §3 (b): the next cell stays inside the grid.
     if (turn_ok && grid.contains(step(uav.cell, d))) bits |= static_cast<std::uint16_t>(1U << d);
   }
   if (bits == 0) bits = static_cast<std::uint16_t>(1U << kHover);

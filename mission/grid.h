@@ -22,7 +22,7 @@ struct Grid {
 
 /// The centre of cell `c` in metres, the area's south-west corner at the origin:
 /// ((x + 0.5) L, (y + 0.5) L). For the radio assembly's distances (the GCS stands at the
-/// area centre, SPEC §1).
+/// area centre, MODEL §1).
 inline std::array<double, 2> cell_centre_m(Cell c, double cell_m) {
   return {(c.x + 0.5) * cell_m, (c.y + 0.5) * cell_m};
 }
@@ -30,13 +30,13 @@ inline std::array<double, 2> cell_centre_m(Cell c, double cell_m) {
 /// The grid of an area: N_x = round(width_m / cell_m), N_y = round(height_m / cell_m).
 Grid make_grid(const AreaConfig& area);
 
-/// An action index: 0..7 are the headings counter-clockwise from east, 8 is hover (SPEC §3).
+/// An action index: 0..7 are the headings counter-clockwise from east, 8 is hover (MODEL §3).
 using Action = std::uint8_t;
 inline constexpr int kHeadingCount = 8;
 inline constexpr int kActionCount = 9;
 inline constexpr Action kHover = 8;
 
-/// Unit steps Z[d] of the eight headings (SPEC §3): E, NE, N, NW, W, SW, S, SE.
+/// Unit steps Z[d] of the eight headings (MODEL §3): E, NE, N, NW, W, SW, S, SE.
 inline constexpr std::array<Cell, kHeadingCount> kHeadingSteps = {
     {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}}};
 
@@ -63,7 +63,7 @@ struct ActionMask {
   friend bool operator==(const ActionMask&, const ActionMask&) = default;
 };
 
-/// The action mask of SPEC §3 (paper Eq. 46): heading d is allowed when it is within 45
+/// The action mask of MODEL §3 (paper Eq. 44): heading d is allowed when it is within 45
 /// degrees of the last heading (d in {d'-1, d', d'+1} mod 8, waived while `unconstrained`) and
 /// the next cell stays inside the grid. Hover is allowed only when no heading is.
 ActionMask action_mask(const UavState& uav, const Grid& grid);

@@ -12,7 +12,7 @@
 
 namespace cosearch::mission {
 
-/// What a search policy may look at when it decides (SPEC §5, search observation and state):
+/// What a search policy may look at when it decides (MODEL §5, search observation and state):
 /// every UAV's LTPM, the GTPM, positions, last headings and action masks. All references stay
 /// valid for the duration of one SearchPolicy call.
 struct SearchView {
@@ -28,7 +28,7 @@ struct SearchView {
   std::span<const int> unresolved;      ///< the GTPM's unresolved cells, ascending index
 };
 
-/// Chooses every UAV's next action once per search cycle, after the broadcast (SPEC §2, T4).
+/// Chooses every UAV's next action once per search cycle, after the broadcast (MODEL §2, T4).
 /// Implementations must pick only actions their mask allows; the mission rejects others.
 /// Classical policies live here; a learned policy, or an RL task adapter that sets actions
 /// from outside, implements the same interface in scenarios.
@@ -53,7 +53,7 @@ class ExternalSearchPolicy final : public SearchPolicy {
   bool fresh_ = false;
 };
 
-/// The classical policies by name: "lawnmower", "spiral" or "greedy" (SPEC §5 references).
+/// The classical policies by name: "lawnmower", "spiral" or "greedy" (MODEL §5 references).
 /// Throws InputError (key "search.policy") for any other name.
 std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name);
 

@@ -24,7 +24,7 @@ struct CycleResult {
   des::Time time;                  ///< the broadcast instant
   double coverage = 0.0;           ///< eta_c of the GTPM after fusion (paper Eq. 19)
   double total_uncertainty = 0.0;  ///< sum of u over the GTPM after fusion
-  double uncertainty_drop = 0.0;   ///< shared reward r(t) = sum u(t) - sum u(t+1) (SPEC §5)
+  double uncertainty_drop = 0.0;   ///< shared reward r(t) = sum u(t) - sum u(t+1) (MODEL §5)
   int resolved_cells = 0;
   int newly_resolved = 0;            ///< cells of the GTPM resolved by this fusion
   int cells_changed = 0;             ///< GTPM cells whose Q changed in this fusion
@@ -57,7 +57,7 @@ class CycleObserver {
   virtual void on_cycle(const CycleResult& result, const SearchView& view) = 0;
 };
 
-/// The search half of the co-simulation as handlers on a des kernel (SPEC §2, §3). Each cycle
+/// The search half of the co-simulation as handlers on a des kernel (MODEL §2, §3). Each cycle
 /// t starting at t0 = episode start + t T_S runs, at t0 + the timing offsets:
 ///   T1 sense: every UAV reads its footprint and updates its LTPM;
 ///   T2 upload: UploadLink::begin_upload (the assembly's radio slots run here);

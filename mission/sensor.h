@@ -10,7 +10,7 @@
 
 namespace cosearch::mission {
 
-/// The cells a UAV observes, as offsets from its own cell (SPEC §3, Sensor): every offset
+/// The cells a UAV observes, as offsets from its own cell (MODEL §3, Sensor): every offset
 /// (dx, dy) with L sqrt(dx^2 + dy^2) <= r_c. 3 x 3 at r_c = 300 m, L = 200 m.
 struct Footprint {
   std::vector<Cell> offsets;  ///< row-major from (-reach, -reach)

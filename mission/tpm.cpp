@@ -7,7 +7,7 @@ namespace cosearch::mission {
 
 TpmModel make_tpm_model(const SensorConfig& sensor, const TpmConfig& tpm) {
   TpmModel m;
-  // SPEC §3, log-odds form: Q' = Q + ln(P_f/P_d) on a = 1, Q + ln((1-P_f)/(1-P_d)) on a = 0.
+  // MODEL §3, log-odds form: Q' = Q + ln(P_f/P_d) on a = 1, Q + ln((1-P_f)/(1-P_d)) on a = 0.
   m.hit_step = std::log(sensor.p_f / sensor.p_d);
   m.miss_step = std::log((1.0 - sensor.p_f) / (1.0 - sensor.p_d));
   m.q_present = log_odds_from_probability(tpm.eta_1);
@@ -69,7 +69,7 @@ TargetLayout draw_layout(const Grid& grid, const TpmConfig& tpm, des::Rng& rng) 
     placed.clear();
     bool jammed = false;
     while (static_cast<int>(placed.size()) < tpm.targets && !jammed) {
-      // Rejection sampling as SPEC §3 words it; after many misses, check for a jam.
+      // Rejection sampling as MODEL §3 words it; after many misses, check for a jam.
       bool ok = false;
       for (int attempt = 0; attempt < 4096 && !ok; ++attempt) {
         const auto k = static_cast<int>(rng.uniform_int(candidates));
@@ -125,7 +125,7 @@ Tpm initial_tpm(const Grid& grid, std::span<const std::array<double, 2>> centres
   }
   for (std::size_t y = 0; y < ny; ++y) {
     for (std::size_t x = 0; x < nx; ++x) {
-      // SPEC Eq. 47: p0 = 1 - prod_m (1 - exp(-(dx^2/(2 s0^2) + dy^2/(2 s1^2))) / (2 pi s0 s1)).
+      // paper Eq. 47: p0 = 1 - prod_m (1 - exp(-(dx^2/(2 s0^2) + dy^2/(2 s1^2))) / (2 pi s0 s1)).
       double none = 1.0;
       for (std::size_t m = 0; m < centres.size(); ++m)
         none *= 1.0 - gx[m * nx + x] * gy[m * ny + y];
@@ -152,7 +152,7 @@ TargetTally tally_targets(const Tpm& tpm, const TargetLayout& layout, const TpmM
 
 int count_pinwheels(const TargetLayout& layout) {
   static constexpr std::array<std::array<Cell, 4>, 2> kWheels = {{
-      {{{2, 1}, {-1, 2}, {-2, -1}, {1, -2}}},  // SPEC §3
+      {{{2, 1}, {-1, 2}, {-2, -1}, {1, -2}}},  // MODEL §3
       {{{1, 2}, {-2, 1}, {-1, -2}, {2, -1}}},  // its mirror image
   }};
   const Grid& g = layout.grid;

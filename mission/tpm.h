@@ -12,7 +12,7 @@
 
 namespace cosearch::mission {
 
-/// The log-odds constants that follow from the config (SPEC §3, log-odds form).
+/// The log-odds constants that follow from the config (MODEL §3, log-odds form).
 struct TpmModel {
   double hit_step = 0.0;   ///< ln(P_f / P_d): added on a = 1 (-2.197 at the defaults)
   double miss_step = 0.0;  ///< ln((1 - P_f) / (1 - P_d)): added on a = 0 (+2.197)
@@ -33,7 +33,7 @@ inline double log_odds_from_probability(double p) { return std::log1p(-p) - std:
 /// p = 1 / (1 + e^Q).
 inline double probability_from_log_odds(double q) { return 1.0 / (1.0 + std::exp(q)); }
 
-/// Bayes' update of one reading in probability form (SPEC §3, TPM), for reference and tests:
+/// Bayes' update of one reading in probability form (MODEL §3, TPM), for reference and tests:
 /// a = 1: p' = P_d p / (P_d p + P_f (1-p)); a = 0: p' = (1-P_d) p / ((1-P_d) p + (1-P_f)(1-p)).
 double bayes_update_probability(double p, std::uint8_t reading, double p_d, double p_f);
 
@@ -45,7 +45,7 @@ inline double log_odds_increment(std::uint8_t reading, const TpmModel& m) {
 inline double clamp_log_odds(double q, const TpmModel& m) {
   return q < -m.q_clamp ? -m.q_clamp : (q > m.q_clamp ? m.q_clamp : q);
 }
-/// Q' = clamp(Q + increment(a)) (SPEC §3, log-odds form). Ignores freezing.
+/// Q' = clamp(Q + increment(a)) (MODEL §3, log-odds form). Ignores freezing.
 inline double log_odds_update(double q, std::uint8_t reading, const TpmModel& m) {
   return clamp_log_odds(q + log_odds_increment(reading, m), m);
 }
@@ -62,7 +62,7 @@ inline bool resolved_absent(double q, const TpmModel& m) {
 inline bool is_resolved(double q, const TpmModel& m) {
   return resolved_present(q, m) || resolved_absent(q, m);
 }
-/// u = exp(-k_q |Q|): 1 at p = 0.5 (SPEC §3, uncertainty).
+/// u = exp(-k_q |Q|): 1 at p = 0.5 (MODEL §3, uncertainty).
 inline double uncertainty(double q, const TpmModel& m) { return std::exp(-m.k_q * std::fabs(q)); }
 
 /// A target probability map in log-odds, one Q per cell (index y * N_x + x).
@@ -90,16 +90,16 @@ TargetLayout make_layout(const Grid& grid, std::span<const Cell> targets);
 
 /// Draws `tpm.targets` targets uniformly among the allowed cells (interior cells unless
 /// `targets_on_border`), each redrawn until its Chebyshev distance to every target already
-/// placed is at least `min_target_separation` (SPEC §3, initial TPM). When the draws jam (no
+/// placed is at least `min_target_separation` (MODEL §3, initial TPM). When the draws jam (no
 /// admissible cell left) the layout restarts; throws std::runtime_error after 1000 restarts.
 TargetLayout draw_layout(const Grid& grid, const TpmConfig& tpm, des::Rng& rng);
 
 /// The prior centres c_m: the true target cells, offset per axis by N(0, prior_error_sigma)
-/// when that is positive (SPEC §3).
+/// when that is positive (MODEL §3).
 std::vector<std::array<double, 2>> prior_centres(const TargetLayout& layout, const TpmConfig& tpm,
                                                  des::Rng& rng);
 
-/// The initial map of SPEC Eq. 47: p0 = 1 - prod_m (1 - exp(-(dx^2/2s0^2 + dy^2/2s1^2)) /
+/// The initial map of paper Eq. 47: p0 = 1 - prod_m (1 - exp(-(dx^2/2s0^2 + dy^2/2s1^2)) /
 /// (2 pi s0 s1)), every cell below eta_0 set to eta_0; returned in log-odds.
 Tpm initial_tpm(const Grid& grid, std::span<const std::array<double, 2>> centres,
                 const TpmConfig& tpm);
@@ -113,7 +113,7 @@ struct TargetTally {
 };
 TargetTally tally_targets(const Tpm& tpm, const TargetLayout& layout, const TpmModel& m);
 
-/// The pinwheel of SPEC §3: four targets at offsets (2,1), (-1,2), (-2,-1), (1,-2) of one cell
+/// The pinwheel of MODEL §3: four targets at offsets (2,1), (-1,2), (-2,-1), (1,-2) of one cell
 /// lift that cell just above eta_0. Returns the number of such pinwheel centres in `layout`.
 int count_pinwheels(const TargetLayout& layout);
 

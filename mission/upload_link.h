@@ -9,7 +9,7 @@
 
 namespace cosearch::mission {
 
-/// The upload window T2 as the mission sees it (SPEC §2, §3 upload success): the mission
+/// The upload window T2 as the mission sees it (MODEL §2, §3 upload success): the mission
 /// calls begin_upload at the start of T2 and reads mu() at T3. The assembly implements it with
 /// the radio's N_c spectrum slots on the same kernel: begin_upload schedules its own slot
 /// events from `start` on, and mu() must be final by the fuse offset. mission never sees radio.
@@ -20,7 +20,7 @@ class UploadLink {
   /// positions). The span is valid until the mission's next decision.
   virtual void begin_upload(std::uint64_t cycle, std::span<const UavState> uavs,
                             des::Time start) = 0;
-  /// mu_i of the last window, one per UAV: 1 when UAV i's upload succeeded (SPEC Eq. 26).
+  /// mu_i of the last window, one per UAV: 1 when UAV i's upload succeeded (paper Eq. 26).
   virtual std::span<const std::uint8_t> mu() const = 0;
 };
 

@@ -26,25 +26,25 @@ AirToGroundParams environment_params(Environment env, const AirToGroundParams& p
 }
 
 double elevation_deg(double horizontal_m, double altitude_m) {
-  // SPEC §4: theta = (180/pi) asin(H/d), d = sqrt(r^2 + H^2).
+  // MODEL §4: theta = (180/pi) asin(H/d), d = sqrt(r^2 + H^2).
   const double d = std::hypot(horizontal_m, altitude_m);
   return (180.0 / std::numbers::pi) * std::asin(altitude_m / d);
 }
 
 double los_probability(double elevation_deg, const AirToGroundParams& p) {
-  // SPEC §4 (paper Eq. 6): P_LoS = 1 / (1 + a exp(-b (theta - a))).
+  // MODEL §4 (the S-curve the paper uses unnumbered before Eq. 6): P_LoS = 1 / (1 + a exp(-b (theta - a))).
   return 1.0 / (1.0 + p.a * std::exp(-p.b * (elevation_deg - p.a)));
 }
 
 double fspl_db(double distance_m, double carrier_hz) {
-  // SPEC §4 (paper Eq. 7): 20 lg d + 20 lg f_c + 20 lg(4 pi / c).
+  // MODEL §4 (paper Eq. 7): 20 lg d + 20 lg f_c + 20 lg(4 pi / c).
   return 20.0 * std::log10(distance_m) + 20.0 * std::log10(carrier_hz) +
          20.0 * std::log10(4.0 * std::numbers::pi / kSpeedOfLightMps);
 }
 
 double air_to_ground_loss_db(double horizontal_m, double altitude_m, double carrier_hz,
                              const AirToGroundParams& p, LossAverage avg) {
-  // SPEC §4 (paper Eq. 8-9): L_LoS = FSPL + eta_LoS, L_NLoS = FSPL + eta_NLoS, averaged with
+  // MODEL §4 (paper Eq. 7-8, averaged as Eq. 6): L_LoS = FSPL + eta_LoS, L_NLoS = FSPL + eta_NLoS, averaged with
   // P_LoS either in dB (the paper) or over linear gains.
   const double d = std::hypot(horizontal_m, altitude_m);
   const double p_los = los_probability(elevation_deg(horizontal_m, altitude_m), p);

@@ -5,13 +5,13 @@
 #include <optional>
 #include <string_view>
 
-/// The radio channel formulas of SPEC §4 as pure free functions: elevation, LoS probability,
+/// The radio channel formulas of MODEL §4 as pure free functions: elevation, LoS probability,
 /// free-space loss, the Al-Hourani mean air-to-ground loss, the jammer-to-GCS ground link,
 /// the air-to-air link and the Shannon rate. Distances in metres, angles in degrees, losses
 /// in dB, gains linear, rates in bit/s.
 namespace cosearch::radio {
 
-/// Speed of light used by the free-space loss (SPEC §4: c = 3e8 m/s).
+/// Speed of light used by the free-space loss (MODEL §4: c = 3e8 m/s).
 inline constexpr double kSpeedOfLightMps = 3e8;
 
 /// How the mean air-to-ground loss averages the LoS and NLoS cases (scenario key
@@ -28,8 +28,8 @@ enum class Environment { kPaper, kSuburban, kUrban, kDenseUrban, kHighRise };
 /// The constants of the air-to-ground model (paper Eq. 6-9): P_LoS = 1/(1 + a exp(-b(theta-a))),
 /// L_LoS = FSPL + los_excess_db, L_NLoS = FSPL + nlos_excess_db.
 struct AirToGroundParams {
-  double a = 11.9;               ///< S-curve offset (SPEC b_2)
-  double b = 0.13;               ///< S-curve slope (SPEC b_1)
+  double a = 11.9;               ///< S-curve offset (MODEL §4: a = b_2)
+  double b = 0.13;               ///< S-curve slope (MODEL §4: b = b_1)
   double los_excess_db = 0.0;    ///< eta_LoS (the paper: 0)
   double nlos_excess_db = 20.0;  ///< eta_NLoS = psi_NLoS (the paper: 20 dB)
 };
@@ -42,16 +42,16 @@ AirToGroundParams environment_params(Environment env, const AirToGroundParams& p
 /// Elevation angle seen from the ground point, in degrees: (180/pi) asin(H/d), d = sqrt(r^2+H^2).
 /// r = horizontal distance (m, >= 0), H = height difference (m, > 0).
 double elevation_deg(double horizontal_m, double altitude_m);
-/// LoS probability for an elevation in degrees (SPEC §4: 1/(1 + a exp(-b (theta - a)))).
+/// LoS probability for an elevation in degrees (MODEL §4: 1/(1 + a exp(-b (theta - a)))).
 double los_probability(double elevation_deg, const AirToGroundParams& p);
 /// Free-space path loss in dB: 20 lg d + 20 lg f_c + 20 lg(4 pi / c) (= 20 lg d + 38.46 dB at
 /// 2 GHz). d in metres (> 0), f_c in Hz.
 double fspl_db(double distance_m, double carrier_hz);
 /// Mean air-to-ground loss g in dB between a ground node and an aircraft at `altitude_m`,
-/// `horizontal_m` apart (SPEC §4, paper Eq. 6-9), averaged per `avg`.
+/// `horizontal_m` apart (MODEL §4, paper Eq. 6-9), averaged per `avg`.
 double air_to_ground_loss_db(double horizontal_m, double altitude_m, double carrier_hz,
                              const AirToGroundParams& p, LossAverage avg = LossAverage::kDb);
-/// Large-scale loss of the jammer -> GCS ground link in dB: FSPL(d_JG) (SPEC §4, paper Eq. 10).
+/// Large-scale loss of the jammer -> GCS ground link in dB: FSPL(d_JG) (MODEL §4, paper Eq. 10).
 /// The Exp(1) small-scale fading multiplies the linear gain separately (see SlotEngine).
 double ground_link_loss_db(double distance_m, double carrier_hz);
 /// Air-to-air loss between two UAVs in dB: free space over the 3-D distance (rssi_model = uav).

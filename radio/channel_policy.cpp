@@ -268,7 +268,7 @@ GeniePolicy::GeniePolicy(int uav_count, int channel_count)
 double GeniePolicy::channel_sum_rate(const SlotContext& ctx, std::span<const int> channels,
                                      int channel, int extra_uav) const {
   // True sum rate of the UAVs on `channel` (plus `extra_uav` if >= 0), jammed share rated 0:
-  // sum_k (1 - share) B log2(1 + S_k / (sum_{n != k} S_n + B sigma^2)) (SPEC §4, Eq. 11, 16).
+  // sum_k (1 - share) B log2(1 + S_k / (sum_{n != k} S_n + B sigma^2)) (MODEL §4, Eq. 11, 16).
   const GenieView& g = *ctx.genie;
   const double free_share = std::max(0.0, 1.0 - g.jammed_share[static_cast<std::size_t>(channel)]);
   if (free_share <= 0.0) return 0.0;

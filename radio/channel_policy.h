@@ -36,7 +36,7 @@ struct SlotContext {
   /// Per UAV: its channel in the previous slot (kNoChannel after an idle slot or at start).
   std::span<const int> previous_channels;
   /// uav_count x channel_count, row-major: row i is the RSSI (dBm) UAV i observed in the
-  /// previous slot (SPEC §4, paper Eq. 38). All noise_dbm before any slot ran.
+  /// previous slot (MODEL §4, paper Eq. 38). All noise_dbm before any slot ran.
   std::span<const double> rssi_dbm;
   double noise_dbm = -100.0;         ///< the noise floor of the RSSI
   const GenieView* genie = nullptr;  ///< non-null only for policies with wants_genie()
@@ -100,9 +100,9 @@ class RoundRobinPolicy final : public ChannelPolicy {
   std::string_view name() const override { return "round-robin"; }
 };
 
-/// Sense and avoid (SPEC §5 baseline): every slot each UAV draws uniformly among the channels
+/// Sense and avoid (MODEL §5 baseline): every slot each UAV draws uniformly among the channels
 /// its own RSSI showed clear (<= noise + threshold) in the last slot; with `sticky` it keeps
-/// its channel while that stays clear. SPEC §4's reference fraction 0.70 is the non-sticky one.
+/// its channel while that stays clear. MODEL §4's reference fraction 0.70 is the non-sticky one.
 class SenseAvoidPolicy final : public ChannelPolicy {
  public:
   SenseAvoidPolicy(des::Rng rng, int channel_count, double threshold_db, bool sticky);
@@ -155,7 +155,7 @@ class SweepPredictPolicy final : public ChannelPolicy {
   std::vector<int> shift_seen_;  // per shift + M: last slot index (slots_seen_) it was best
 };
 
-/// The oracle (SPEC §4, "Genie reference"): from the true jammer state of the slot, the exact
+/// The oracle (MODEL §4, "Genie reference"): from the true jammer state of the slot, the exact
 /// max-weight assignment of UAVs to distinct channels, weight = interference-free rate x the
 /// unjammed share of the slot (Hungarian algorithm, general N and M). Ties prefer the previous
 /// channel (a 1e-9 relative bonus). When fewer unjammed channels than UAVs remain, a UAV left

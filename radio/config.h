@@ -10,7 +10,7 @@
 #include "des/time.h"
 #include "radio/channel_model.h"
 
-/// Configuration of the radio layer: one aggregate with SPEC §1 / §4 defaults as member
+/// Configuration of the radio layer: one aggregate with MODEL §1 / §4 defaults as member
 /// initialisers. Field names are the scenario keys: section [radio] -> "radio.<field>",
 /// section [jammer] -> "jammer.<field>".
 namespace cosearch::radio {
@@ -22,7 +22,7 @@ struct Point {
   friend bool operator==(const Point&, const Point&) = default;
 };
 
-/// Which RSSI a UAV observes (SPEC §4, paper Eq. 38; key `radio.rssi_model`).
+/// Which RSSI a UAV observes (MODEL §4, paper Eq. 38; key `radio.rssi_model`).
 enum class RssiModel {
   kGcs,  ///< the power at the GCS, as printed in the paper (default)
   kUav,  ///< what the UAV itself hears: jammers air-to-ground, other UAVs air-to-air
@@ -46,7 +46,7 @@ enum class JammerPhase {
   kExplicit,  ///< `start_channels` lists them
 };
 
-/// The jammers (SPEC §1: 3 ground jammers sweeping upward, one slot per channel).
+/// The jammers (MODEL §1: 3 ground jammers sweeping upward, one slot per channel).
 struct JammerConfig {
   int count = 3;
   JammerPattern pattern = JammerPattern::kSweep;
@@ -64,7 +64,7 @@ struct JammerConfig {
   std::vector<Point> positions_m;
   double min_gcs_distance_m = 500.0;
   int reactive_window_slots = 10;  ///< k of the reactive pattern
-  /// Exp(1) small-scale fading on the jammer -> GCS link (SPEC §4); false fixes f = 1.
+  /// Exp(1) small-scale fading on the jammer -> GCS link (MODEL §4); false fixes f = 1.
   bool fading = true;
   /// Between slot runs (upload windows) the jammers' clocks stop and the next run's first slot
   /// brings them to their state in one step (JammerBank::resume): the same channels as hop by
@@ -73,7 +73,7 @@ struct JammerConfig {
   bool fast_forward = true;
 };
 
-/// Radio parameters (SPEC §1 and §4). The UAVs' positions and altitude are not configuration:
+/// Radio parameters (MODEL §1 and §4). The UAVs' positions and altitude are not configuration:
 /// they come in at run time (SlotEngine::set_uav_positions).
 struct RadioConfig {
   int channels = 16;                              ///< M
@@ -81,8 +81,8 @@ struct RadioConfig {
   double bandwidth_hz = 1e6;                      ///< B, per channel
   double tx_power_dbm = 23.0;                     ///< P_u
   double noise_psd_dbm_per_mhz = -100.0;          ///< sigma^2
-  double b1 = 0.13;                               ///< LoS S-curve slope b (SPEC: b = b_1)
-  double b2 = 11.9;                               ///< LoS S-curve offset a (SPEC: a = b_2)
+  double b1 = 0.13;                               ///< LoS S-curve slope b (MODEL §4: b = b_1)
+  double b2 = 11.9;                               ///< LoS S-curve offset a (MODEL §4: a = b_2)
   double los_excess_db = 0.0;                     ///< eta_LoS (paper: 0)
   double nlos_excess_db = 20.0;                   ///< psi_NLoS
   Environment environment = Environment::kPaper;  ///< non-paper presets override b1..nlos

@@ -12,7 +12,7 @@
 #include "des/time.h"
 #include "radio/config.h"
 
-/// The jammers as event sources on their own clocks (SPEC §1, §2, §4): the paper's sweep, random
+/// The jammers as event sources on their own clocks (MODEL §1, §2, §4): the paper's sweep, random
 /// hopping and a reactive pattern.
 namespace cosearch::radio {
 
@@ -23,7 +23,7 @@ inline constexpr des::Priority kJammerHopPriority = 4;
 inline constexpr des::Priority kSlotStartPriority = 6;
 
 /// Channel of a sweeping jammer after `hops` hops from `start`, moving `step` (+1 up, -1 down)
-/// channels per hop and wrapping at `channels` (SPEC §1).
+/// channels per hop and wrapping at `channels` (MODEL §1).
 int sweep_channel(int start, int step, std::int64_t hops, int channels);
 /// A random hop: uniform over the other channels-1 channels (the current one when channels = 1).
 int random_hop_channel(int current, int channels, des::Rng& rng);

@@ -72,7 +72,7 @@ SlotEngine::SlotEngine(des::Kernel& kernel, const RadioConfig& cfg, std::size_t 
   alone_rssi_dbm_.assign(n_, 0.0);
   jam_gcs_w_.assign(j, 0.0);
   for (std::size_t k = 0; k < j; ++k) {
-    // SPEC §4, jammer -> GCS: P_J 10^(-FSPL(d_JG)/10), times the per-slot fading.
+    // MODEL §4, jammer -> GCS: P_J 10^(-FSPL(d_JG)/10), times the per-slot fading.
     const double d = std::max(kMinDistanceM, dist(jammer_pos_[k], gcs_));
     jam_gcs_w_[k] = jammer_w_ * loss_db_to_gain(ground_link_loss_db(d, cfg_.carrier_hz));
   }
@@ -116,7 +116,7 @@ void SlotEngine::set_uav_positions(std::span<const UavPosition> positions) {
   for (std::size_t i = 0; i < n_; ++i) {
     const UavPosition& p = uav_pos_[i];
     COSEARCH_ASSERT(p.altitude_m > 0.0, "UAV altitude must be > 0");
-    // SPEC §4: G_i = 10^(-g_i/10), g_i the mean air-to-ground loss to the GCS.
+    // MODEL §4: G_i = 10^(-g_i/10), g_i the mean air-to-ground loss to the GCS.
     const double r = dist(Point{p.x_m, p.y_m}, gcs_);
     const double g_db =
         air_to_ground_loss_db(r, p.altitude_m, cfg_.carrier_hz, a2g_, cfg_.loss_average);
@@ -270,7 +270,7 @@ void SlotEngine::on_slot_start(const SlotStart& e) {
   std::fill(rate_acc_.begin(), rate_acc_.end(), 0.0);
   std::fill(jammed_.begin(), jammed_.end(), 0);
   if (window_open_ && !listening_ && window_slots_left_ == cfg_.upload_slots) {
-    // SPEC §3: R_max,i(t) = N_c x interference-free rate x slot length, at the window's start.
+    // MODEL §3: R_max,i(t) = N_c x interference-free rate x slot length, at the window's start.
     for (std::size_t i = 0; i < n_; ++i) {
       window_uavs_[i] = UavWindowResult{
           .data_bits = 0.0,
@@ -282,7 +282,7 @@ void SlotEngine::on_slot_start(const SlotStart& e) {
 }
 
 double SlotEngine::fading(std::size_t j, int channel) {
-  // SPEC §4: small-scale power fading f ~ Exp(1), one draw per jammer, channel and slot.
+  // MODEL §4: small-scale power fading f ~ Exp(1), one draw per jammer, channel and slot.
   if (!cfg_.jammer.fading) return 1.0;
   const std::size_t idx = j * mu_ + static_cast<std::size_t>(channel);
   if (fade_stamp_[idx] != slot_counter_ + 1) {
@@ -310,7 +310,7 @@ void SlotEngine::close_sub_interval(des::Time t) {
       touched_.push_back(c);
     }
   }
-  // SPEC §4, Eq. 11: gamma_i = P_u G_i / (sum_{n != i on m} P_u G_n + sum_j P_J H_j,m + B sigma^2).
+  // MODEL §4, Eq. 11: gamma_i = P_u G_i / (sum_{n != i on m} P_u G_n + sum_j P_J H_j,m + B sigma^2).
   for (std::size_t i = 0; i < n_; ++i) {
     const int c = channels_[i];
     if (c < 0) {
@@ -351,7 +351,7 @@ void SlotEngine::close_sub_interval(des::Time t) {
 }
 
 void SlotEngine::compute_rssi() {
-  // SPEC §4, Eq. 38: RSSI_i,m = 10 lg(sum_{n != i on m} P_u G_n + sum_{j on m} P_J H_j,m + B
+  // MODEL §4, Eq. 38: RSSI_i,m = 10 lg(sum_{n != i on m} P_u G_n + sum_{j on m} P_J H_j,m + B
   // sigma^2) + 30. Untouched channels hold only noise; each touched one needs one log per distinct
   // value.
   std::fill(rssi_dbm_.begin(), rssi_dbm_.end(), noise_dbm_);

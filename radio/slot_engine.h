@@ -12,7 +12,7 @@
 #include "radio/config.h"
 #include "radio/jammer.h"
 
-/// The spectrum slot as event handlers on the des kernel (SPEC §2 stage T2, §4).
+/// The spectrum slot as event handlers on the des kernel (MODEL §2 stage T2, §4).
 namespace cosearch::radio {
 
 /// A UAV's position: horizontal coordinates in the area (m) and altitude above ground (m).
@@ -53,7 +53,7 @@ struct SlotResult {
   /// sub_intervals.size() x N, row-major: SINR (dB) of each UAV in each sub-interval.
   std::span<const double> sub_sinr_db;
   /// N x M, row-major: the RSSI (dBm) UAV i observes for this slot, i.e. its observation for
-  /// the next slot (SPEC §4, paper Eq. 38, per RadioConfig::rssi_model), time-averaged in watts
+  /// the next slot (MODEL §4, paper Eq. 38, per RadioConfig::rssi_model), time-averaged in watts
   /// over the sub-intervals.
   std::span<const double> rssi_dbm;
   std::span<const int> jammer_channels;  ///< at the slot's end
@@ -62,7 +62,7 @@ struct SlotResult {
   bool listen_only = false;
 };
 
-/// One UAV's upload window (SPEC §3, "Upload success", paper Eq. 26).
+/// One UAV's upload window (MODEL §3, "Upload success", paper Eq. 26).
 struct UavWindowResult {
   double data_bits = 0.0;   ///< R_i(t): sum over the N_c slots of rate x slot length
   double r_max_bits = 0.0;  ///< R_max,i(t): N_c x interference-free rate x slot length
@@ -148,7 +148,7 @@ class SlotEngine {
   /// Runs one slot starting now and returns it (the RL step: set the policy's actions first).
   const SlotResult& step_slot();
   /// Runs one slot starting now in which no UAV transmits: its RSSI becomes the next
-  /// observation (SPEC §5: the first observation of an episode).
+  /// observation (MODEL §5: the first observation of an episode).
   const SlotResult& step_idle_slot();
 
   // --- state ---------------------------------------------------------------------------------

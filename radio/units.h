@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-/// Named unit conversions (SPEC §4, "Units"). Powers are dBm at interfaces and watts inside,
+/// Named unit conversions (MODEL §4, "Units"). Powers are dBm at interfaces and watts inside,
 /// losses are dB, gains are linear. Nothing converts implicitly: every change of unit is one of
 /// these calls.
 namespace cosearch::radio {

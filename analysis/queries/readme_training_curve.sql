@@ -1,4 +1,4 @@
--- README table: the latest training run's curve in blocks of 10 episodes: mean return per
+-- docs/STUDIES.md table: the latest training run's curve in blocks of 10 episodes: mean return per
 -- step, fraction of the genie's sum rate (spectrum) or cycles and coverage (search).
 -- sqlite3 -header -column DB < analysis/queries/readme_training_curve.sql
 WITH latest AS (SELECT max(run_id) AS run_id FROM training_curve)

@@ -22,7 +22,7 @@ struct NetShape {
   bool operator==(const NetShape&) const = default;
 };
 
-/// PPO-clip settings; defaults follow SPEC and the official MAPPO implementation
+/// PPO-clip settings; defaults follow MODEL §1 and the official MAPPO implementation
 /// (Yu et al. 2022): Adam lr 5e-4, eps 1e-5, 15 epochs, 1 minibatch, clip 0.2, entropy 0.01,
 /// gradient clip 10, Huber value loss (delta 10) clipped, value normalisation on.
 struct PpoConfig {

@@ -66,7 +66,7 @@ struct Shape {
 std::vector<Shape> shapes(bool quick) {
   using learning::MapShape;
   std::vector<Shape> out;
-  // Spectrum (SPEC §5): obs = 16 channels' RSSI, state = 3 x 16, 16 actions; 64-64 MLPs.
+  // Spectrum (MODEL §5): obs = 16 channels' RSSI, state = 3 x 16, 16 actions; 64-64 MLPs.
   Shape spectrum{.name = "spectrum",
                  .task = {.num_agents = 3, .obs_dim = 16, .state_dim = 48, .num_actions = 16,
                           .max_steps = 1000},

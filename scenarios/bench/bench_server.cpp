@@ -1,4 +1,4 @@
-// `cosearch bench server`: steps per second of the spectrum and search tasks (SPEC defaults)
+// `cosearch bench server`: steps per second of the spectrum and search tasks (model defaults)
 // in-process (the Task in a C++ loop, reading observations, masks and state every step as the
 // server does), through the Session dispatcher (decode + step + encode, no sockets), and from
 // a blocking C++ client over loopback TCP; the last two with JSON steps (protocol version 1)

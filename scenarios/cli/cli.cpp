@@ -36,7 +36,7 @@ const std::vector<Command>& commands() {
 
 int cmd_keys(const std::vector<std::string>& args) {
   if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-    fmt::print("cosearch keys: every scenario key, its kind, its SPEC default and what it means\n");
+    fmt::print("cosearch keys: every scenario key, its kind, its model default and what it means\n");
     return 0;
   }
   if (!args.empty()) throw InputError("", args[0], "", "cosearch keys takes no arguments");

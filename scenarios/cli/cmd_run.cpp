@@ -90,12 +90,12 @@ int cmd_run(const std::vector<std::string>& args) {
   po::options_description desc(
       "cosearch run [SCENARIO] [options] [--section.key=value ...]\n\n"
       "Runs episodes of the co-simulation and stores them as one run (one transaction).\n"
-      "SCENARIO defaults to the built-in SPEC defaults (= scenarios/paper.ini).\n"
+      "SCENARIO defaults to the built-in model defaults (docs/MODEL.md) (= scenarios/paper.ini).\n"
       "Any scenario key can be overridden: --jammer.count=5 --radio.rssi_model=uav\n\n"
       "options");
   desc.add_options()("help,h", "show this help")(
       "spectrum", po::value(&spectrum),
-      "channel policy: perfect|genie|random|fixed|round-robin|sense-avoid|sweep-predict "
+      "channel policy: perfect|genie|random|fixed|round-robin|sense-avoid|sense-avoid-sticky|sweep-predict "
       "(default: run.spectrum)")(
       "search", po::value(&search), "search policy: lawnmower|spiral|greedy (default: run.search)")(
       "episodes", po::value(&episodes), "episodes (default: run.episodes)")(

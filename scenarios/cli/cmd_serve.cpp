@@ -25,7 +25,7 @@ int cmd_serve(const std::vector<std::string>& args) {
   po::options_description desc(
       "cosearch serve [SCENARIO] [options] [--section.key=value ...]\n\n"
       "Serves the spectrum and search learning tasks over TCP (protocol: PROTOCOL.md).\n"
-      "Each connection gets its own environment. SCENARIO (default: the SPEC defaults) and the\n"
+      "Each connection gets its own environment. SCENARIO (default: the model defaults) and the\n"
       "overrides are the base of every reset; a reset may add its own overrides.\n"
       "Prints 'listening on ADDRESS:PORT' when ready. SIGINT/SIGTERM stop it.\n\n"
       "options");

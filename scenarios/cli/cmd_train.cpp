@@ -51,7 +51,7 @@ struct TrainOptions {
 po::options_description train_options(TrainOptions& o) {
   po::options_description desc(
       "cosearch train spectrum|search [SCENARIO] [options] [--section.key=value ...]\n\n"
-      "Trains the task's agents on the co-simulation (SPEC §5) and writes a checkpoint that\n"
+      "Trains the task's agents on the co-simulation (MODEL §5) and writes a checkpoint that\n"
       "`cosearch run --spectrum FILE` / `--search FILE` plays greedily.\n\noptions");
   desc.add_options()("help,h", "show this help")("algo", po::value(&o.algo)->default_value(o.algo),
                                                  "mappo|ippo|qmix|iql")(
@@ -106,7 +106,7 @@ learning::TrainerConfig trainer_config(const TrainOptions& o, const LearningConf
   cfg.threads = o.threads;
   cfg.checkpoint_path = o.out;
   cfg.save_every = o.save_every;
-  // SPEC §1/§5 learning rates and the paper's network shapes, from [learning].
+  // MODEL §1/§5 learning rates and the paper's network shapes, from [learning].
   if (o.task == "spectrum") {
     cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = lc.spectrum_hidden;
     cfg.ppo.actor_lr = lc.spectrum_actor_lr;

@@ -398,7 +398,7 @@ void add_learning_keys(std::vector<KeyDef>& t) {
                             "spectrum task in upload windows, as the co-simulation plays "
                             "(false: contiguous slots)"));
   t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
-                            "search reward cost per cycle (SPEC §5's optional time cost)"));
+                            "search reward cost per cycle (MODEL §5's optional time cost)"));
   t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "",
                             "Adam learning rate"));
   t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "",

@@ -26,20 +26,20 @@ struct RunConfig {
 /// from the UAV, as two windows of the work left, centred on its cell (see SearchTask).
 enum class SearchObs : std::uint8_t { kMap, kEgo };
 
-/// [learning]: the networks `cosearch train` builds (SPEC §5 and the paper's shapes).
+/// [learning]: the networks `cosearch train` builds (MODEL §5 and the paper's shapes).
 struct LearningConfig {
   std::vector<int> spectrum_hidden{64, 64};  ///< actor 16-64-64-16, critic 48-64-64-1
   /// Two 3x3 conv layers on the map, no pooling. The paper's 16, 32 learns no better over the
-  /// full schedule and takes 3.4x as long (README, Speed), so the light 8, 8 is the default.
+  /// full schedule and takes 3.4x as long (docs/BENCHMARKS.md), so the light 8, 8 is the default.
   std::vector<int> search_conv{8, 8};
   std::vector<int> search_hidden{256, 128};  ///< then fully connected, actor 9 / critic 1 out
   double spectrum_actor_lr = 5e-4;
   double spectrum_critic_lr = 5e-4;
   double search_actor_lr = 5e-4;
   double search_critic_lr = 5e-3;
-  SearchObs search_obs = SearchObs::kEgo;  ///< kMap: the paper's layout (README, model notes)
-  /// Subtracted from the search reward per cycle (SPEC §5's optional time cost; 0: the
-  /// paper's reward). The default makes finishing sooner pay (README, model notes).
+  SearchObs search_obs = SearchObs::kEgo;  ///< kMap: the paper's layout (MODEL §5.2)
+  /// Subtracted from the search reward per cycle (MODEL §5's optional time cost; 0: the
+  /// paper's reward). The default makes finishing sooner pay (MODEL §5.2).
   double search_time_cost = 0.003;
   /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots
   /// (each window opened by the sensing slot when radio.sensing_slot), one window per search
@@ -86,7 +86,7 @@ struct Override {
   std::string value;
 };
 
-/// A scenario: every parameter of SPEC as one value, read from an INI file, then overridden
+/// A scenario: every model parameter (docs/MODEL.md) as one value, read from an INI file, then overridden
 /// from the command line, then validated as a whole. Construct through load() or parse().
 ///
 /// File format: `[section]` headers, `key = value` lines, `#` or `;` comments (whole lines, or
@@ -107,7 +107,7 @@ struct Scenario {
   /// The same from text; `name` stands for the file in messages.
   static Scenario parse(std::string_view text, const std::string& name,
                         const std::vector<Override>& overrides = {});
-  /// SPEC defaults, with overrides.
+  /// The model defaults, with overrides.
   static Scenario defaults(const std::vector<Override>& overrides = {});
 
   /// Every key with its value, as a scenario file that load() reads back to the same scenario.

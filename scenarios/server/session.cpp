@@ -49,7 +49,7 @@ const std::array<TaskKind, 2> kTasks = {{
        return std::make_unique<SpectrumTask>(s, o.slots);
      },
      [](learning::Task& t, std::vector<learning::Metric>& out) {
-       // The episode's figures so far: genie fraction (the mean of R_i / R_free,i, SPEC §5)
+       // The episode's figures so far: genie fraction (the total rate over the total interference-free rate, MODEL §5)
        // and the mean sum rate.
        t.episode_metrics(out);
      }},

@@ -14,10 +14,10 @@ namespace cosearch::scenarios::server {
 
 /// What every session of one server shares: the base scenario and the task defaults.
 struct ServeConfig {
-  std::string scenario_text;            ///< the scenario file's text ("" = SPEC defaults)
+  std::string scenario_text;            ///< the scenario file's text ("" = model defaults)
   std::string scenario_name;            ///< for messages ("paper.ini")
   std::vector<Override> overrides;      ///< from the command line, before each reset's own
-  int spectrum_slots = 1000;            ///< SPEC §5: a spectrum episode is 1000 slots
+  int spectrum_slots = 1000;            ///< MODEL §5: a spectrum episode is 1000 slots
   std::size_t max_message = kDefaultMaxMessage;
 };
 

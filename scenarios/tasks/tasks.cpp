@@ -77,7 +77,7 @@ void SpectrumTask::reset(std::uint64_t seed) {
   engine_->start_jammers(kernel_->now(), phases);
   window_start_ = kernel_->now();
   slot_in_window_ = 0;
-  // SPEC §5: the first observation is a slot without UAV transmissions, which is also the
+  // MODEL §5: the first observation is a slot without UAV transmissions, which is also the
   // first window's sensing slot when there is one.
   set_rssi(engine_->step_idle_slot());
   step_ = 0;
@@ -109,7 +109,7 @@ learning::StepOutcome SpectrumTask::step(std::span<const int> actions, std::span
   for (std::size_t i = 0; i < r.uavs.size(); ++i) {
     const radio::UavSlotResult& u = r.uavs[i];
     const double rel = free[i] > 0 ? u.rate_bps / free[i] : 0.0;
-    // SPEC §5: r_i = (1 - varsigma_i) R_i; the first slot of an episode has no previous channel.
+    // MODEL §5: r_i = (1 - varsigma_i) R_i; the first slot of an episode has no previous channel.
     rewards[i] = static_cast<float>((u.switched && step_ > 0 ? 1.0 - penalty : 1.0) * rel);
     rate_sum_ += u.rate_bps;
     free_sum_ += free[i];

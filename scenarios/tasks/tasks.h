@@ -14,7 +14,7 @@
 #include "radio/slot_engine.h"
 #include "scenarios/config/scenario.h"
 
-/// The learning tasks of SPEC §5 as learning::Task adapters over the same co-simulation
+/// The learning tasks of MODEL §5 as learning::Task adapters over the same co-simulation
 /// components that `cosearch run` uses (the kernel, the radio slot engine, the search mission).
 namespace cosearch::scenarios {
 
@@ -34,7 +34,7 @@ class ExternalChannelPolicy final : public radio::ChannelPolicy {
 /// State: every agent's observation, concatenated (paper Eq. 39). Action: a channel.
 /// Reward r_i = (1 - varsigma_i) R_i / R_free,i: the slot's rate as a fraction of the UAV's
 /// interference-free rate, less the switch penalty when it changed channel.
-/// Episode: `slots` upload slots (SPEC: 1000) with UAV positions drawn uniformly over the area
+/// Episode: `slots` upload slots (MODEL §5: 1000) with UAV positions drawn uniformly over the area
 /// at reset and held, jammer phases drawn per episode; the first observation is the RSSI of a
 /// slot in which no UAV transmitted. With learning.spectrum_windows (the default) the slots
 /// come in the co-simulation's windows: every N_c slots the next window opens one search cycle
@@ -75,15 +75,15 @@ class SpectrumTask final : public learning::Task {
 /// Observation (`learning.search_obs`), then the UAV's cell (x / N_x, y / N_y) and its last
 /// heading one-hot (8):
 /// - map: the UAV's LTPM as a map of p (N_y x N_x x 1), the paper's o_i;
-/// - ego: the same LTPM seen from the UAV (N_y x N_x x 2): channel 0 the uncertainty
-///   u = exp(-k_q |Q|) of the cell at offset (col - N_x/2, row - N_y/2) from the UAV, channel 1
-///   the mean u of the 2 x 2 block at twice that offset, so the whole area is always in view;
-///   cells outside the area count 0.
+/// - ego: the same LTPM seen from the UAV (N_y x N_x x 2): channel 0 the work left in the cell
+///   at offset (col - N_x/2, row - N_y/2) from the UAV (0 once resolved, 0.5 + u/2 while
+///   unresolved, u = exp(-k_q |Q|)), channel 1 the mean of the 2 x 2 block at twice that
+///   offset, so the whole area is always in view; cells outside the area count 0 (MODEL §5.2).
 /// State: the GTPM, then every UAV's cell and last heading. The GTPM follows the observation:
 /// - map: a map of p (N_y x N_x x 1), the paper's GTPM*;
 /// - ego: every UAV's ego view of it, stacked (N_y x N_x x 2N; channels 2i, 2i + 1 are UAV i's),
 ///   so the critics see each UAV's surroundings as its actor does. Action: 8 headings and
-/// hover under the SPEC §3 mask. Reward (shared): the drop in total uncertainty, scaled by
+/// hover under the MODEL §3 mask. Reward (shared): the drop in total uncertainty, scaled by
 /// 1 / (number of UAVs x cells per footprint), minus `learning.search_time_cost` per cycle.
 /// Terminated when
 /// every cell is resolved, truncated at the cycle limit.

@@ -39,7 +39,7 @@ class LearnedChannelPolicy final : public radio::ChannelPolicy {
 
 /// A trained search checkpoint playing greedily as a search policy (observations as in
 /// SearchTask, in the layout the checkpoint was trained on: its map's channel count tells
-/// `learning.search_obs`; the mask of SPEC §3 always applies).
+/// `learning.search_obs`; the mask of MODEL §3 always applies).
 class LearnedSearchPolicy final : public mission::SearchPolicy {
  public:
   /// Throws InputError when `path` is not a search checkpoint for `uavs` UAVs on `grid`.

@@ -282,7 +282,7 @@ bool World::run_episode(std::int64_t episode, analysis::RunWriter* writer, Episo
   const des::SeedTree seeds = episode_seeds(episode);
   if (slots_) {
     // A new episode: fresh observations, the policy's memory cleared, jammer phases drawn
-    // for this episode (SPEC §1: phases from the seed).
+    // for this episode (MODEL §1: phases from the seed).
     des::Rng phase_rng = seeds.stream("radio.jammer_phases");
     const std::vector<int> phases = radio::jammer_start_channels(scenario_.radio, phase_rng);
     slots_->reset_observations();

@@ -21,7 +21,7 @@
 namespace cosearch::scenarios {
 
 /// The mission's upload window T2 run by the radio: N_c spectrum slots on the same kernel,
-/// mu_i from the window's R_i >= tau_0 R_max,i (SPEC §3, Eq. 26).
+/// mu_i from the window's R_i >= tau_0 R_max,i (MODEL §3, Eq. 26).
 class RadioUploadLink final : public mission::UploadLink {
  public:
   /// UAVs fly at `altitude_m` over the centres of cells of side `cell_m`.

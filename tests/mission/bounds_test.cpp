@@ -59,7 +59,7 @@ TEST(CompletionBounds, TwoTargetsInALineShareOneUavTour) {
 }
 
 TEST(CompletionBounds, PaperMapConfirmationFloorIs15) {
-  // 15 targets x 3 confirming looks / (3 UAVs x 1 target per footprint) = 15 (SPEC §6);
+  // 15 targets x 3 confirming looks / (3 UAVs x 1 target per footprint) = 15 (MODEL §6);
   // 135 cells: 45 + 120 looks / 27 per cycle = 6.1 -> 7.
   des::Kernel kernel;
   PerfectUploadLink link;

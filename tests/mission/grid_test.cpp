@@ -107,7 +107,7 @@ TEST(ApplyAction, HoverLiftsTheTurnLimitAndKeepsTheCell) {
 }
 
 TEST(ApplyAction, StepsFollowTheZTable) {
-  // Z = [1,0],[1,1],[0,1],[-1,1],[-1,0],[-1,-1],[0,-1],[1,-1] (SPEC §3).
+  // Z = [1,0],[1,1],[0,1],[-1,1],[-1,0],[-1,-1],[0,-1],[1,-1] (MODEL §3).
   const Cell expected[8] = {{11, 10}, {11, 11}, {10, 11}, {9, 11},
                             {9, 10},  {9, 9},   {10, 9},  {11, 9}};
   for (int d = 0; d < 8; ++d) {

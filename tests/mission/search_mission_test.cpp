@@ -229,7 +229,7 @@ TEST_P(PolicyCompletes, PaperScenarioReachesFullCoverageWithinTheLimit) {
     ASSERT_TRUE(s.cycles_to_completion.has_value()) << GetParam() << " seed " << seed;
     EXPECT_EQ(s.final_coverage, 1.0);
     EXPECT_LT(*s.cycles_to_completion, 500u);
-    // Cannot beat the 15-cycle confirmation floor of SPEC §6 unless a target is wrongly
+    // Cannot beat the 15-cycle confirmation floor of MODEL §6 unless a target is wrongly
     // cleared by a miss (which takes one look instead of three).
     if (s.targets_wrongly_cleared == 0) {
       EXPECT_GE(*s.cycles_to_completion, 15u);

@@ -98,7 +98,7 @@ int unresolved(const TargetLayout& layout, const TpmConfig& cfg) {
 TEST(InitialTpm, PaperMapLeaves135Of625CellsUnresolvedExceptPinwheels) {
   // 15 targets >= 3 apart, sigma = 1: each 3 x 3 block is above eta_0 (the corner value
   // e^-1 / 2pi = 0.0585 > 0.05) and every other cell below it, so 15 x 9 = 135 unresolved,
-  // coverage 490 / 625 = 78.4%; a pinwheel adds its centre cell (SPEC §3).
+  // coverage 490 / 625 = 78.4%; a pinwheel adds its centre cell (MODEL §3).
   const Grid g{25, 25};
   const TpmConfig cfg{};
   int pinwheel_layouts = 0;

@@ -7,7 +7,7 @@
 namespace cosearch::radio {
 namespace {
 
-// SPEC §4 check values: H = 100 m, P_u = 23 dBm, noise -100 dBm over B = 1 MHz, f_c = 2 GHz,
+// MODEL §4 check values: H = 100 m, P_u = 23 dBm, noise -100 dBm over B = 1 MHz, f_c = 2 GHz,
 // the paper's constants a = 11.9, b = 0.13, NLoS excess 20 dB.
 constexpr double kH = 100.0;
 constexpr double kFc = 2e9;
@@ -29,7 +29,7 @@ TEST(PathLoss, MeanLossStraightAboveIs78_47dB) {
   const double g = air_to_ground_loss_db(0.0, kH, kFc, kPaper);
   EXPECT_NEAR(elevation_deg(0.0, kH), 90.0, 1e-12);
   EXPECT_NEAR(g, 78.47, 0.01);
-  // SPEC quotes the SNR to one decimal (44.53 dB) and the rate to four digits.
+  // MODEL §4 quotes the SNR to one decimal (44.53 dB) and the rate to four digits.
   EXPECT_NEAR(snr_db(g), 44.5, 0.05);
   EXPECT_NEAR(rate(g), 14.79e6, 14.79e6 * 1e-3);
 }
@@ -41,7 +41,7 @@ TEST(PathLoss, MeanLossAtOneKmIs117_78dB) {
   const double g = air_to_ground_loss_db(1000.0, kH, kFc, kPaper);
   EXPECT_NEAR(g, 117.78, 0.01);
   EXPECT_NEAR(snr_db(g), 5.22, 0.01);
-  // 2.113 Mbit/s: SPEC quotes three digits.
+  // 2.113 Mbit/s: MODEL §4 quotes three digits.
   EXPECT_NEAR(rate(g), 2.11e6, 0.005e6);
 }
 
@@ -81,7 +81,7 @@ TEST(JammerLink, JammedChannelSinrIsMinus64_5dBAt2_5Km) {
   EXPECT_NEAR(linear_to_db(sinr), -64.5, 0.01);
   // Straight above the GCS the UAV is still far below 0 dB: 23 - 78.47 + 38.46 = -17.0 dB
   // against a jammer 1 km away, -7.47 dB against one 3 km away (fading = 1). (From the far
-  // corner, 3.54 km, it would be -6.0 dB: SPEC's "below -7 dB" holds up to 3 km.)
+  // corner, 3.54 km, it would be -6.0 dB: MODEL §4's "below -7 dB" holds up to 3 km.)
   const double s0 = dbm_to_w(kPu - air_to_ground_loss_db(0.0, kH, kFc, kPaper));
   EXPECT_NEAR(linear_to_db(s0 / (jam + dbm_to_w(kNoise))), -17.0, 0.02);
   const double jam3 = dbm_to_w(60.0 - ground_link_loss_db(3000.0, kFc));

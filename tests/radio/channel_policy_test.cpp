@@ -23,7 +23,7 @@ struct State {
   GenieView view() const { return GenieView{share, free_rate, signal, noise, bandwidth}; }
 };
 
-// True sum rate of an assignment (SPEC §4, Eq. 11 and 16; a jammed channel carries nothing).
+// True sum rate of an assignment (MODEL §4, Eq. 11 and 16; a jammed channel carries nothing).
 double sum_rate(const State& s, const std::vector<int>& ch) {
   double total = 0.0;
   for (int i = 0; i < s.n; ++i) {
@@ -102,7 +102,7 @@ TEST(Genie, MatchesBruteForceOverAllAssignmentsOnSmallCases) {
   for (int rep = 0; rep < 400; ++rep) {
     const int n = 1 + static_cast<int>(rng.uniform_int(4));
     const int m = n + static_cast<int>(rng.uniform_int(3));
-    // Up to m - n channels jammed, so that distinct free channels exist (SPEC's situation).
+    // Up to m - n channels jammed, so that distinct free channels exist (the model's situation, MODEL §4).
     const int jammed = static_cast<int>(rng.uniform_int(static_cast<std::uint64_t>(m - n + 1)));
     State s = random_state(rng, n, m, jammed);
     const double best = brute_best(s);
@@ -111,7 +111,7 @@ TEST(Genie, MatchesBruteForceOverAllAssignmentsOnSmallCases) {
 }
 
 TEST(Genie, StaysNearTheOptimumWhenFewerFreeChannelsThanUavsRemain) {
-  // Outside SPEC's situation sharing is forced; the genie's greedy placement of the UAVs left
+  // Outside the model's situation sharing is forced; the genie's greedy placement of the UAVs left
   // on jammed channels is a heuristic there. Printed, and asserted loosely.
   des::Rng rng(5);
   double worst = 1.0, total_got = 0.0, total_best = 0.0;
@@ -214,7 +214,7 @@ struct Tally {
   double fraction(long x) const { return static_cast<double>(x) / static_cast<double>(uav_slots); }
 };
 
-// SPEC §1 / §5: 3 UAVs held at uniform positions per episode, 16 channels, 3 jammers sweeping
+// MODEL §1 / §5: 3 UAVs held at uniform positions per episode, 16 channels, 3 jammers sweeping
 // up one channel per slot from seed-drawn phases; each episode starts with an idle slot.
 // 10 episodes x 1000 slots = 10,000 slots. Positions, phases and fading come from streams that
 // do not depend on the policy, so every policy sees the same jammers and fading.
@@ -247,7 +247,7 @@ Tally run_paper(std::string_view policy, std::uint64_t seed = 2025) {
 TEST(PaperScenario, ReferencePoliciesLandNearSpecFractions) {
   struct Row {
     const char* name;
-    double spec;  // SPEC §4 reference fraction of UAV-slots neither jammed nor collided
+    double spec;  // MODEL §4 reference fraction of UAV-slots neither jammed nor collided
   };
   const Row rows[] = {{"random", 0.72},      {"fixed", 0.83},
                       {"sense-avoid", 0.70}, {"sense-avoid-sticky", -1},

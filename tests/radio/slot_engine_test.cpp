@@ -26,7 +26,7 @@ RadioConfig jammers_at(std::vector<int> start, std::vector<Point> pos) {
   c.jammer.phase = JammerPhase::kExplicit;
   c.jammer.start_channels = std::move(start);
   c.jammer.positions_m = std::move(pos);
-  c.jammer.fading = false;  // f = 1, as SPEC's check values
+  c.jammer.fading = false;  // f = 1, as MODEL §4's check values
   return c;
 }
 

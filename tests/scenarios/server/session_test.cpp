@@ -92,7 +92,7 @@ TEST(Session, StepBeforeResetIsAnErrorAndTheSessionStaysUsable) {
 TEST(Session, ResetReturnsArraysShapedByTheSpec) {
   Client c;
   ASSERT_EQ(c.send(R"({"type":"reset","task":"spectrum","seed":3,"slots":5})"), "reset");
-  // The spec decides every shape: obs [N, M], mask [N, M], state [N x M] (SPEC defaults: N = 3, M = 16).
+  // The spec decides every shape: obs [N, M], mask [N, M], state [N x M] (model defaults: N = 3, M = 16).
   const ArrayView* obs = c.reply.array("obs");
   const ArrayView* mask = c.reply.array("mask");
   const ArrayView* state = c.reply.array("state");

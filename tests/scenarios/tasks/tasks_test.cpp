@@ -22,7 +22,7 @@ TEST(SpectrumTask, ShapesFollowTheScenario) {
 
 TEST(SpectrumTask, FirstObservationIsAnIdleSlot) {
   // Nobody transmitted: only the three jammers stand above the noise floor, (dBm+100)/100 = 0
-  // at the noise floor and > 0.3 (30 dB) on a jammed channel (SPEC §4).
+  // at the noise floor and > 0.3 (30 dB) on a jammed channel (MODEL §4).
   SpectrumTask t(Scenario::defaults(), 1000);
   t.reset(42);
   std::vector<float> obs(16);
@@ -293,7 +293,7 @@ TEST(SearchTask, RandomMaskedActionsEndTheEpisodeWithTheRightFlag) {
     total += r[0];
     ++steps;
   } while (!o.done() && steps < 100);
-  // A random walk does not finish the paper's search in 40 cycles (SPEC §6: ~290).
+  // A random walk does not finish the paper's search in 40 cycles (MODEL §6: ~290).
   EXPECT_TRUE(o.truncated);
   EXPECT_FALSE(o.terminated);
   EXPECT_GT(total, 0.0);

@@ -86,7 +86,7 @@ TEST(World, UploadWindowRunsNcSlotsPerCycle) {
   World w(small(5, "summary"), "genie", "greedy");
   EpisodeStats st;
   w.run_episode(0, nullptr, st);
-  // N_c = 10 slots in every search cycle; the genie never loses an upload (SPEC §4: at least
+  // N_c = 10 slots in every search cycle; the genie never loses an upload (MODEL §4: at least
   // 13 channels are free in every slot), and reaches the interference-free sum rate.
   EXPECT_EQ(st.slots, 10 * st.search.cycles);
   EXPECT_DOUBLE_EQ(st.upload_success(), 1.0);
