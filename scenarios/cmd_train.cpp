@@ -118,7 +118,11 @@ int cmd_train(const std::vector<std::string>& args) {
     cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = lc.search_hidden;
     cfg.ppo.actor_lr = lc.search_actor_lr;
     cfg.ppo.critic_lr = lc.search_critic_lr;
+    cfg.ppo.epochs = lc.search_epochs;
+    cfg.ppo.minibatches = lc.search_minibatches;
+    cfg.ppo.entropy_coef = lc.search_entropy;
   }
+  cfg.ppo.share_parameters = lc.share_parameters;
   cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
   cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
   cfg.qmix.agent = cfg.ppo.actor;

@@ -50,15 +50,22 @@ LearnedSearchPolicy::LearnedSearchPolicy(const std::string& path, int uavs, cons
     : mask_(mission::kActionCount) {
   std::unique_ptr<learning::Policy> p = load_policy(path, "--search");
   // The layout the checkpoint was trained on, from its map's channel count.
-  obs_kind_ = p->spec().obs_map.channels == 2 ? SearchObs::kEgo : SearchObs::kMap;
-  obs_.resize(static_cast<std::size_t>(SearchTask::observation_size(grid, obs_kind_)));
+  const std::optional<SearchObsLayout> layout = SearchTask::layout_of(p->spec().obs_map.channels);
+  if (!layout) {
+    throw InputError(path, "--search", path,
+                     fmt::format("checkpoint's map has {} channels; a search observation has 1, 2 or 4",
+                                 p->spec().obs_map.channels));
+  }
+  layout_ = *layout;
+  obs_.resize(static_cast<std::size_t>(SearchTask::observation_size(grid, layout_)));
   policy_ = checked(std::move(p), path, "--search", uavs, static_cast<int>(obs_.size()),
                     mission::kActionCount);
 }
 
 void LearnedSearchPolicy::choose(const mission::SearchView& view, std::span<mission::Action> out) {
   for (std::size_t i = 0; i < view.uavs.size(); ++i) {
-    SearchTask::write_observation(view.grid, view.model, view.ltpm[i], view.uavs[i], obs_kind_, obs_);
+    SearchTask::write_observation(view.grid, view.model, view.ltpm[i], view.uavs, static_cast<int>(i),
+                                  layout_, obs_);
     for (int a = 0; a < mission::kActionCount; ++a) {
       mask_[static_cast<std::size_t>(a)] = view.masks[i].allows(static_cast<mission::Action>(a)) ? 1 : 0;
     }

@@ -8,6 +8,7 @@
 #include "mission/policy.h"
 #include "radio/channel_policy.h"
 #include "scenarios/scenario.h"
+#include "scenarios/tasks.h"
 
 namespace cosearch::scenarios {
 
@@ -28,7 +29,7 @@ class LearnedChannelPolicy final : public radio::ChannelPolicy {
 
 /// A trained search checkpoint playing greedily as a search policy (observations as in
 /// SearchTask, in the layout the checkpoint was trained on: its map's channel count tells
-/// `learning.search_obs`; the mask of SPEC §3 always applies).
+/// `learning.search_obs` and `learning.search_teammates`; the mask of SPEC §3 always applies).
 class LearnedSearchPolicy final : public mission::SearchPolicy {
  public:
   /// Throws InputError when `path` is not a search checkpoint for `uavs` UAVs on `grid`.
@@ -37,7 +38,7 @@ class LearnedSearchPolicy final : public mission::SearchPolicy {
 
  private:
   std::unique_ptr<learning::Policy> policy_;
-  SearchObs obs_kind_ = SearchObs::kMap;
+  SearchObsLayout layout_{};
   std::vector<float> obs_;
   std::vector<std::uint8_t> mask_;
 };

@@ -371,6 +371,20 @@ const std::vector<KeyDef>& key_table() {
                        }});
     t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
                               "search reward cost per cycle (SPEC §5's optional time cost)"));
+    t.push_back(COSEARCH_BOOL("learning.search_teammates", learning.search_teammates,
+                              "search ego view: 2 more channels with the teammates' cells "
+                              "(false: the paper's o_i)"));
+    t.push_back(COSEARCH_REAL("learning.search_shaping", learning.search_shaping, "",
+                              "search reward: potential-based shaping toward the nearest "
+                              "unresolved cell (0: none)"));
+    t.push_back(COSEARCH_BOOL("learning.share_parameters", learning.share_parameters,
+                              "PPO: one actor and critic for all agents, with an agent one-hot"));
+    t.push_back(COSEARCH_INT("learning.search_epochs", learning.search_epochs,
+                             "search PPO: epochs per update"));
+    t.push_back(COSEARCH_INT("learning.search_minibatches", learning.search_minibatches,
+                             "search PPO: minibatches per epoch"));
+    t.push_back(COSEARCH_REAL("learning.search_entropy", learning.search_entropy, "",
+                              "search PPO: entropy coefficient"));
     t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "", "Adam learning rate"));
     t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "", "Adam learning rate"));
     t.push_back(COSEARCH_REAL("learning.search_actor_lr", learning.search_actor_lr, "", "Adam learning rate"));
@@ -533,6 +547,24 @@ void validate_all(Scenario& s, const std::string& name) {
   if (!(s.learning.search_time_cost >= 0 && std::isfinite(s.learning.search_time_cost))) {
     problems.push_back({"learning.search_time_cost", fmt_real(s.learning.search_time_cost),
                         "must be a finite number >= 0"});
+  }
+  if (!(s.learning.search_shaping >= 0 && std::isfinite(s.learning.search_shaping))) {
+    problems.push_back({"learning.search_shaping", fmt_real(s.learning.search_shaping),
+                        "must be a finite number >= 0"});
+  }
+  if (s.learning.search_epochs < 1) {
+    problems.push_back({"learning.search_epochs", fmt::format("{}", s.learning.search_epochs), "must be at least 1"});
+  }
+  if (s.learning.search_minibatches < 1) {
+    problems.push_back({"learning.search_minibatches", fmt::format("{}", s.learning.search_minibatches),
+                        "must be at least 1"});
+  }
+  if (!(s.learning.search_entropy >= 0 && std::isfinite(s.learning.search_entropy))) {
+    problems.push_back({"learning.search_entropy", fmt_real(s.learning.search_entropy),
+                        "must be a finite number >= 0"});
+  }
+  if (s.learning.search_teammates && s.learning.search_obs != SearchObs::kEgo) {
+    problems.push_back({"learning.search_teammates", "true", "needs learning.search_obs = ego"});
   }
   if (s.learning.spectrum_hidden.empty()) {
     problems.push_back({"learning.spectrum_hidden", "", "needs at least one hidden layer"});

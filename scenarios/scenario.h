@@ -41,6 +41,19 @@ struct LearningConfig {
   /// Subtracted from the search reward per cycle (SPEC §5's optional time cost; 0: the
   /// paper's reward). The default makes finishing sooner pay (README, model notes).
   double search_time_cost = 0.003;
+  /// Ego view only: two more channels mark the teammates' cells as the station broadcasts
+  /// them with the fused map (fine and coarse, like the map's). false: the paper's o_i.
+  bool search_teammates = false;
+  /// Potential-based shaping of the search reward (Ng, Harada and Russell 1999): adds
+  /// gamma * Phi(s') - Phi(s), Phi = -coef x the UAVs' mean Chebyshev distance (in cells,
+  /// over the grid's side) to their nearest unresolved cell. 0: none (the paper's reward).
+  double search_shaping = 0;
+  /// PPO on either task: one actor and one critic for all UAVs, with an agent one-hot
+  /// (MAPPO's default for homogeneous agents). false: one network pair per UAV (the paper's).
+  bool share_parameters = false;
+  int search_epochs = 15;       ///< PPO epochs per update (search task)
+  int search_minibatches = 1;   ///< PPO minibatches per epoch (search task)
+  double search_entropy = 0.01; ///< PPO entropy coefficient (search task)
 };
 
 /// Where a key's value came from, for error messages ("paper.ini:14", "--jammer.count").

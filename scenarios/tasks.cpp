@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <initializer_list>
 #include <string_view>
 #include <utility>
@@ -134,6 +135,7 @@ void SpectrumTask::episode_metrics(std::vector<learning::Metric>& out) const {
 SearchTask::SearchTask(const Scenario& scenario)
     : scenario_{scenario},
       time_cost_{scenario.learning.search_time_cost},
+      shaping_{scenario.learning.search_shaping},
       reward_scale_{1.0},
       kernel_{1024} {
   mission_ = std::make_unique<mission::SearchMission>(kernel_, scenario_.mission, link_, policy_);
@@ -145,16 +147,26 @@ SearchTask::SearchTask(const Scenario& scenario)
   reset(scenario_.run.seed);
 }
 
-learning::MapShape SearchTask::observation_map(const mission::Grid& grid, SearchObs obs) {
-  return learning::MapShape{grid.ny, grid.nx, obs == SearchObs::kEgo ? 2 : 1};
+learning::MapShape SearchTask::observation_map(const mission::Grid& grid, SearchObsLayout layout) {
+  const int channels = layout.kind == SearchObs::kMap ? 1 : layout.teammates ? 4 : 2;
+  return learning::MapShape{grid.ny, grid.nx, channels};
+}
+
+std::optional<SearchObsLayout> SearchTask::layout_of(int channels) {
+  switch (channels) {
+    case 1: return SearchObsLayout{SearchObs::kMap, false};
+    case 2: return SearchObsLayout{SearchObs::kEgo, false};
+    case 4: return SearchObsLayout{SearchObs::kEgo, true};
+    default: return std::nullopt;
+  }
 }
 
 learning::MapShape SearchTask::state_map(const mission::Grid& grid, SearchObs obs, int uavs) {
   return learning::MapShape{grid.ny, grid.nx, obs == SearchObs::kEgo ? 2 * uavs : 1};
 }
 
-int SearchTask::observation_size(const mission::Grid& grid, SearchObs obs) {
-  return observation_map(grid, obs).size() + 2 + mission::kHeadingCount;
+int SearchTask::observation_size(const mission::Grid& grid, SearchObsLayout layout) {
+  return observation_map(grid, layout).size() + 2 + mission::kHeadingCount;
 }
 
 learning::TaskSpec SearchTask::spec() const {
@@ -162,11 +174,11 @@ learning::TaskSpec SearchTask::spec() const {
   const int n = scenario_.mission.uav.count;
   learning::TaskSpec s;
   s.num_agents = n;
-  s.obs_dim = observation_size(g, scenario_.learning.search_obs);
+  s.obs_dim = observation_size(g, SearchObsLayout::of(scenario_.learning));
   s.state_map = state_map(g, scenario_.learning.search_obs, n);
   s.state_dim = s.state_map.size() + n * (2 + mission::kHeadingCount);
   s.num_actions = mission::kActionCount;
-  s.obs_map = observation_map(g, scenario_.learning.search_obs);
+  s.obs_map = observation_map(g, SearchObsLayout::of(scenario_.learning));
   s.max_steps = scenario_.mission.max_cycles;
   return s;
 }
@@ -174,6 +186,30 @@ learning::TaskSpec SearchTask::spec() const {
 void SearchTask::reset(std::uint64_t seed) {
   mission_->start_episode(des::SeedTree(seed));
   mission_->run_cycle();  // cycle 0 sensed: the first decision's view
+  potential_ = potential();
+}
+
+double SearchTask::potential() const {
+  if (shaping_ == 0) return 0;
+  const mission::Grid& grid = mission_->grid();
+  const mission::Tpm& g = mission_->gtpm();
+  const auto& uavs = mission_->uavs();
+  double sum = 0;
+  bool any = false;
+  for (const mission::UavState& u : uavs) {
+    int best = grid.nx + grid.ny;
+    for (int y = 0; y < grid.ny; ++y) {
+      for (int x = 0; x < grid.nx; ++x) {
+        const double q = g.q[static_cast<std::size_t>(grid.index({x, y}))];
+        if (mission::is_resolved(q, mission_->model())) continue;
+        any = true;
+        best = std::min(best, std::max(std::abs(x - u.cell.x), std::abs(y - u.cell.y)));
+      }
+    }
+    sum += best;
+  }
+  if (!any) return 0;  // every cell resolved: the terminal state's potential is 0
+  return -shaping_ * sum / double(uavs.size()) / double(std::max(grid.nx, grid.ny));
 }
 
 learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<float> rewards) {
@@ -183,7 +219,13 @@ learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<f
   policy_.set_actions(actions_);
   mission_->run_cycle();
   const mission::CycleResult& r = mission_->last_result();
-  const auto reward = static_cast<float>(r.uncertainty_drop * reward_scale_ - time_cost_);
+  double shaped = 0;
+  if (shaping_ != 0) {
+    const double next = r.terminated ? 0.0 : potential();
+    shaped = kShapingGamma * next - potential_;
+    potential_ = next;
+  }
+  const auto reward = static_cast<float>(r.uncertainty_drop * reward_scale_ - time_cost_ + shaped);
   std::fill(rewards.begin(), rewards.end(), reward);
   return learning::StepOutcome{r.terminated, r.truncated && !r.terminated};
 }
@@ -227,26 +269,55 @@ std::size_t write_pose(const mission::Grid& grid, const mission::UavState& uav, 
   return o;
 }
 
+// Channels c0 (fine) and c0 + 1 (coarse) of an HWC map with `channels` channels: the cells of
+// `uavs` other than `agent` seen from uavs[agent], in the windows of write_ego_view. Fine:
+// 1 at window cell (cx + dx, cy + dy) for a teammate at offset (dx, dy); coarse: 1/4 at
+// window cell (cx + floor(dx / 2), cy + floor(dy / 2)), the block that holds the teammate.
+void write_teammates(const mission::Grid& grid, std::span<const mission::UavState> uavs, int agent,
+                     int channels, int c0, std::span<float> out) {
+  const auto n = static_cast<std::size_t>(grid.nx * grid.ny);
+  const auto ch = static_cast<std::size_t>(channels);
+  for (std::size_t k = 0; k < n; ++k) out[k * ch + static_cast<std::size_t>(c0)] = out[k * ch + static_cast<std::size_t>(c0) + 1] = 0.0f;
+  const mission::Cell me = uavs[static_cast<std::size_t>(agent)].cell;
+  const int cx = grid.nx / 2, cy = grid.ny / 2;
+  const auto floor_half = [](int v) { return v >= 0 ? v / 2 : -((-v + 1) / 2); };
+  for (std::size_t j = 0; j < uavs.size(); ++j) {
+    if (static_cast<int>(j) == agent) continue;
+    const int dx = uavs[j].cell.x - me.x, dy = uavs[j].cell.y - me.y;
+    const int col = cx + dx, row = cy + dy;
+    if (col >= 0 && col < grid.nx && row >= 0 && row < grid.ny) {
+      out[static_cast<std::size_t>(row * grid.nx + col) * ch + static_cast<std::size_t>(c0)] = 1.0f;
+    }
+    const int bcol = cx + floor_half(dx), brow = cy + floor_half(dy);
+    if (bcol >= 0 && bcol < grid.nx && brow >= 0 && brow < grid.ny) {
+      out[static_cast<std::size_t>(brow * grid.nx + bcol) * ch + static_cast<std::size_t>(c0) + 1] += 0.25f;
+    }
+  }
+}
+
 }  // namespace
 
 void SearchTask::write_observation(const mission::Grid& grid, const mission::TpmModel& model,
-                                   const mission::Tpm& ltpm, const mission::UavState& uav,
-                                   SearchObs obs, std::span<float> out) {
+                                   const mission::Tpm& ltpm, std::span<const mission::UavState> uavs,
+                                   int agent, SearchObsLayout layout, std::span<float> out) {
   const std::size_t cells = ltpm.q.size();
-  if (obs == SearchObs::kMap) {
+  const mission::UavState& uav = uavs[static_cast<std::size_t>(agent)];
+  const learning::MapShape map = observation_map(grid, layout);
+  if (layout.kind == SearchObs::kMap) {
     for (std::size_t k = 0; k < cells; ++k) {
       out[k] = static_cast<float>(mission::probability_from_log_odds(ltpm.q[k]));
     }
   } else {
-    write_ego_view(grid, model, ltpm, uav.cell, 2, 0, out);
+    write_ego_view(grid, model, ltpm, uav.cell, map.channels, 0, out);
+    if (layout.teammates) write_teammates(grid, uavs, agent, map.channels, 2, out);
   }
-  write_pose(grid, uav, static_cast<std::size_t>(observation_map(grid, obs).size()), out);
+  write_pose(grid, uav, static_cast<std::size_t>(map.size()), out);
 }
 
 void SearchTask::observation(int agent, std::span<float> out) const {
   const auto i = static_cast<std::size_t>(agent);
-  write_observation(mission_->grid(), mission_->model(), mission_->ltpms()[i], mission_->uavs()[i],
-                    scenario_.learning.search_obs, out);
+  write_observation(mission_->grid(), mission_->model(), mission_->ltpms()[i], mission_->uavs(), agent,
+                    SearchObsLayout::of(scenario_.learning), out);
 }
 
 void SearchTask::action_mask(int agent, std::span<std::uint8_t> out) const {

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -70,15 +71,27 @@ class SpectrumTask final : public learning::Task {
 /// - ego: the same LTPM seen from the UAV (N_y x N_x x 2): channel 0 the uncertainty
 ///   u = exp(-k_q |Q|) of the cell at offset (col - N_x/2, row - N_y/2) from the UAV, channel 1
 ///   the mean u of the 2 x 2 block at twice that offset, so the whole area is always in view;
-///   cells outside the area count 0.
+///   cells outside the area count 0;
+/// - ego with `learning.search_teammates`: two more channels (N_y x N_x x 4), channel 2 = 1 at
+///   the offset of each teammate's cell, channel 3 = a quarter per teammate in the 2 x 2 block
+///   at twice the offset (the station broadcasts every UAV's cell with the fused map).
 /// State: the GTPM, then every UAV's cell and last heading. The GTPM follows the observation:
 /// - map: a map of p (N_y x N_x x 1), the paper's GTPM*;
 /// - ego: every UAV's ego view of it, stacked (N_y x N_x x 2N; channels 2i, 2i + 1 are UAV i's),
 ///   so the critics see each UAV's surroundings as its actor does. Action: 8 headings and
 /// hover under the SPEC §3 mask. Reward (shared): the drop in total uncertainty, scaled by
-/// 1 / (number of UAVs x cells per footprint), minus `learning.search_time_cost` per cycle.
+/// 1 / (number of UAVs x cells per footprint), minus `learning.search_time_cost` per cycle,
+/// plus the potential-based term of `learning.search_shaping` when set.
 /// Terminated when
 /// every cell is resolved, truncated at the cycle limit.
+/// What the search observation holds (`learning.search_obs`, `learning.search_teammates`).
+struct SearchObsLayout {
+  SearchObs kind = SearchObs::kEgo;
+  bool teammates = false;  ///< ego only: channels 2, 3 mark the teammates' cells
+  static SearchObsLayout of(const LearningConfig& c) { return {c.search_obs, c.search_teammates}; }
+  bool operator==(const SearchObsLayout&) const = default;
+};
+
 class SearchTask final : public learning::Task {
  public:
   explicit SearchTask(const Scenario& scenario);
@@ -91,18 +104,26 @@ class SearchTask final : public learning::Task {
   void episode_metrics(std::vector<learning::Metric>& out) const override;
 
   mission::SearchMission& mission() { return *mission_; }
-  /// The observation of a UAV with map `ltpm` at state `uav` (as observation()); out holds
-  /// observation_size(grid, obs) floats. Also what a learned search policy plays back.
+  /// The observation of UAV `agent` of `uavs`, whose map is `ltpm` (as observation()); out
+  /// holds observation_size(grid, layout) floats. Also what a learned search policy plays back.
   static void write_observation(const mission::Grid& grid, const mission::TpmModel& model,
-                                const mission::Tpm& ltpm, const mission::UavState& uav,
-                                SearchObs obs, std::span<float> out);
-  static learning::MapShape observation_map(const mission::Grid& grid, SearchObs obs);
-  static int observation_size(const mission::Grid& grid, SearchObs obs);
+                                const mission::Tpm& ltpm, std::span<const mission::UavState> uavs,
+                                int agent, SearchObsLayout layout, std::span<float> out);
+  static learning::MapShape observation_map(const mission::Grid& grid, SearchObsLayout layout);
+  static int observation_size(const mission::Grid& grid, SearchObsLayout layout);
   static learning::MapShape state_map(const mission::Grid& grid, SearchObs obs, int uavs);
+  /// The layout a map of `channels` channels was made with (1 map, 2 ego, 4 ego + teammates);
+  /// nullopt for any other count.
+  static std::optional<SearchObsLayout> layout_of(int channels);
 
  private:
+  /// The discount the shaping assumes: PpoConfig's gamma.
+  static constexpr double kShapingGamma = 0.99;
+  double potential() const;  ///< Phi of `learning.search_shaping` (0 when off)
+
   Scenario scenario_;
-  double time_cost_, reward_scale_;
+  double time_cost_, shaping_, reward_scale_;
+  double potential_ = 0;
   des::Kernel kernel_;
   mission::PerfectUploadLink link_;
   mission::ExternalSearchPolicy policy_;

@@ -152,10 +152,10 @@ TEST(SearchTask, EgoObservationCentresTwoWindowsOfTheWorkLeftOnTheUav) {
   mission::UavState uav;
   uav.cell = {1, 1};
   uav.last_heading = 5;
-  EXPECT_EQ(SearchTask::observation_map(g, SearchObs::kEgo), (learning::MapShape{5, 5, 2}));
-  ASSERT_EQ(SearchTask::observation_size(g, SearchObs::kEgo), 50 + 2 + 8);
+  EXPECT_EQ(SearchTask::observation_map(g, {SearchObs::kEgo}), (learning::MapShape{5, 5, 2}));
+  ASSERT_EQ(SearchTask::observation_size(g, {SearchObs::kEgo}), 50 + 2 + 8);
   std::vector<float> obs(60, -1.0f);
-  SearchTask::write_observation(g, model, ltpm, uav, SearchObs::kEgo, obs);
+  SearchTask::write_observation(g, model, ltpm, std::span(&uav, 1), 0, {SearchObs::kEgo}, obs);
   const auto fine = [](int row, int col) {
     return row == 3 && col == 4 ? 1.0f : row == 3 && col == 2 ? 0.567668f : 0.0f;
   };
@@ -173,11 +173,48 @@ TEST(SearchTask, EgoObservationCentresTwoWindowsOfTheWorkLeftOnTheUav) {
   EXPECT_FLOAT_EQ(obs[51], 1.0f / 5.0f);
   for (int d = 0; d < 8; ++d) EXPECT_EQ(obs[52 + static_cast<std::size_t>(d)], d == 5 ? 1.0f : 0.0f);
   // The map layout of the same UAV: p = 1/2 at the Q = 0 cell, the heading after the map.
-  ASSERT_EQ(SearchTask::observation_size(g, SearchObs::kMap), 25 + 2 + 8);
-  SearchTask::write_observation(g, model, ltpm, uav, SearchObs::kMap, obs);
+  ASSERT_EQ(SearchTask::observation_size(g, {SearchObs::kMap}), 25 + 2 + 8);
+  SearchTask::write_observation(g, model, ltpm, std::span(&uav, 1), 0, {SearchObs::kMap}, obs);
   EXPECT_FLOAT_EQ(obs[static_cast<std::size_t>(g.index({3, 2}))], 0.5f);
   EXPECT_FLOAT_EQ(obs[25], 1.0f / 5.0f);
   EXPECT_EQ(obs[27 + 5], 1.0f);
+}
+
+TEST(SearchTask, EgoViewWithTeammatesMarksTheirCells) {
+  // Three UAVs on a 5 x 5 grid, the observer at (1, 1): window centre (2, 2). Teammate A at
+  // (3, 2) sits at offset (+2, +1): fine window (row 3, col 4); its coarse block is offset
+  // (floor(2/2), floor(1/2)) = (1, 0), window (row 2, col 3), worth 1/4. Teammate B at (0, 4)
+  // sits at (-1, +3): row 2 + 3 = 5 is outside the fine window; coarse block
+  // (floor(-1/2), floor(3/2)) = (-1, 1), window (row 3, col 1), covering x -1..0, y 3..4.
+  const mission::Grid g{5, 5};
+  const mission::TpmModel model = mission::make_tpm_model({}, {});
+  mission::Tpm ltpm;
+  ltpm.q.assign(25, std::log(19.0));  // all resolved: the map channels are 0
+  std::vector<mission::UavState> uavs(3);
+  uavs[0].cell = {3, 2};
+  uavs[1].cell = {1, 1};
+  uavs[2].cell = {0, 4};
+  const SearchObsLayout layout{SearchObs::kEgo, true};
+  EXPECT_EQ(SearchTask::observation_map(g, layout), (learning::MapShape{5, 5, 4}));
+  ASSERT_EQ(SearchTask::observation_size(g, layout), 100 + 2 + 8);
+  std::vector<float> obs(110, -1.0f);
+  SearchTask::write_observation(g, model, ltpm, uavs, 1, layout, obs);
+  for (int row = 0; row < 5; ++row) {
+    for (int col = 0; col < 5; ++col) {
+      const auto k = static_cast<std::size_t>((row * 5 + col) * 4);
+      EXPECT_EQ(obs[k], 0.0f);
+      EXPECT_EQ(obs[k + 1], 0.0f);
+      EXPECT_EQ(obs[k + 2], row == 3 && col == 4 ? 1.0f : 0.0f) << row << "," << col;
+      EXPECT_EQ(obs[k + 3], (row == 2 && col == 3) || (row == 3 && col == 1) ? 0.25f : 0.0f)
+          << row << "," << col;
+    }
+  }
+  EXPECT_FLOAT_EQ(obs[100], 1.0f / 5.0f);  // the observer's own cell follows the map
+  // A checkpoint's map tells its layout back: 1 map, 2 ego, 4 ego with teammates.
+  EXPECT_EQ(SearchTask::layout_of(4), layout);
+  EXPECT_EQ(SearchTask::layout_of(2), (SearchObsLayout{SearchObs::kEgo, false}));
+  EXPECT_EQ(SearchTask::layout_of(1), (SearchObsLayout{SearchObs::kMap, false}));
+  EXPECT_FALSE(SearchTask::layout_of(3));
 }
 
 TEST(SearchTask, EgoSpecIsTheDefault) {

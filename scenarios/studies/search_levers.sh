@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The learned-search lever study of issue 15 (docs/STUDIES.md, "Learned search (issue 15)").
+#
+#   scenarios/studies/search_levers.sh [ROW ...]      # default: every row of the grid
+#
+# For every row of the grid (search_levers.grid: a name and its overrides) and every training
+# seed, trains MAPPO on the paper scenario, then plays the checkpoint back greedily on the 100
+# held-out layouts of seed 1000 (never a training seed), all into one results database; the
+# greedy heuristic and lawnmower run once on the same layouts as the reference. Then prints
+# the study table (search_levers.sql). Rows already in the database are skipped, so a study
+# can be resumed or extended. Settings (environment):
+#   COSEARCH   the binary                    (build/bin/cosearch)
+#   DB         results database              (search_levers.db)
+#   CKPT_DIR   checkpoints                   (search_levers.ckpt)
+#   EPISODES   training episodes per run     (200)
+#   SEEDS      training seeds                ("11 12")
+#   JOBS       runs side by side             (2), each on one thread, niced
+#   GRID       the grid file                 (scenarios/studies/search_levers.grid)
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+COSEARCH=${COSEARCH:-build/bin/cosearch}
+DB=${DB:-search_levers.db}
+CKPT_DIR=${CKPT_DIR:-search_levers.ckpt}
+EPISODES=${EPISODES:-200}
+SEEDS=${SEEDS:-"11 12"}
+JOBS=${JOBS:-2}
+GRID=${GRID:-$here/search_levers.grid}
+SCENARIO=${SCENARIO:-scenarios/paper.ini}
+EVAL="--spectrum perfect --episodes 100 --seed 1000 --trace summary --db $DB --quiet"
+mkdir -p "$CKPT_DIR"
+
+done_already() {  # $1: a checkpoint path; true when its playback is in the database
+  [[ -f "$DB" ]] && [[ $(sqlite3 "$DB" "SELECT count(*) FROM runs WHERE kind = 'run' AND status = 'done' AND search_policy = '$1'") != 0 ]]
+}
+
+one() {  # NAME SEED [OVERRIDE ...]
+  local name=$1 seed=$2; shift 2
+  local ck="$CKPT_DIR/$name@$seed.ckpt"
+  if done_already "$ck"; then echo "skip $ck (in $DB)" >&2; return 0; fi
+  nice -n 10 "$COSEARCH" train search "$SCENARIO" --algo mappo --episodes "$EPISODES" --threads 1 \
+    --seed "$seed" --trace-store memory --db "$DB" --out "$ck" --quiet "$@"
+  # shellcheck disable=SC2086
+  nice -n 10 "$COSEARCH" run "$SCENARIO" --search "$ck" $EVAL
+  echo "done $ck" >&2
+}
+export -f one done_already
+export COSEARCH DB CKPT_DIR EPISODES SCENARIO EVAL
+
+for ref in greedy lawnmower; do
+  done_already "$ref" || "$COSEARCH" run "$SCENARIO" --search "$ref" $EVAL
+done
+
+want=" $* "
+while read -r name overrides; do
+  [[ -z "$name" || "$name" == \#* ]] && continue
+  [[ $# -gt 0 && "$want" != *" $name "* ]] && continue
+  for seed in $SEEDS; do echo "$name $seed $overrides"; done
+done < "$GRID" | xargs -P "$JOBS" -L 1 bash -c 'one "$@"' one
+
+sqlite3 -header -column "$DB" < "$here/search_levers.sql"

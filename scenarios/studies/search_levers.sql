@@ -1,0 +1,46 @@
+-- The table of the learned-search lever study (search_levers.sh; docs/STUDIES.md, issue 15).
+-- A training run is named by its checkpoint, CKPT_DIR/NAME@SEED.ckpt; its playback is the
+-- `cosearch run` whose search policy is that file. Cycles count 500 for a truncated episode.
+WITH
+base(run_id, kind, path, wall_s) AS (
+  SELECT r.run_id, r.kind,
+         CASE r.kind WHEN 'train' THEN (SELECT value FROM run_params p
+                                        WHERE p.run_id = r.run_id AND p.key = 'checkpoint')
+                     ELSE r.search_policy END,
+         r.wall_s
+  FROM runs r WHERE r.status = 'done'),
+named AS (  -- basename, then NAME and SEED around the '@'
+  SELECT run_id, kind, wall_s, replace(path, rtrim(path, replace(path, '/', '')), '') AS file
+  FROM base),
+parts AS (
+  SELECT run_id, kind, wall_s,
+         CASE WHEN instr(file, '@') > 0 THEN substr(file, 1, instr(file, '@') - 1) ELSE file END AS name,
+         CASE WHEN instr(file, '@') > 0
+              THEN CAST(substr(file, instr(file, '@') + 1, length(file) - instr(file, '@') - 5) AS INTEGER) END AS seed
+  FROM named),
+curve AS (
+  SELECT p.name, p.seed, t.episode / 100 AS block, avg(t.cycles) AS cycles
+  FROM parts p JOIN train_episodes t USING (run_id) WHERE p.kind = 'train'
+  GROUP BY p.name, p.seed, block),
+train AS (
+  SELECT name, seed, wall_s FROM parts WHERE kind = 'train'),
+play AS (
+  SELECT p.name, p.seed, avg(e.cycles) AS mean, avg(e.completed) AS finished,
+         avg(e.targets_found) AS found, avg(e.wrongly_cleared) AS wrong
+  FROM parts p JOIN episodes e USING (run_id) WHERE p.kind = 'run'
+  GROUP BY p.name, p.seed)
+SELECT pl.name AS row,
+       group_concat(pl.seed, ' ') AS seeds,
+       (SELECT printf('%.0f', avg(cycles)) FROM curve c WHERE c.name = pl.name AND block = 0) AS "0-99",
+       (SELECT printf('%.0f', avg(cycles)) FROM curve c WHERE c.name = pl.name AND block = 1) AS "100-199",
+       (SELECT printf('%.0f', avg(cycles)) FROM curve c WHERE c.name = pl.name AND block = 2) AS "200-299",
+       (SELECT printf('%.0f', avg(cycles)) FROM curve c WHERE c.name = pl.name AND block = 9) AS "900-999",
+       printf('%.1f', avg(pl.mean)) AS playback,
+       group_concat(printf('%.1f', pl.mean), ' ') AS per_seed,
+       printf('%.2f', avg(pl.finished)) AS finished,
+       printf('%.1f', avg(pl.found)) AS found,
+       printf('%.2f', avg(pl.wrong)) AS wrong,
+       (SELECT printf('%.0f', avg(wall_s)) FROM train t WHERE t.name = pl.name) AS train_s
+FROM play pl
+GROUP BY pl.name
+ORDER BY max(pl.seed IS NOT NULL), avg(pl.mean);
