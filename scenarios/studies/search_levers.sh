@@ -34,27 +34,29 @@ done_already() {  # $1: a checkpoint path; true when its playback is in the data
 }
 
 one() {  # NAME SEED [OVERRIDE ...]
+  set -e
   local name=$1 seed=$2; shift 2
   local ck="$CKPT_DIR/$name@$seed.ckpt"
   if done_already "$ck"; then echo "skip $ck (in $DB)" >&2; return 0; fi
   nice -n 10 "$COSEARCH" train search "$SCENARIO" --algo mappo --episodes "$EPISODES" --threads 1 \
     --seed "$seed" --trace-store memory --db "$DB" --out "$ck" --quiet "$@"
   # shellcheck disable=SC2086
-  nice -n 10 "$COSEARCH" run "$SCENARIO" --search "$ck" $EVAL
+  nice -n 10 "$COSEARCH" run "$SCENARIO" --search "$ck" $EVAL > /dev/null
   echo "done $ck" >&2
 }
 export -f one done_already
 export COSEARCH DB CKPT_DIR EPISODES SCENARIO EVAL
 
 for ref in greedy lawnmower; do
-  done_already "$ref" || "$COSEARCH" run "$SCENARIO" --search "$ref" $EVAL
+  done_already "$ref" || "$COSEARCH" run "$SCENARIO" --search "$ref" $EVAL > /dev/null
 done
 
 want=" $* "
 while read -r name overrides; do
   [[ -z "$name" || "$name" == \#* ]] && continue
   [[ $# -gt 0 && "$want" != *" $name "* ]] && continue
-  for seed in $SEEDS; do echo "$name $seed $overrides"; done
+  # (no trailing blank: xargs -L would join the next line)
+  for seed in $SEEDS; do echo "$name $seed${overrides:+ $overrides}"; done
 done < "$GRID" | xargs -P "$JOBS" -L 1 bash -c 'one "$@"' one
 
 sqlite3 -header -column "$DB" < "$here/search_levers.sql"

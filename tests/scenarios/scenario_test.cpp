@@ -187,6 +187,16 @@ TEST(Scenario, LearningNetworksAreKeys) {
             "t.ini:2: learning.search_obs = \"egocentric\": expected one of map, ego");
   EXPECT_EQ(error_of("[learning]\nsearch_time_cost = -0.01\n"),
             "t.ini:2: learning.search_time_cost = \"-0.01\": must be a finite number >= 0");
+  // The lever keys of issue 15: off by default (the paper's o_i, reward and networks).
+  EXPECT_FALSE(Scenario::defaults().learning.search_teammates);
+  EXPECT_FALSE(Scenario::defaults().learning.share_parameters);
+  EXPECT_EQ(Scenario::defaults().learning.search_shaping, 0.0);
+  EXPECT_EQ(error_of("[learning]\nsearch_obs = map\nsearch_teammates = true\n"),
+            "t.ini:3: learning.search_teammates = \"true\": needs learning.search_obs = ego");
+  EXPECT_EQ(error_of("[learning]\nsearch_minibatches = 0\n"),
+            "t.ini:2: learning.search_minibatches = \"0\": must be at least 1");
+  EXPECT_EQ(error_of("[learning]\nsearch_shaping = -1\n"),
+            "t.ini:2: learning.search_shaping = \"-1\": must be a finite number >= 0");
 }
 
 TEST(Scenario, UnreadableFile) {
