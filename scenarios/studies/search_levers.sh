@@ -6,12 +6,12 @@
 # For every row of the grid (search_levers.grid: a name and its overrides) and every training
 # seed, trains MAPPO on the paper scenario, then plays the checkpoint back greedily on the 100
 # held-out layouts of seed 1000 (never a training seed), all into one results database; the
-# greedy heuristic and lawnmower run once on the same layouts as the reference. Then prints
+# greedy heuristic, lawnmower and spiral run once on the same layouts as the reference. Then prints
 # the study table (search_levers.sql). Rows already in the database are skipped, so a study
 # can be resumed or extended. Settings (environment):
 #   COSEARCH   the binary                    (build/bin/cosearch)
 #   DB         results database              (search_levers.db)
-#   CKPT_DIR   checkpoints                   (search_levers.ckpt)
+#   CKPT_DIR   checkpoints and training logs (search_levers.ckpt)
 #   EPISODES   training episodes per run     (200)
 #   SEEDS      training seeds                ("11 12")
 #   JOBS       runs side by side             (2), each on one thread, niced
@@ -39,7 +39,7 @@ one() {  # NAME SEED [OVERRIDE ...]
   local ck="$CKPT_DIR/$name@$seed.ckpt"
   if done_already "$ck"; then echo "skip $ck (in $DB)" >&2; return 0; fi
   nice -n 10 "$COSEARCH" train search "$SCENARIO" --algo mappo --episodes "$EPISODES" --threads 1 \
-    --seed "$seed" --trace-store memory --db "$DB" --out "$ck" --quiet "$@"
+    --seed "$seed" --trace-store memory --db "$DB" --out "$ck" "$@" 2> "$CKPT_DIR/$name@$seed.log"
   # shellcheck disable=SC2086
   nice -n 10 "$COSEARCH" run "$SCENARIO" --search "$ck" $EVAL > /dev/null
   echo "done $ck" >&2
@@ -47,7 +47,7 @@ one() {  # NAME SEED [OVERRIDE ...]
 export -f one done_already
 export COSEARCH DB CKPT_DIR EPISODES SCENARIO EVAL
 
-for ref in greedy lawnmower; do
+for ref in greedy lawnmower spiral; do
   done_already "$ref" || "$COSEARCH" run "$SCENARIO" --search "$ref" $EVAL > /dev/null
 done
 

@@ -24,6 +24,14 @@ curve AS (
   GROUP BY p.name, p.seed, block),
 train AS (
   SELECT name, seed, wall_s FROM parts WHERE kind = 'train'),
+ranked AS (  -- every playback episode of a row, all seeds pooled, in order of cycles
+  SELECT p.name, e.cycles, row_number() OVER (PARTITION BY p.name ORDER BY e.cycles) AS k,
+         count(*) OVER (PARTITION BY p.name) AS n
+  FROM parts p JOIN episodes e USING (run_id) WHERE p.kind = 'run'),
+quantiles AS (  -- nearest-rank median and p90
+  SELECT name, min(CASE WHEN k >= (n + 1) / 2 THEN cycles END) AS median,
+         min(CASE WHEN k * 10 >= n * 9 THEN cycles END) AS p90
+  FROM ranked GROUP BY name),
 play AS (
   SELECT p.name, p.seed, avg(e.cycles) AS mean, avg(e.completed) AS finished,
          avg(e.targets_found) AS found, avg(e.wrongly_cleared) AS wrong
@@ -31,16 +39,18 @@ play AS (
   GROUP BY p.name, p.seed)
 SELECT pl.name AS row,
        group_concat(pl.seed, ' ') AS seeds,
-       (SELECT printf('%.0f', avg(cycles)) FROM curve c WHERE c.name = pl.name AND block = 0) AS "0-99",
-       (SELECT printf('%.0f', avg(cycles)) FROM curve c WHERE c.name = pl.name AND block = 1) AS "100-199",
-       (SELECT printf('%.0f', avg(cycles)) FROM curve c WHERE c.name = pl.name AND block = 2) AS "200-299",
-       (SELECT printf('%.0f', avg(cycles)) FROM curve c WHERE c.name = pl.name AND block = 9) AS "900-999",
+       (SELECT CAST(round(avg(cycles)) AS INTEGER) FROM curve c WHERE c.name = pl.name AND block = 0) AS "0-99",
+       (SELECT CAST(round(avg(cycles)) AS INTEGER) FROM curve c WHERE c.name = pl.name AND block = 1) AS "100-199",
+       (SELECT CAST(round(avg(cycles)) AS INTEGER) FROM curve c WHERE c.name = pl.name AND block = 2) AS "200-299",
+       (SELECT CAST(round(avg(cycles)) AS INTEGER) FROM curve c WHERE c.name = pl.name AND block = 9) AS "900-999",
        printf('%.1f', avg(pl.mean)) AS playback,
        group_concat(printf('%.1f', pl.mean), ' ') AS per_seed,
+       (SELECT median FROM quantiles q WHERE q.name = pl.name) AS median,
+       (SELECT p90 FROM quantiles q WHERE q.name = pl.name) AS p90,
        printf('%.2f', avg(pl.finished)) AS finished,
        printf('%.1f', avg(pl.found)) AS found,
        printf('%.2f', avg(pl.wrong)) AS wrong,
-       (SELECT printf('%.0f', avg(wall_s)) FROM train t WHERE t.name = pl.name) AS train_s
+       (SELECT CAST(round(avg(wall_s)) AS INTEGER) FROM train t WHERE t.name = pl.name) AS train_s
 FROM play pl
 GROUP BY pl.name
 ORDER BY max(pl.seed IS NOT NULL), avg(pl.mean);
