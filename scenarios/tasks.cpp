@@ -189,19 +189,17 @@ void SearchTask::reset(std::uint64_t seed) {
   potential_ = potential();
 }
 
-double SearchTask::potential() const {
-  if (shaping_ == 0) return 0;
-  const mission::Grid& grid = mission_->grid();
-  const mission::Tpm& g = mission_->gtpm();
-  const auto& uavs = mission_->uavs();
+double SearchTask::shaping_potential(const mission::Grid& grid, const mission::TpmModel& model,
+                                     const mission::Tpm& gtpm,
+                                     std::span<const mission::UavState> uavs, double coef) {
+  if (coef == 0 || uavs.empty()) return 0;
   double sum = 0;
   bool any = false;
   for (const mission::UavState& u : uavs) {
     int best = grid.nx + grid.ny;
     for (int y = 0; y < grid.ny; ++y) {
       for (int x = 0; x < grid.nx; ++x) {
-        const double q = g.q[static_cast<std::size_t>(grid.index({x, y}))];
-        if (mission::is_resolved(q, mission_->model())) continue;
+        if (mission::is_resolved(gtpm.q[static_cast<std::size_t>(grid.index({x, y}))], model)) continue;
         any = true;
         best = std::min(best, std::max(std::abs(x - u.cell.x), std::abs(y - u.cell.y)));
       }
@@ -209,7 +207,12 @@ double SearchTask::potential() const {
     sum += best;
   }
   if (!any) return 0;  // every cell resolved: the terminal state's potential is 0
-  return -shaping_ * sum / double(uavs.size()) / double(std::max(grid.nx, grid.ny));
+  return -coef * sum / double(uavs.size()) / double(std::max(grid.nx, grid.ny));
+}
+
+double SearchTask::potential() const {
+  return shaping_potential(mission_->grid(), mission_->model(), mission_->gtpm(), mission_->uavs(),
+                           shaping_);
 }
 
 learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<float> rewards) {

@@ -115,11 +115,17 @@ class SearchTask final : public learning::Task {
   /// The layout a map of `channels` channels was made with (1 map, 2 ego, 4 ego + teammates);
   /// nullopt for any other count.
   static std::optional<SearchObsLayout> layout_of(int channels);
+  /// The shaping potential of `learning.search_shaping` = coef: -coef x the mean over `uavs`
+  /// of the Chebyshev distance (cells) to the nearest unresolved cell of `gtpm`, over
+  /// max(N_x, N_y); 0 when every cell is resolved.
+  static double shaping_potential(const mission::Grid& grid, const mission::TpmModel& model,
+                                  const mission::Tpm& gtpm, std::span<const mission::UavState> uavs,
+                                  double coef);
 
  private:
   /// The discount the shaping assumes: PpoConfig's gamma.
   static constexpr double kShapingGamma = 0.99;
-  double potential() const;  ///< Phi of `learning.search_shaping` (0 when off)
+  double potential() const;  ///< shaping_potential() of the mission now (0 when off)
 
   Scenario scenario_;
   double time_cost_, shaping_, reward_scale_;

@@ -217,6 +217,24 @@ TEST(SearchTask, EgoViewWithTeammatesMarksTheirCells) {
   EXPECT_FALSE(SearchTask::layout_of(3));
 }
 
+TEST(SearchTask, ShapingPotentialIsTheMeanDistanceToTheWorkLeft) {
+  // 5 x 5 grid, every cell resolved absent (Q = -5: p = 0.0067 <= eta_0 = 0.05) but (4, 4)
+  // (Q = 0: p = 1/2). UAVs at (0, 0) and (3, 1): Chebyshev distances max(4, 4) = 4 and
+  // max(1, 3) = 3, mean 3.5, over the side 5 = 0.7; coef 2 gives Phi = -1.4.
+  const mission::Grid g{5, 5};
+  const mission::TpmModel model = mission::make_tpm_model({}, {});
+  mission::Tpm gtpm;
+  gtpm.q.assign(25, -5.0);
+  gtpm.q[static_cast<std::size_t>(g.index({4, 4}))] = 0.0;
+  std::vector<mission::UavState> uavs(2);
+  uavs[0].cell = {0, 0};
+  uavs[1].cell = {3, 1};
+  EXPECT_DOUBLE_EQ(SearchTask::shaping_potential(g, model, gtpm, uavs, 2.0), -1.4);
+  EXPECT_EQ(SearchTask::shaping_potential(g, model, gtpm, uavs, 0.0), 0.0);  // off
+  gtpm.q[static_cast<std::size_t>(g.index({4, 4}))] = -5.0;  // nothing left: Phi(terminal) = 0
+  EXPECT_EQ(SearchTask::shaping_potential(g, model, gtpm, uavs, 2.0), 0.0);
+}
+
 TEST(SearchTask, EgoSpecIsTheDefault) {
   SearchTask t(Scenario::defaults());
   const learning::TaskSpec s = t.spec();
