@@ -50,13 +50,8 @@ LearnedSearchPolicy::LearnedSearchPolicy(const std::string& path, int uavs, cons
     : mask_(mission::kActionCount) {
   std::unique_ptr<learning::Policy> p = load_policy(path, "--search");
   // The layout the checkpoint was trained on, from its map's channel count.
-  const std::optional<SearchObsLayout> layout = SearchTask::layout_of(p->spec().obs_map.channels);
-  if (!layout) {
-    throw InputError(path, "--search", path,
-                     fmt::format("checkpoint's map has {} channels; a search observation has 1, 2 or 4",
-                                 p->spec().obs_map.channels));
-  }
-  layout_ = *layout;
+  // Any other channel count (a spectrum checkpoint has none) fails the size check below.
+  layout_ = SearchTask::layout_of(p->spec().obs_map.channels).value_or(SearchObsLayout{SearchObs::kMap, false});
   obs_.resize(static_cast<std::size_t>(SearchTask::observation_size(grid, layout_)));
   policy_ = checked(std::move(p), path, "--search", uavs, static_cast<int>(obs_.size()),
                     mission::kActionCount);
