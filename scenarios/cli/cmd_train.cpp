@@ -117,6 +117,7 @@ learning::TrainerConfig trainer_config(const TrainOptions& o, const LearningConf
     cfg.ppo.actor_lr = lc.search_actor_lr;
     cfg.ppo.critic_lr = lc.search_critic_lr;
   }
+  cfg.ppo.share_parameters = lc.share_parameters;
   cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
   cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
   cfg.qmix.agent = cfg.ppo.actor;

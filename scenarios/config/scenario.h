@@ -41,6 +41,16 @@ struct LearningConfig {
   /// Subtracted from the search reward per cycle (MODEL §5's optional time cost; 0: the
   /// paper's reward). The default makes finishing sooner pay (MODEL §5.2).
   double search_time_cost = 0.003;
+  /// Ego view only: two more channels mark the teammates' cells as the station broadcasts
+  /// them with the fused map (fine and coarse, like the map's). false: the paper's o_i.
+  bool search_teammates = false;
+  /// Potential-based shaping of the search reward (Ng, Harada and Russell 1999): adds
+  /// gamma * Phi(s') - Phi(s), Phi = -coef x the UAVs' mean Chebyshev distance (in cells,
+  /// over the grid's side) to their nearest unresolved cell. 0: none (the paper's reward).
+  double search_shaping = 0;
+  /// PPO on either task: one actor and one critic for all UAVs, with an agent one-hot
+  /// (MAPPO's default for homogeneous agents). false: one network pair per UAV (the paper's).
+  bool share_parameters = false;
   /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots
   /// (each window opened by the sensing slot when radio.sensing_slot), one window per search
   /// cycle, the jammers running on through the rest of the cycle. false: one contiguous run of
