@@ -54,7 +54,7 @@ struct LearningConfig {
   /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots
   /// (each window opened by the sensing slot when radio.sensing_slot), one window per search
   /// cycle, the jammers running on through the rest of the cycle. false: one contiguous run of
-  /// slots, the paper's training setting (docs/RADIO_NOTES.md).
+  /// slots, the paper's training setting (docs/MODEL.md §5.1).
   bool spectrum_windows = true;
 
   // The learners' hyperparameters (defaults as learning::PpoConfig and QmixConfig, which
