@@ -2,7 +2,6 @@
 // their checkpoints, each cell a child `cosearch train`/`cosearch run`, merged into one
 // database by this process (the single writer). Resumable; docs/STUDY.md.
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -12,6 +11,7 @@
 
 #include "des/error.h"
 #include "scenarios/cli/cli.h"
+#include "scenarios/cli/interrupt.h"
 #include "scenarios/cluster/dispatch.h"
 #include "scenarios/cluster/study_mpi.h"
 #include "scenarios/cli/options.h"
@@ -23,8 +23,6 @@ namespace po = boost::program_options;
 namespace cosearch::scenarios {
 namespace {
 
-std::atomic<bool> g_study_stop{false};
-extern "C" void on_study_interrupt(int) { g_study_stop.store(true); }
 
 }  // namespace
 
@@ -76,36 +74,25 @@ int cmd_study(const std::vector<std::string>& args) {
   // Each cell runs this very program (/proc/self/exe), even if the file is rebuilt meanwhile.
   const std::string self = "/proc/self/exe";
 
-  g_study_stop.store(false);
-  auto old_int = std::signal(SIGINT, on_study_interrupt);
-  auto old_term = std::signal(SIGTERM, on_study_interrupt);
   study::RunSummary s;
-  try {
+  {
+    // SIGINT/SIGTERM: no new cell starts, running ones are stopped and discarded.
+    const InterruptGuard interrupt;
     const study::RunOptions options{.db = db,
                                     .program = self,
                                     .jobs = jobs,
                                     .quiet = quiet,
                                     .include = include,
                                     .assume_done = {},
-                                    .stop = &g_study_stop};
+                                    .stop = &interrupt.flag()};
     if (cluster::use_mpi()) {  // under mpirun: the cells spread over the ranks
       const std::optional<study::RunSummary> root = cluster::run_study(plan, options);
-      if (!root) {  // a worker rank: rank 0 reports
-        std::signal(SIGINT, old_int);
-        std::signal(SIGTERM, old_term);
-        return 0;
-      }
+      if (!root) return 0;  // a worker rank: rank 0 reports
       s = *root;
     } else {
       s = study::run_plan(plan, options);
     }
-  } catch (...) {
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
-    throw;
   }
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
   fmt::print(stderr,
              "study {}: {} cells: {} done before, {} ran now, {} failed, {} not started (a "
              "checkpoint failed), {} stopped, {} left for other shards; {:.1f} s\n",
@@ -116,7 +103,7 @@ int cmd_study(const std::vector<std::string>& args) {
              db, db, db, work);
   if (s.interrupted) {
     fmt::print(stderr, "interrupted: finished cells are kept; run the same command to resume\n");
-    return 130;
+    return kInterruptedExitCode;
   }
   return s.failed + s.blocked > 0 ? 1 : 0;
 }
