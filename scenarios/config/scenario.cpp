@@ -10,6 +10,7 @@
 
 #include "des/error.h"
 #include "radio/channel_model.h"
+#include "scenarios/config/ini.h"
 
 namespace cosearch::scenarios {
 namespace {
@@ -20,20 +21,8 @@ struct BadValue {
   std::string what;
 };
 
-std::string_view trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-// The file reader's comment rule: a `#` or `;` at the start of `text` or right after a space,
-// a tab or an `=` starts a comment, so that no value begins with a comment character.
-bool starts_comment(std::string_view text, std::size_t i) {
-  const char c = text[i];
-  if (c != '#' && c != ';') return false;
-  return i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '=';
-}
+using ini::starts_comment;
+using ini::trim;
 
 double to_real(std::string_view s, std::string_view unit = {}) {
   s = trim(s);
@@ -542,54 +531,30 @@ void set_key(Scenario& s, const std::string& key, std::string_view value, const 
 void apply_text(Scenario& s, std::string_view text, const std::string& name) {
   std::string section;
   std::map<std::string, int> seen;
-  int line_no = 0;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    const auto nl = text.find('\n', pos);
-    std::string_view line = text.substr(pos, nl == std::string_view::npos ? text.npos : nl - pos);
-    pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
-    ++line_no;
-    const std::string where = fmt::format("{}:{}", name, line_no);
-    // Comments: whole-line, or after whitespace or right after the `=` (starts_comment).
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      if (starts_comment(line, i)) {
-        line = line.substr(0, i);
-        break;
-      }
-    }
-    line = trim(line);
-    if (line.empty()) continue;
-    if (line.front() == '[') {
-      if (line.back() != ']' || line.size() < 3) {
-        throw InputError(where, "", "", fmt::format("malformed section header '{}'", line));
-      }
-      section = std::string(trim(line.substr(1, line.size() - 2)));
+  ini::for_each_line(text, name, [&](const ini::Line& line) {
+    if (line.is_section) {
+      section = std::string(line.section);
       bool known = false;
       for (const KeyDef& k : key_table()) known = known || k.key.rfind(section + ".", 0) == 0;
       if (!known) {
-        throw InputError(where, "", "",
+        throw InputError(line.where, "", "",
                          fmt::format("unknown section [{}] (sections: area, uav, sensor, tpm, "
                                      "timing, radio, jammer, learning, run)", section));
       }
-      continue;
+      return;
     }
-    const auto eq = line.find('=');
-    if (eq == std::string_view::npos) {
-      throw InputError(where, "", "", fmt::format("expected 'key = value', got '{}'", line));
-    }
-    const std::string_view k = trim(line.substr(0, eq));
     if (section.empty()) {
-      throw InputError(where, std::string(k), std::string(trim(line.substr(eq + 1))),
+      throw InputError(line.where, std::string(line.key), std::string(line.value),
                        "key outside a [section]");
     }
-    const std::string key = section + "." + std::string(k);
+    const std::string key = section + "." + std::string(line.key);
     if (auto it = seen.find(key); it != seen.end()) {
-      throw InputError(where, key, std::string(trim(line.substr(eq + 1))),
+      throw InputError(line.where, key, std::string(line.value),
                        fmt::format("duplicate key (first set on line {})", it->second));
     }
-    seen[key] = line_no;
-    set_key(s, key, line.substr(eq + 1), where);
-  }
+    seen[key] = line.number;
+    set_key(s, key, line.value, line.where);
+  });
 }
 
 void apply_overrides(Scenario& s, const std::vector<Override>& overrides) {

@@ -14,6 +14,7 @@
 #include "des/random.h"
 #include "mission/policy.h"
 #include "radio/channel_policy.h"
+#include "scenarios/config/ini.h"
 #include "scenarios/config/scenario.h"
 
 namespace cosearch::scenarios::study {
@@ -29,68 +30,35 @@ struct Section {
   std::vector<Entry> entries;
 };
 
-std::string_view trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
+using ini::trim;
 
-// The scenario reader's comment rule (scenarios/scenario.cpp): `#` or `;` at the start of the
-// line or right after a space, a tab or `=` starts a comment.
-bool starts_comment(std::string_view text, std::size_t i) {
-  const char c = text[i];
-  if (c != '#' && c != ';') return false;
-  return i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '=';
-}
-
+// The sections of a study file in order, with their entries (scenarios/config/ini.h).
 std::vector<Section> read_ini(std::string_view text, const std::string& name) {
   std::vector<Section> out;
   std::map<std::string, std::string> seen_sections;
   std::map<std::string, std::string> seen_keys;  // "section.key" -> where
-  int line_no = 0;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    const auto nl = text.find('\n', pos);
-    std::string_view line = text.substr(pos, nl == std::string_view::npos ? text.npos : nl - pos);
-    pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
-    ++line_no;
-    const std::string where = fmt::format("{}:{}", name, line_no);
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      if (starts_comment(line, i)) {
-        line = line.substr(0, i);
-        break;
-      }
-    }
-    line = trim(line);
-    if (line.empty()) continue;
-    if (line.front() == '[') {
-      if (line.back() != ']' || line.size() < 3) {
-        throw InputError(where, "", "", fmt::format("malformed section header '{}'", line));
-      }
-      const std::string sec(trim(line.substr(1, line.size() - 2)));
+  ini::for_each_line(text, name, [&](const ini::Line& line) {
+    if (line.is_section) {
+      const std::string sec(line.section);
       if (auto it = seen_sections.find(sec); it != seen_sections.end()) {
-        throw InputError(where, "", "",
+        throw InputError(line.where, "", "",
                          fmt::format("duplicate section [{}] (first at {})", sec, it->second));
       }
-      seen_sections[sec] = where;
-      out.push_back(Section{sec, where, {}});
-      continue;
+      seen_sections[sec] = line.where;
+      out.push_back(Section{sec, line.where, {}});
+      return;
     }
-    const auto eq = line.find('=');
-    if (eq == std::string_view::npos) {
-      throw InputError(where, "", "", fmt::format("expected 'key = value', got '{}'", line));
-    }
-    const std::string key(trim(line.substr(0, eq)));
-    const std::string value(trim(line.substr(eq + 1)));
-    if (out.empty()) throw InputError(where, key, value, "key outside a [section]");
+    const std::string key(line.key);
+    const std::string value(line.value);
+    if (out.empty()) throw InputError(line.where, key, value, "key outside a [section]");
     const std::string full = out.back().name + "." + key;
     if (auto it = seen_keys.find(full); it != seen_keys.end()) {
-      throw InputError(where, key, value, fmt::format("duplicate key (first set at {})", it->second));
+      throw InputError(line.where, key, value,
+                       fmt::format("duplicate key (first set at {})", it->second));
     }
-    seen_keys[full] = where;
-    out.back().entries.push_back(Entry{key, value, where});
-  }
+    seen_keys[full] = line.where;
+    out.back().entries.push_back(Entry{key, value, line.where});
+  });
   return out;
 }
 

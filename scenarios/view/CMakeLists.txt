@@ -14,3 +14,10 @@ cosearch_add_module(NAME view
   SOURCES episode.cpp live_feed.cpp view_server.cpp ${page_cpp}
   DEPS config des radio mission analysis
   LIBS Threads::Threads fmt::fmt)
+
+# GCC 12 at -O1 (the sanitizer build) inlines Boost.Asio's coroutine-frame recycling allocator
+# and then reports its matched operator new/delete pair as mismatched (-Wmismatched-new-delete,
+# a false positive: asio's awaitable_frame_base::operator delete is the one for its new).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(view_server.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
+endif()
