@@ -249,6 +249,9 @@ TEST(SlotEngine, FastForwardRatesEveryWindowSlotAsHopByHop) {
     c.jammer.fading = true;
     c.jammer.dwell_slots = dwell;
     c.jammer.hop_offset_slots = dwell == 1.0 ? 0.0 : 0.5;
+    // Windows of exactly the 10 upload slots timed below (the sensing slot would make them 11
+    // and the next window would start inside this one's run).
+    c.sensing_slot = false;
     RadioConfig slow = c;
     slow.jammer.fast_forward = false;
     Rig ff(c, {kEast2_5Km, kWest2_5Km, kAboveGcs}, 7);
