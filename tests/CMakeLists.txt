@@ -31,13 +31,16 @@ string(CONCAT layering_expected
   ".*layer 'learning' includes 'des'"
   ".*room 'scenarios/bench' includes room 'scenarios/cli'"
   ".*room 'scenarios/cli' includes a header outside the rooms"
+  ".*room 'scenarios/cluster' includes room 'scenarios/cli'"
   ".*room 'scenarios/config' includes layer 'analysis'"
   ".*scenarios/loose.h: source file outside the rooms"
   ".*room 'scenarios/server' includes room 'scenarios/cli'"
   ".*room 'scenarios/server' includes room 'scenarios/bench'"
+  ".*room 'scenarios/study' includes room 'scenarios/tasks'"
   ".*room 'scenarios/tasks' includes room 'scenarios/world'"
+  ".*room 'scenarios/view' includes room 'scenarios/world'"
   ".*room 'scenarios/world' includes room 'scenarios/server'"
-  ".*10 layering violation")
+  ".*13 layering violation")
 set_tests_properties(layering_detects_violation PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "${layering_expected}")
 
