@@ -22,6 +22,7 @@
 #include <fmt/format.h>
 
 #include "des/error.h"
+#include "scenarios/config/listen.h"
 
 namespace asio = boost::asio;
 using asio::ip::tcp;
@@ -235,23 +236,13 @@ Server::Server(const ServerOptions& options, ServeConfig config)
     : impl_{std::make_unique<Impl>(checked_threads(options.threads))} {
   impl_->options = options;
   impl_->config = std::move(config);
-  if (!(options.idle_timeout_s > 0) || options.idle_timeout_s > 1e6) {
-    throw InputError("", "--idle-timeout", fmt::format("{}", options.idle_timeout_s),
-                     "must be in (0, 1e6] seconds");
-  }
+  check_idle_timeout(options.idle_timeout_s);
   if (impl_->config.max_message < 64 || impl_->config.max_message > (std::size_t{1} << 30)) {
     throw InputError("", "--max-message", std::to_string(impl_->config.max_message),
                      "must be in [64, 2^30] bytes");
   }
-  boost::system::error_code ec;
-  const std::string host = options.bind == "localhost" ? "127.0.0.1" : options.bind;
-  const asio::ip::address addr = asio::ip::make_address(host, ec);
-  if (ec) throw InputError("", "--bind", options.bind, "not an IP address");
-  if (!addr.is_loopback() && !options.allow_remote) {
-    throw InputError("", "--bind", options.bind,
-                     "not a loopback address: the protocol has no authentication; pass "
-                     "--allow-remote to serve other hosts");
-  }
+  const asio::ip::address addr =
+      listen_address(options.bind, options.allow_remote, "the protocol");
   const tcp::endpoint ep(addr, options.port);
   tcp::acceptor& a = impl_->acceptor;
   a.open(ep.protocol());

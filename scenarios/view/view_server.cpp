@@ -26,6 +26,7 @@
 
 #include "analysis/store.h"
 #include "des/error.h"
+#include "scenarios/config/listen.h"
 #include "scenarios/view/episode.h"
 #include "scenarios/view/live_feed.h"
 
@@ -510,23 +511,13 @@ ViewServer::ViewServer(const ViewOptions& options, const std::string& db_path, L
     : impl_{std::make_unique<Impl>()} {
   impl_->options = options;
   impl_->live = live;
-  if (!(options.idle_timeout_s > 0) || options.idle_timeout_s > 1e6) {
-    throw InputError("", "--idle-timeout", fmt::format("{}", options.idle_timeout_s),
-                     "must be in (0, 1e6] seconds");
-  }
+  check_idle_timeout(options.idle_timeout_s);
   if (options.max_connections < 1 || options.max_connections > 10000) {
     throw InputError("", "--max-connections", std::to_string(options.max_connections),
                      "must be in [1, 10000]");
   }
-  boost::system::error_code ec;
-  const std::string host = options.bind == "localhost" ? "127.0.0.1" : options.bind;
-  const asio::ip::address addr = asio::ip::make_address(host, ec);
-  if (ec) throw InputError("", "--bind", options.bind, "not an IP address");
-  if (!addr.is_loopback() && !options.allow_remote) {
-    throw InputError("", "--bind", options.bind,
-                     "not a loopback address: the view has no authentication; pass "
-                     "--allow-remote to serve other hosts");
-  }
+  const asio::ip::address addr =
+      listen_address(options.bind, options.allow_remote, "the view");
   if (live == nullptr) {
     impl_->store = std::make_unique<analysis::Store>(
         db_path, analysis::StoreOptions{.read_only = true});
