@@ -31,7 +31,12 @@ trap cleanup EXIT
 [ -n "$out" ] || out=$tmp
 mkdir -p "$out"
 db=$tmp/view.db
-fail() { echo "FAIL: $*" >&2; [ -f "$tmp/dom.html" ] && head -c 3000 "$tmp/dom.html" >&2; exit 1; }
+fail() {
+  echo "FAIL: $*" >&2
+  [ -f "$tmp/chromium.log" ] && tail -n 5 "$tmp/chromium.log" >&2
+  [ -f "$tmp/dom.html" ] && head -c 3000 "$tmp/dom.html" >&2
+  exit 1
+}
 
 # Waits for "PATTERN:PORT" or ":PORT/" in a log and prints the port.
 wait_port() {

@@ -28,7 +28,9 @@ from wsclient import WsClient  # noqa: E402
 
 def main():
     mode, chromium, url = sys.argv[1], sys.argv[2], sys.argv[3]
-    with tempfile.TemporaryDirectory() as profile:
+    # Chromium's helper processes may still write to the profile while it is removed: once the
+    # page has been read, tearing the browser down must not fail the run.
+    with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as profile:
         proc = subprocess.Popen([chromium, "--headless", "--disable-gpu", "--no-sandbox",
                                  "--no-first-run", f"--user-data-dir={profile}",
                                  "--disable-background-networking", "--disable-component-update",
@@ -87,7 +89,11 @@ def main():
             cdp.close()
         finally:
             proc.terminate()
-            proc.wait(timeout=10)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
 
 
 if __name__ == "__main__":
