@@ -3,7 +3,9 @@
 find_package(OpenMP REQUIRED)
 cosearch_add_module(NAME learning
   SOURCES
-    nn/gemm.cpp
+    nn/gemm_avx512.cpp
+    nn/gemm_avx2.cpp
+    nn/gemm_eigen.cpp
     nn/layers.cpp
     nn/net.cpp
     nn/categorical.cpp
@@ -25,9 +27,10 @@ cosearch_add_module(NAME learning
 target_compile_options(cosearch_learning PUBLIC
   $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 # The fuzz build (clang, ASan + UBSan + coverage) spends 80-95 s on the register-blocked
-# AVX-512 kernels alone, the longest step of CI's fuzz stage. The fuzzers drive the scenario
-# parser and the server protocol, not the arithmetic, so that one file is left uninstrumented
-# there (mixing instrumented and plain objects is supported by ASan).
+# kernels alone, the longest step of CI's fuzz stage. The fuzzers drive the scenario parser
+# and the server protocol, not the arithmetic, so those files are left uninstrumented there
+# (mixing instrumented and plain objects is supported by ASan).
 if(COSEARCH_FUZZ AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  set_source_files_properties(nn/gemm.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=all)
+  set_source_files_properties(nn/gemm_avx512.cpp nn/gemm_avx2.cpp
+    PROPERTIES COMPILE_OPTIONS -fno-sanitize=all)
 endif()

@@ -6,10 +6,21 @@ namespace cosearch::learning::gemm {
 
 // Single-precision matrix products for the layers, without packing: every operand the
 // layers pass is small enough (a weight panel, a chunk of samples) to be read from L1/L2 as
-// it lies. With AVX-512 the tiles are register-blocked FMA kernels (about 220 GFLOP/s on one
-// core of the reference machine, where Eigen's packed GEMM reaches 120-150 on these shapes);
-// without it the same calls run through Eigen. The results are deterministic: each output
-// is one fixed-order sum over k, independent of the thread count and of the other outputs.
+// it lies. Three implementations, chosen by the compile target: register-blocked FMA
+// kernels for AVX-512 (gemm_avx512.cpp: about 220 GFLOP/s on one core of an AVX-512
+// machine, where Eigen's packed GEMM reaches 120-150 on these shapes) and for AVX2 + FMA
+// (gemm_avx2.cpp), and Eigen's products for any other target (gemm_eigen.cpp).
+//
+// The summation order of every output is fixed, independent of the thread count, of the
+// tiling and of the other outputs, and the same in both native kernels, so an AVX-512 and
+// an AVX2 machine compute the same bits (tests/learning/gemm_test.cpp checks each against a
+// scalar loop of this order):
+// - nn, nn_gather: s = fma(A(i,k-1), B(k-1,j), ... fma(A(i,0), B(0,j), 0)), k in order.
+// - nt: k is cut into blocks of 1024 (one block of all k when m <= 4). In a block, 16
+//   partial sums v[l] = fma-chains over the k = l (mod 16) in order (a short last group
+//   adds 0 * 0 to the lanes past k), then t[e] = (v[e] + v[8+e]) + (v[4+e] + v[12+e]) for
+//   e < 4 and s = (t[0] + t[2]) + (t[1] + t[3]); the blocks' sums are added to C in order.
+// The Eigen path agrees with these to rounding only.
 
 using Index = std::ptrdiff_t;
 
@@ -53,7 +64,7 @@ void nn_gather(Index m, Index n, Index k, const float* a, const Gather& g, const
 void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
         float* c, Index ldc, const Epilogue& e = {});
 
-/// True when the register-blocked kernels are compiled in (AVX-512), false for Eigen.
-bool native_kernels();
+/// Which implementation is compiled in: "avx512", "avx2" or "eigen".
+const char* kernels();
 
 }  // namespace cosearch::learning::gemm

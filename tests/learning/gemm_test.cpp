@@ -1,7 +1,10 @@
 #include "learning/nn/gemm.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -143,6 +146,109 @@ TEST(Gemm, GatherMatchesADoubleLoop) {
     }
   }
   EXPECT_GT(checked, 50000);
+}
+
+// ---- The summation order (gemm.h) -------------------------------------------------------
+// A scalar loop of the documented order, one output at a time, in float with std::fma. The
+// native kernels (AVX-512 or AVX2) must equal it bit for bit, so that two machines with
+// different vector widths compute the same bits; Eigen's products (the portable build) need
+// only agree to rounding and are checked by the tests above.
+
+float epilogue(float s, const Epilogue& e, float c, Index j, Index gate_at) {
+  if (e.accumulate) s = c + s;
+  if (e.bias != nullptr) s = s + e.bias[j];
+  if (e.relu) s = s > 0.0f ? s : 0.0f;
+  if (e.gate != nullptr && !(e.gate[gate_at] > 0.0f)) s = 0.0f;
+  return s;
+}
+
+// nt's order for one output: blocks of 1024 k (all of k when m <= 4), 16 lane chains in a
+// block, the lane tree, then the blocks added to C in order.
+float ordered_dot(Index m, Index k, const float* a, const float* b, float c, const Epilogue& e,
+                  Index j, Index gate_at) {
+  if (k == 0) return epilogue(0.0f, e, c, j, gate_at);
+  const Index block = m <= 4 ? k : 1024;
+  float out = c;
+  for (Index k0 = 0; k0 < k; k0 += block) {
+    const Index len = std::min(block, k - k0);
+    float v[16] = {};
+    const Index padded = (len + 15) / 16 * 16;
+    for (Index q = 0; q < padded; ++q) {
+      const bool in = q < len;
+      v[q % 16] = std::fma(in ? a[k0 + q] : 0.0f, in ? b[k0 + q] : 0.0f, v[q % 16]);
+    }
+    float t[4];
+    for (int l = 0; l < 4; ++l) t[l] = (v[l] + v[8 + l]) + (v[4 + l] + v[12 + l]);
+    const float s = (t[0] + t[2]) + (t[1] + t[3]);
+    out = (k0 == 0 && !e.accumulate) ? s : out + s;
+  }
+  Epilogue tail = e;
+  tail.accumulate = false;  // C was added block by block above
+  return epilogue(out, tail, 0.0f, j, gate_at);
+}
+
+bool same_bits(float x, float y) { return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y); }
+
+TEST(Gemm, NativeKernelsSumInTheDocumentedOrder) {
+  if (std::string(kernels()) == "eigen") GTEST_SKIP() << "portable build: Eigen's products";
+  Rng rng{44};
+  auto draw = [&](std::uint64_t n) { return static_cast<Index>(rng.uniform_int(n)); };
+  int checked = 0;
+  for (int trial = 0; trial < 900; ++trial) {
+    const int kind = trial % 3;  // 0 nn, 1 nt, 2 nn_gather
+    const Index m = 1 + draw(kind == 2 ? 8 : 30);
+    const Index n = 1 + draw(100);
+    const Index k = trial % 11 == 0 ? draw(3) : 1 + draw(trial % 7 == 0 ? 2600 : 150);
+    const Index lda = k + draw(3), ldb = (kind == 1 ? k : n) + draw(3), ldc = n + draw(3);
+    const Index row_blocks = kind == 2 ? 1 + draw(3) : 1;
+    const Index rows = m, mm = m * row_blocks;
+    std::vector<float> a(static_cast<std::size_t>(mm * lda + 1));
+    std::vector<float> b(static_cast<std::size_t>((kind == 1 ? n : k) * ldb + 1));
+    std::vector<float> c(static_cast<std::size_t>(mm * ldc)), bias(static_cast<std::size_t>(n));
+    std::vector<float> gate(static_cast<std::size_t>(mm * n));
+    for (auto* v : {&a, &b, &c, &bias, &gate}) {
+      for (float& x : *v) x = static_cast<float>(rng.normal());
+    }
+    const std::vector<float> before = c;
+    const Epilogue e{.accumulate = draw(2) == 1,
+                     .bias = draw(2) == 1 ? bias.data() : nullptr,
+                     .relu = draw(2) == 1,
+                     .gate = draw(2) == 1 ? gate.data() : nullptr,
+                     .ldg = n};
+    // The gathered A: row block r is rows [r*rows, (r+1)*rows) of the plain A; k in blocks
+    // of one column each (the finest split), at their plain offsets.
+    std::vector<Index> row_off, k_off;
+    for (Index r = 0; r < row_blocks; ++r) row_off.push_back(r * rows * lda);
+    for (Index q = 0; q < std::max<Index>(k, 1); ++q) k_off.push_back(q);
+    if (kind == 0) {
+      nn(mm, n, k, a.data(), lda, 1, b.data(), ldb, c.data(), ldc, e);
+    } else if (kind == 1) {
+      nt(mm, n, k, a.data(), lda, b.data(), ldb, c.data(), ldc, e);
+    } else {
+      const Gather g{.rows = rows, .row_off = row_off.data(), .len = 1, .k_off = k_off.data(),
+                     .ras = lda, .cas = 1};
+      nn_gather(mm, n, k, a.data(), g, b.data(), ldb, c.data(), ldc, e);
+    }
+    for (Index i = 0; i < mm; ++i) {
+      for (Index j = 0; j < n; ++j) {
+        const auto at = static_cast<std::size_t>(i * ldc + j);
+        const float* ai = a.data() + i * lda;
+        float want;
+        if (kind == 1) {
+          want = ordered_dot(mm, k, ai, b.data() + j * ldb, before[at], e, j, i * n + j);
+        } else {
+          float s = 0.0f;
+          for (Index q = 0; q < k; ++q) s = std::fma(ai[q], b[static_cast<std::size_t>(q * ldb + j)], s);
+          want = epilogue(s, e, before[at], j, i * n + j);
+        }
+        ASSERT_TRUE(same_bits(c[at], want))
+            << kernels() << " kind " << kind << " trial " << trial << " (" << i << ", " << j
+            << ") m " << mm << " n " << n << " k " << k << ": " << c[at] << " vs " << want;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 100000);
 }
 
 TEST(Gemm, IsBitForBitRepeatable) {
