@@ -110,4 +110,11 @@ class SeedTree {
   std::uint64_t seed_;
 };
 
+/// The seeds of episode `k` of a run seeded `seed`: SeedTree(seed).child("episode", k). The
+/// one rule by which `cosearch run`, `cosearch train` and `cosearch serve` draw episode k
+/// (its layout, readings and jammer phases), so that all three play the same episode k.
+inline SeedTree episode_seeds(std::uint64_t seed, std::uint64_t k) {
+  return SeedTree(seed).child("episode", k);
+}
+
 }  // namespace cosearch::des

@@ -35,7 +35,6 @@ bool is_ppo(Algorithm a) { return a == Algorithm::kMappo || a == Algorithm::kIpp
 namespace {
 
 constexpr char kHeaderTag[] = "cosearch-learner";
-constexpr std::uint64_t kEpisodeSeedBase = 0x5EED0000ULL;
 
 PpoConfig ppo_config(const TrainerConfig& c) {
   PpoConfig p = c.ppo;
@@ -119,7 +118,8 @@ class Envs {
                                                               static_cast<std::size_t>(w));
   }
   void reset(int e) {
-    tasks_[static_cast<std::size_t>(e)]->reset(derive_seed(seed_, kEpisodeSeedBase + started_++));
+    Task& t = *tasks_[static_cast<std::size_t>(e)];
+    t.reset(t.episode_seed(seed_, started_++));
     ret_[static_cast<std::size_t>(e)] = 0;
     steps_[static_cast<std::size_t>(e)] = 0;
     observe(e);

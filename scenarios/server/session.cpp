@@ -214,10 +214,15 @@ void Session::reset(const Message& request, MessageWriter& out) {
       key_scratch_.push_back('\n');
     }
   }
-  // The seed is read before anything changes, so a bad seed leaves the session as it was.
+  // The seed and episode are read before anything changes, so a bad one leaves the session
+  // as it was.
   std::uint64_t seed = 0;
   const bool has_seed = h.find("seed", v);
   if (has_seed) seed = parse_seed(v);
+  std::optional<std::uint64_t> episode;
+  if (h.find("episode", v)) {
+    episode = static_cast<std::uint64_t>(v.integer("reset: episode", 0, std::int64_t{1} << 53));
+  }
 
   running_ = ended_ = false;
   if (!task_ || key_scratch_ != task_key_) {
@@ -238,11 +243,21 @@ void Session::reset(const Message& request, MessageWriter& out) {
     task_ = kTasks[static_cast<std::size_t>(kind)].make(sc, opt);
     task_kind_ = kind;
     task_key_ = key_scratch_;
-    base_seed_ = sc.run.seed;
+    if (!has_seed) {
+      seed_ = sc.run.seed;
+      next_episode_ = 0;
+    }
   }
-  // Without a seed, episode k of this session uses the scenario's run.seed + k.
-  if (!has_seed) seed = base_seed_ + episodes_;
-  task_->reset(seed);
+  // Episode k of seed S, by the rule `cosearch run --seed S` and `cosearch train --seed S`
+  // follow (des::episode_seeds): a reset with a seed starts at its episode 0 (or the one
+  // asked for), and each reset without one plays the next episode of the current seed.
+  if (has_seed) {
+    seed_ = seed;
+    next_episode_ = 0;
+  }
+  const std::uint64_t k = episode.value_or(next_episode_);
+  next_episode_ = k + 1;
+  task_->reset(task_->episode_seed(seed_, k));
   spec_ = task_->spec();
   const auto n = static_cast<std::size_t>(spec_.num_agents);
   actions_.resize(n);
@@ -250,12 +265,11 @@ void Session::reset(const Message& request, MessageWriter& out) {
   mask_.resize(static_cast<std::size_t>(spec_.num_actions));
   running_ = true;
   step_ = 0;
-  ++episodes_;
 
   out.begin("reset");
   JsonWriter& w = out.header();
   w.key("task").value(kTasks[static_cast<std::size_t>(kind)].name);
-  w.key("seed").value(seed).key("episode").value(episodes_ - 1);
+  w.key("seed").value(seed_).key("episode").value(k);
   w.key("spec").begin_object();
   w.key("num_agents").value(spec_.num_agents).key("obs_dim").value(spec_.obs_dim);
   w.key("state_dim").value(spec_.state_dim).key("num_actions").value(spec_.num_actions);

@@ -63,7 +63,8 @@ class Session {
   learning::TaskSpec spec_{};
   int version_ = 1;
   bool running_ = false, ended_ = false;
-  std::uint64_t episodes_ = 0, base_seed_ = 0;
+  std::uint64_t seed_ = 0;          ///< the run seed whose episodes resets play
+  std::uint64_t next_episode_ = 0;  ///< the episode of seed_ a reset without one plays
   std::int64_t step_ = 0;
   std::vector<int> actions_;
   std::vector<float> rewards_;

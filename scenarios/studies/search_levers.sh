@@ -12,7 +12,7 @@
 #   COSEARCH   the binary                    (build/bin/cosearch)
 #   DB         results database              (search_levers.db)
 #   CKPT_DIR   checkpoints and training logs (search_levers.ckpt)
-#   EPISODES   training episodes per run     (200)
+#   EPISODES   training episodes per run     (200; a row may set its own with --episodes N)
 #   SEEDS      training seeds                ("11 12")
 #   JOBS       runs side by side             (2), each on one thread, niced
 #   GRID       the grid file                 (scenarios/studies/search_levers.grid)
@@ -38,7 +38,9 @@ one() {  # NAME SEED [OVERRIDE ...]
   local name=$1 seed=$2; shift 2
   local ck="$CKPT_DIR/$name@$seed.ckpt"
   if done_already "$ck"; then echo "skip $ck (in $DB)" >&2; return 0; fi
-  nice -n 10 "$COSEARCH" train search "$SCENARIO" --algo mappo --episodes "$EPISODES" --threads 1 \
+  local episodes=(--episodes "$EPISODES")
+  [[ " $* " == *" --episodes "* ]] && episodes=()  # the row sets its own schedule
+  nice -n 10 "$COSEARCH" train search "$SCENARIO" --algo mappo "${episodes[@]}" --threads 1 \
     --seed "$seed" --trace-store memory --db "$DB" --out "$ck" "$@" 2> "$CKPT_DIR/$name@$seed.log"
   # shellcheck disable=SC2086
   nice -n 10 "$COSEARCH" run "$SCENARIO" --search "$ck" $EVAL > /dev/null

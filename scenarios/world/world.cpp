@@ -273,7 +273,7 @@ World::World(const Scenario& scenario, std::string spectrum, std::string search)
 World::~World() = default;
 
 des::SeedTree World::episode_seeds(std::int64_t e) const {
-  return des::SeedTree(scenario_.run.seed).child("episode", static_cast<std::uint64_t>(e));
+  return des::episode_seeds(scenario_.run.seed, static_cast<std::uint64_t>(e));
 }
 
 bool World::run_episode(std::int64_t episode, analysis::RunWriter* writer, EpisodeStats& out,

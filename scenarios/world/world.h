@@ -92,7 +92,7 @@ class World {
   /// A fingerprint of every event executed so far (time and type, in order; OMNeT++'s run
   /// fingerprint): equal for equal traces, different as soon as one event differs.
   std::uint64_t fingerprint() const { return fingerprint_; }
-  /// The seeds of episode `e`: SeedTree(seed).child("episode", e).
+  /// The seeds of episode `e`: des::episode_seeds(run.seed, e), the rule train and serve share.
   des::SeedTree episode_seeds(std::int64_t e) const;
 
  private:

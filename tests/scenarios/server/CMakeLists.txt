@@ -4,7 +4,8 @@
 cosearch_add_test(scenarios/server protocol LABELS server)
 target_link_libraries(scenarios_server_protocol_test PRIVATE cosearch::session)
 cosearch_add_test(scenarios/server session LABELS server)
-target_link_libraries(scenarios_server_session_test PRIVATE cosearch::session)
+# The seed-rule test plays episodes through the world (cosearch run) beside the session.
+target_link_libraries(scenarios_server_session_test PRIVATE cosearch::session cosearch::world)
 cosearch_add_test(scenarios/server tcp LABELS server)
 cosearch_add_test(scenarios/server allocation LABELS server
   LIBS cosearch::session cosearch_test_allocation_counter)

@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include "des/random.h"
+#include "learning/trainer.h"
 #include "scenarios/tasks/tasks.h"
+#include "scenarios/world/world.h"
 #include "tests/scenarios/server/trajectory.h"
 
 namespace cosearch::scenarios::server {
@@ -337,6 +340,113 @@ TEST(Session, SearchTrajectoryEqualsTheInProcessOne) {
   SearchTask ref(Scenario::defaults({{"run.max_cycles", "25"}}));
   expect_same_trajectory(
       R"({"type":"reset","task":"search","seed":5,"overrides":{"run.max_cycles":25}})", ref, 5);
+}
+
+// ---- One seed rule (MODEL §6): episode k of seed S is the same episode in run, train, serve
+
+/// A SearchTask that notes, at every reset, the target layout and agent 0's first observation.
+class NotingTask final : public learning::Task {
+ public:
+  struct Start {
+    std::vector<mission::Cell> targets;
+    std::vector<float> obs;
+  };
+  NotingTask(const Scenario& sc, std::vector<Start>& starts) : inner_{sc}, starts_{starts} {}
+  learning::TaskSpec spec() const override { return inner_.spec(); }
+  void reset(std::uint64_t seed) override {
+    inner_.reset(seed);
+    Start s{inner_.mission().layout().targets,
+            std::vector<float>(static_cast<std::size_t>(inner_.spec().obs_dim))};
+    inner_.observation(0, s.obs);
+    starts_.push_back(std::move(s));
+  }
+  std::uint64_t episode_seed(std::uint64_t seed, std::uint64_t k) const override {
+    return inner_.episode_seed(seed, k);
+  }
+  learning::StepOutcome step(std::span<const int> a, std::span<float> r) override {
+    return inner_.step(a, r);
+  }
+  void observation(int i, std::span<float> out) const override { inner_.observation(i, out); }
+  void action_mask(int i, std::span<std::uint8_t> out) const override {
+    inner_.action_mask(i, out);
+  }
+  void state(std::span<float> out) const override { inner_.state(out); }
+  void episode_metrics(std::vector<learning::Metric>& out) const override {
+    inner_.episode_metrics(out);
+  }
+
+ private:
+  SearchTask inner_;
+  std::vector<Start>& starts_;
+};
+
+bool same_cells(const std::vector<mission::Cell>& a, const std::vector<mission::Cell>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].x != b[i].x || a[i].y != b[i].y) return false;
+  }
+  return true;
+}
+
+TEST(SeedRule, RunTrainAndServePlayTheSameFirstEpisodesOfASeed) {
+  constexpr std::uint64_t kSeed = 7;
+  constexpr int kEpisodes = 3;
+  const std::vector<Override> ov{{"run.seed", "7"}, {"run.max_cycles", "2"}};
+  const Scenario sc = Scenario::defaults(ov);
+
+  // cosearch run: World's episode k.
+  World world(sc, "perfect", "greedy");
+  std::vector<std::vector<mission::Cell>> run_layouts;
+  for (int k = 0; k < kEpisodes; ++k) {
+    world.mission().start_episode(world.episode_seeds(k));
+    run_layouts.push_back(world.mission().layout().targets);
+  }
+  EXPECT_FALSE(same_cells(run_layouts[0], run_layouts[1]));  // a new layout each episode
+
+  // cosearch train --seed 7: the trainer's episodes, as its task saw them.
+  std::vector<NotingTask::Start> train;
+  learning::TrainerConfig cfg;
+  cfg.episodes = kEpisodes;
+  cfg.seed = kSeed;
+  cfg.ppo.actor.conv_channels = cfg.ppo.critic.conv_channels = {2};
+  cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = {8};
+  cfg.ppo.epochs = 1;
+  learning::train([&](int) { return std::make_unique<NotingTask>(sc, train); }, cfg);
+  ASSERT_GE(train.size(), std::size_t{kEpisodes});
+
+  // cosearch serve (run.seed = 7): resets without a seed, then one with seed 7, episode 2.
+  Client c;
+  c.config.overrides = ov;
+  Session session{c.config};
+  std::vector<std::vector<float>> served;
+  auto reset = [&](const std::string& header) {
+    std::vector<std::uint8_t> p(4 + header.size());
+    const auto n = static_cast<std::uint32_t>(header.size());
+    std::memcpy(p.data(), &n, 4);
+    std::memcpy(p.data() + 4, header.data(), header.size());
+    session.handle(p, c.out);
+    decode_reply(c.out.frame().subspan(4), c.reply);
+    const ArrayView* obs = c.reply.array("obs");
+    ASSERT_NE(obs, nullptr) << c.error();
+    const std::size_t d = obs->shape[1];
+    std::vector<float> first(d);
+    std::memcpy(first.data(), obs->bytes.data(), d * sizeof(float));
+    served.push_back(std::move(first));
+  };
+  for (int k = 0; k < kEpisodes; ++k) reset(R"({"type":"reset","task":"search"})");
+  reset(R"({"type":"reset","task":"search","seed":7,"episode":2})");
+  JsonView v(c.reply.doc, 0);
+  ASSERT_TRUE(c.reply.header().find("episode", v));
+  EXPECT_EQ(v.number(), 2.0);
+
+  for (int k = 0; k < kEpisodes; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    EXPECT_TRUE(same_cells(train[uk].targets, run_layouts[uk])) << "train vs run, episode " << k;
+    EXPECT_EQ(train[uk].obs, served[uk]) << "train vs serve, episode " << k;
+  }
+  EXPECT_EQ(served[3], served[2]) << "seed 7, episode 2 asked for by name";
+  // The rule itself, pinned: SeedTree(7).child("episode", 0).
+  EXPECT_EQ(des::episode_seeds(kSeed, 0).seed(), des::SeedTree(kSeed).derive("episode/0"));
 }
 
 }  // namespace

@@ -40,10 +40,12 @@ struct Trajectory {
   double reward_sum = 0;
 };
 
-/// Runs one whole episode of `task` in-process with the rule's actions.
-inline Trajectory run_in_process(learning::Task& task, std::uint64_t seed) {
+/// Runs episode `episode` of seed `seed` (the rule a server reset with that seed follows)
+/// whole, in-process, with the rule's actions.
+inline Trajectory run_in_process(learning::Task& task, std::uint64_t seed,
+                                 std::uint64_t episode = 0) {
   Trajectory tr;
-  task.reset(seed);
+  task.reset(task.episode_seed(seed, episode));
   const learning::TaskSpec s = task.spec();
   const auto n = static_cast<std::size_t>(s.num_agents);
   const auto d = static_cast<std::size_t>(s.obs_dim);
