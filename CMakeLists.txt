@@ -35,6 +35,7 @@ find_package(Threads REQUIRED)
 include(CosearchNs3)  # optional ns-3 for `bench des --ns3`: COSEARCH_NS3=AUTO|ON|OFF
 include(CosearchMpi)  # optional MPI for `mpirun -np N cosearch sweep|study`: COSEARCH_MPI=AUTO|ON|OFF
 
+add_subdirectory(core)
 add_subdirectory(des)
 add_subdirectory(radio)
 add_subdirectory(mission)

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "des/assert.h"
+#include "core/assert.h"
 
 namespace cosearch::analysis {
 namespace {

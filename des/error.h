@@ -3,19 +3,9 @@
 #include <stdexcept>
 #include <string>
 
-#include <vector>
+#include "core/config_problem.h"
 
 namespace cosearch {
-
-/// One problem found by a module's validate(cfg): the scenario key ("radio.p_u_dbm"), its
-/// value as text, and what is allowed ("must be in (0, 1]"). The scenario layer adds the
-/// file and line and turns the first problem into an InputError.
-struct ConfigProblem {
-  std::string key;
-  std::string value;
-  std::string what;
-};
-using ConfigProblems = std::vector<ConfigProblem>;
 
 /// Bad user input (scenario files, overrides, CLI values). Thrown at the boundary; `main`
 /// prints it as one line, "error: FILE:LINE: KEY = "VALUE": WHAT", and exits with status 2.

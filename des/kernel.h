@@ -10,7 +10,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "des/assert.h"
+#include "core/assert.h"
 #include "des/time.h"
 
 namespace cosearch::des {

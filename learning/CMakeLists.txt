@@ -1,5 +1,6 @@
 # learning: networks on Eigen, PPO/MAPPO/IPPO and QMIX/IQL over the multi-agent task
-# interface. Depends on Eigen only (no des): it has its own RNG and assert.
+# interface. Depends on Eigen and the header-only core (the random engine and the assert it
+# shares with des), never on des.
 find_package(OpenMP REQUIRED)
 cosearch_add_module(NAME learning
   SOURCES
@@ -20,6 +21,7 @@ cosearch_add_module(NAME learning
     algo/replay.cpp
     trainer.cpp
     parallel.cpp
+  DEPS core
   LIBS Eigen3::Eigen OpenMP::OpenMP_CXX)
 # GCC 12 reports false "may be used uninitialized" inside Eigen's AVX-512 intrinsics
 # (avx512fintrin.h) under -O3 -march=native; it is not our code, so it is silenced for

@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "learning/nn/net.h"
-#include "learning/rng.h"
 
 namespace cosearch::learning {
 
@@ -52,13 +51,6 @@ class Task {
   virtual TaskSpec spec() const = 0;
   /// Starts a new episode whose randomness comes from `seed` only.
   virtual void reset(std::uint64_t seed) = 0;
-  /// The seed to reset with for episode `k` of a run seeded `seed`. The co-simulation's
-  /// tasks give the world's rule (des::episode_seeds), so that the trainer's episode k of
-  /// seed S is `cosearch run --seed S`'s episode k; a task with no world behind it (the
-  /// learner's tests) keeps this default.
-  virtual std::uint64_t episode_seed(std::uint64_t seed, std::uint64_t k) const {
-    return derive_seed(seed, 0x5EED0000ULL + k);
-  }
   /// Applies one action per agent (each allowed by its mask); writes one reward per agent.
   virtual StepOutcome step(std::span<const int> actions, std::span<float> rewards) = 0;
   /// Agent `agent`'s current observation (obs_dim floats).

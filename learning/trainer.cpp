@@ -6,9 +6,10 @@
 
 #include <Eigen/Core>
 
-#include "learning/assert.h"
+#include "core/assert.h"
 #include "learning/error.h"
 #include "learning/parallel.h"
+#include "learning/rng.h"
 
 namespace cosearch::learning {
 
@@ -119,7 +120,7 @@ class Envs {
   }
   void reset(int e) {
     Task& t = *tasks_[static_cast<std::size_t>(e)];
-    t.reset(t.episode_seed(seed_, started_++));
+    t.reset(core::episode_seed(seed_, started_++));  // episode k of seed S, as cosearch run's
     ret_[static_cast<std::size_t>(e)] = 0;
     steps_[static_cast<std::size_t>(e)] = 0;
     observe(e);

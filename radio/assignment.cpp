@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <limits>
 
-#include "des/assert.h"
+#include "core/assert.h"
 
 namespace cosearch::radio {
 

@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "des/assert.h"
+#include "core/assert.h"
 #include "des/error.h"
 
 namespace cosearch::radio {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <numbers>
 
-#include "des/assert.h"
+#include "core/assert.h"
 #include "radio/channel_model.h"
 #include "radio/units.h"
 

@@ -27,7 +27,8 @@ add_test(NAME layering_detects_violation COMMAND ${CMAKE_COMMAND}
   -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/layering_bad
   -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 string(CONCAT layering_expected
-  "layer 'radio' includes 'mission'"
+  "layer 'core' includes 'des'"
+  ".*layer 'radio' includes 'mission'"
   ".*layer 'learning' includes 'des'"
   ".*room 'scenarios/bench' includes room 'scenarios/cli'"
   ".*room 'scenarios/cli' includes a header outside the rooms"
@@ -40,7 +41,7 @@ string(CONCAT layering_expected
   ".*room 'scenarios/tasks' includes room 'scenarios/world'"
   ".*room 'scenarios/view' includes room 'scenarios/world'"
   ".*room 'scenarios/world' includes room 'scenarios/server'"
-  ".*13 layering violation")
+  ".*14 layering violation")
 set_tests_properties(layering_detects_violation PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "${layering_expected}")
 

@@ -1,6 +1,6 @@
 #include "learning/algo/gae.h"
 
-#include "learning/assert.h"
+#include "core/assert.h"
 
 namespace cosearch::learning {
 
@@ -9,10 +9,9 @@ void compute_gae(std::span<const float> reward, std::span<const float> value,
                  std::span<const std::uint8_t> truncated, double gamma, double lambda,
                  std::span<float> advantage, std::span<float> returns) {
   const std::size_t n = reward.size();
-  COSEARCH_LEARNING_ASSERT(value.size() == n && next_value.size() == n &&
-                               terminated.size() == n && truncated.size() == n &&
-                               advantage.size() == n && returns.size() == n,
-                           "compute_gae: span lengths differ");
+  COSEARCH_ASSERT(value.size() == n && next_value.size() == n && terminated.size() == n &&
+                      truncated.size() == n && advantage.size() == n && returns.size() == n,
+                  "compute_gae: span lengths differ");
   double gae = 0;
   for (std::size_t k = n; k-- > 0;) {
     const bool term = terminated[k] != 0;

@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <omp.h>
 #include <string>
 
-#include <omp.h>
-
+#include "core/assert.h"
 #include "learning/algo/gae.h"
 #include "learning/algo/ppo_loss.h"
-#include "learning/assert.h"
 #include "learning/error.h"
 #include "learning/nn/categorical.h"
 #include "learning/parallel.h"
@@ -66,14 +65,14 @@ NetSpec Ppo::critic_spec(const TaskSpec& t, const PpoConfig& c) {
 Ppo::Ppo(const TaskSpec& task, const PpoConfig& config, std::uint64_t seed)
     : task_{task},
       cfg_{config},
-      act_rng_{derive_seed(seed, 1)},
-      update_rng_{derive_seed(seed, 2)} {
+      act_rng_{stream_seed(seed, "ppo.act")},
+      update_rng_{stream_seed(seed, "ppo.update")} {
   const ConfigProblems problems = validate(config);
   if (!problems.empty()) {
     throw Error(problems[0].key + " = " + problems[0].value + ": " + problems[0].what);
   }
   const int nets = config.share_parameters ? 1 : task.num_agents;
-  Rng init_rng{derive_seed(seed, 0)};
+  Rng init_rng{stream_seed(seed, "ppo.init")};
   for (int k = 0; k < nets; ++k) {
     actors_.emplace_back(actor_spec(task, config));
     actors_.back().init(init_rng);
@@ -357,7 +356,7 @@ void Ppo::update_critic(int k, const Batch& b, CriticWork& w, PpoStats& st) {
 }
 
 PpoStats Ppo::update(const Rollout& r) {
-  COSEARCH_LEARNING_ASSERT(r.spec == task_, "Ppo::update: rollout of another task");
+  COSEARCH_ASSERT(r.spec == task_, "Ppo::update: rollout of another task");
   const int n = task_.num_agents;
   const int rows = r.steps * r.envs;
   const std::size_t total = static_cast<std::size_t>(rows) * n;

@@ -4,8 +4,8 @@
 #include <span>
 #include <vector>
 
+#include "core/config_problem.h"
 #include "learning/checkpoint.h"
-#include "learning/config_problem.h"
 #include "learning/nn/net.h"
 #include "learning/nn/optim.h"
 #include "learning/nn/value_norm.h"

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "learning/assert.h"
+#include "core/assert.h"
 #include "learning/error.h"
 #include "learning/nn/categorical.h"
 
@@ -52,8 +52,8 @@ NetSpec Qmix::agent_spec() const {
 Qmix::Qmix(const TaskSpec& task, const QmixConfig& config, std::uint64_t seed)
     : task_{task},
       cfg_{config},
-      act_rng_{derive_seed(seed, 11)},
-      update_rng_{derive_seed(seed, 12)},
+      act_rng_{stream_seed(seed, "qmix.act")},
+      update_rng_{stream_seed(seed, "qmix.update")},
       replay_{task, std::max(config.buffer_steps, 2)} {
   const ConfigProblems problems = validate(config);
   if (!problems.empty()) {
@@ -64,7 +64,7 @@ Qmix::Qmix(const TaskSpec& task, const QmixConfig& config, std::uint64_t seed)
                 ": must hold one whole episode, at least max_steps + 1 = " +
                 std::to_string(task.max_steps + 1));
   }
-  Rng init_rng{derive_seed(seed, 10)};
+  Rng init_rng{stream_seed(seed, "qmix.init")};
   const int nets = config.share_parameters ? 1 : task.num_agents;
   for (int k = 0; k < nets; ++k) {
     q_.emplace_back(agent_spec());
@@ -134,7 +134,7 @@ void Qmix::act(const StepBatch& in, std::span<std::int32_t> actions) {
       if (act_rng_.uniform() < eps) {
         int allowed = 0;
         for (int a = 0; a < na; ++a) allowed += m[a] != 0 ? 1 : 0;
-        COSEARCH_LEARNING_ASSERT(allowed > 0, "Qmix::act: no allowed action");
+        COSEARCH_ASSERT(allowed > 0, "Qmix::act: no allowed action");
         auto pick = static_cast<int>(act_rng_.uniform_int(static_cast<std::uint64_t>(allowed)));
         for (int a = 0; a < na; ++a) {
           if (m[a] != 0 && pick-- == 0) {
@@ -163,7 +163,7 @@ int Qmix::greedy_action(int agent, std::span<const float> obs, std::span<const s
 }
 
 void Qmix::add_episode(const Rollout& episode) {
-  COSEARCH_LEARNING_ASSERT(episode.envs == 1 && episode.spec == task_, "Qmix: episode shape");
+  COSEARCH_ASSERT(episode.envs == 1 && episode.spec == task_, "Qmix: episode shape");
   replay_.add_episode(episode);
   ++episodes_;
 }
@@ -193,7 +193,7 @@ int masked_argmax(const float* q, const std::uint8_t* mask, int actions) {
   for (int a = 0; a < actions; ++a) {
     if (mask[a] != 0 && (best < 0 || q[a] > q[best])) best = a;
   }
-  COSEARCH_LEARNING_ASSERT(best >= 0, "Qmix: no allowed action");
+  COSEARCH_ASSERT(best >= 0, "Qmix: no allowed action");
   return best;
 }
 

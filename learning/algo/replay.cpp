@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "learning/assert.h"
+#include "core/assert.h"
 
 namespace cosearch::learning {
 
@@ -27,8 +27,8 @@ void get(const std::uint8_t* src, T* dst, std::size_t count) {
 
 TransitionReplay::TransitionReplay(const TaskSpec& task, std::int64_t capacity_steps)
     : task_{task}, capacity_{capacity_steps} {
-  COSEARCH_LEARNING_ASSERT(capacity_steps >= 2, "TransitionReplay: capacity below 2");
-  COSEARCH_LEARNING_ASSERT(task.num_actions <= 256, "TransitionReplay: actions stored as u8");
+  COSEARCH_ASSERT(capacity_steps >= 2, "TransitionReplay: capacity below 2");
+  COSEARCH_ASSERT(task.num_actions <= 256, "TransitionReplay: actions stored as u8");
   const int n = task.num_agents;
   map_ = task.obs_map.size();
   tail_ = task.obs_dim - map_;
@@ -129,9 +129,8 @@ void TransitionReplay::write_row(const float* obs, const float* state, const std
 }
 
 void TransitionReplay::add_episode(const Rollout& e) {
-  COSEARCH_LEARNING_ASSERT(e.envs == 1 && e.spec == task_, "TransitionReplay: episode shape");
-  COSEARCH_LEARNING_ASSERT(e.steps + 1 <= capacity_,
-                           "TransitionReplay: episode longer than the replay");
+  COSEARCH_ASSERT(e.envs == 1 && e.spec == task_, "TransitionReplay: episode shape");
+  COSEARCH_ASSERT(e.steps + 1 <= capacity_, "TransitionReplay: episode longer than the replay");
   // Allocated with the first episode, so that a learner loaded only to act holds no replay.
   if (rows_.empty()) rows_.assign(static_cast<std::size_t>(capacity_) * row_bytes_, 0);
   const auto n = static_cast<std::size_t>(task_.num_agents);
@@ -191,7 +190,7 @@ void TransitionReplay::read_state(std::int64_t r, float* out) const {
 }
 
 void TransitionReplay::sample(int batch, Rng& rng, TransitionBatch& out) const {
-  COSEARCH_LEARNING_ASSERT(transitions_ > 0, "TransitionReplay::sample: no transitions");
+  COSEARCH_ASSERT(transitions_ > 0, "TransitionReplay::sample: no transitions");
   const int n = task_.num_agents;
   const int d = task_.obs_dim;
   const int na = task_.num_actions;

@@ -3,16 +3,16 @@
 #include <cmath>
 #include <limits>
 
-#include "learning/assert.h"
+#include "core/assert.h"
 
 namespace cosearch::learning {
 
 template <class T>
 void masked_log_softmax(CRef<T> logits, const MaskMatrix& mask, Matrix<T>& logp) {
-  COSEARCH_LEARNING_ASSERT(logits.rows() == mask.rows() && logits.cols() == mask.cols(),
-                           "masked_log_softmax: mask shape");
-  COSEARCH_LEARNING_ASSERT((mask.array() != 0).rowwise().any().all(),
-                           "masked_log_softmax: row without allowed action");
+  COSEARCH_ASSERT(logits.rows() == mask.rows() && logits.cols() == mask.cols(),
+                  "masked_log_softmax: mask shape");
+  COSEARCH_ASSERT((mask.array() != 0).rowwise().any().all(),
+                  "masked_log_softmax: row without allowed action");
   // Branch-free, so that Eigen vectorises it: z = logits + (mask - 1) * 1e30 is the logit
   // where allowed and about -1e30 where masked; logp = z - max - log sum exp(z - max). A
   // masked exp is 0, or with Eigen's SSE exp (which clamps its argument at about -708) at
@@ -44,7 +44,7 @@ int sample_masked(CRef<T> logp, const MaskMatrix& mask, Eigen::Index row, Rng& r
     cdf += std::exp(static_cast<double>(logp(row, a)));
     if (u < cdf) return last;
   }
-  COSEARCH_LEARNING_ASSERT(last >= 0, "sample_masked: row without allowed action");
+  COSEARCH_ASSERT(last >= 0, "sample_masked: row without allowed action");
   return last;  // u beyond the rounded total: the last allowed action
 }
 
@@ -55,7 +55,7 @@ int argmax_masked(CRef<T> logits, const MaskMatrix& mask, Eigen::Index row) {
     if (mask(row, a) == 0) continue;
     if (best < 0 || logits(row, a) > logits(row, best)) best = static_cast<int>(a);
   }
-  COSEARCH_LEARNING_ASSERT(best >= 0, "argmax_masked: row without allowed action");
+  COSEARCH_ASSERT(best >= 0, "argmax_masked: row without allowed action");
   return best;
 }
 

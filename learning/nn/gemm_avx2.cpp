@@ -8,9 +8,8 @@
 #if defined(__AVX2__) && defined(__FMA__) && !defined(__AVX512F__)
 
 #include <algorithm>
-#include <vector>
-
 #include <immintrin.h>
+#include <vector>
 
 namespace cosearch::learning::gemm {
 
@@ -196,8 +195,8 @@ void nn_block(Index m, const KBlocks& kb, const float* a, Index rows, const Inde
         nn_tile_of<NV, Tail, true>(h, kb, ar + i * ras, ras, bp, ldp, c + row * ldc + col, ldc,
                                    tail, e, gate, col);
       } else {
-        nn_tile_of<NV, Tail, false>(h, kb, ar + i * ras, ras, bp, ldp, c + row * ldc + col,
-                                    ldc, tail, e, gate, col);
+        nn_tile_of<NV, Tail, false>(h, kb, ar + i * ras, ras, bp, ldp, c + row * ldc + col, ldc,
+                                    tail, e, gate, col);
       }
       i += h;
     }
@@ -238,8 +237,8 @@ void nn_columns(Index m, Index n, const KBlocks& kb, const float* a, Index rows,
 // The 16 partial sums of each output (gemm.h) are two vectors, lanes 0-7 and 8-15: per 16
 // k, 2 (MR + NR) loads and 2 MR NR FMAs, reduced at the end of each k block.
 
-constexpr Index kNtBlock = 1024;     // part of the summation order (gemm.h)
-constexpr Index kNtWholeRows = 4;    // m <= this: one block of all k (gemm.h)
+constexpr Index kNtBlock = 1024;   // part of the summation order (gemm.h)
+constexpr Index kNtWholeRows = 4;  // m <= this: one block of all k (gemm.h)
 constexpr int kNtMr = 2;
 constexpr int kNtNr = 3;
 constexpr Index kNtPanel = 32;
@@ -360,8 +359,8 @@ void nn_gather(Index m, Index n, Index k, const float* a, const Gather& g, const
   nn_columns(m, n, kb, a, g.rows, g.row_off, g.ras, b, ldb, c, ldc, e);
 }
 
-void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
-        float* c, Index ldc, const Epilogue& e) {
+void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
+        Index ldc, const Epilogue& e) {
   if (m <= 0 || n <= 0) return;
   if (k <= 0) {
     // An empty sum: the epilogue alone.
@@ -394,8 +393,8 @@ void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, In
                          last, e, i, j);
         }
         if (i < i1) {
-          nt_edge<1>(cols, kb, a + i * lda + k0, lda, bj, ldb, c + i * ldc + j, ldc, first,
-                     last, e, i, j);
+          nt_edge<1>(cols, kb, a + i * lda + k0, lda, bj, ldb, c + i * ldc + j, ldc, first, last, e,
+                     i, j);
         }
       }
     }

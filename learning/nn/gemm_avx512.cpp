@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cstdint>
-
 #include <immintrin.h>
 
 namespace cosearch::learning::gemm {
@@ -288,15 +287,23 @@ void nt_edge(Index cols, Index k, const float* a, Index lda, const float* b, Ind
   }
 }
 
-void nt_any(Index rows, Index cols, Index k, const float* a, Index lda, const float* b,
-            Index ldb, float* c, Index ldc, bool first, bool last, const Epilogue& e, Index row,
-            Index col) {
+void nt_any(Index rows, Index cols, Index k, const float* a, Index lda, const float* b, Index ldb,
+            float* c, Index ldc, bool first, bool last, const Epilogue& e, Index row, Index col) {
   switch (rows) {
-    case 4: nt_edge<4>(cols, k, a, lda, b, ldb, c, ldc, first, last, e, row, col); break;
-    case 3: nt_edge<3>(cols, k, a, lda, b, ldb, c, ldc, first, last, e, row, col); break;
-    case 2: nt_edge<2>(cols, k, a, lda, b, ldb, c, ldc, first, last, e, row, col); break;
-    case 1: nt_edge<1>(cols, k, a, lda, b, ldb, c, ldc, first, last, e, row, col); break;
-    default: break;
+    case 4:
+      nt_edge<4>(cols, k, a, lda, b, ldb, c, ldc, first, last, e, row, col);
+      break;
+    case 3:
+      nt_edge<3>(cols, k, a, lda, b, ldb, c, ldc, first, last, e, row, col);
+      break;
+    case 2:
+      nt_edge<2>(cols, k, a, lda, b, ldb, c, ldc, first, last, e, row, col);
+      break;
+    case 1:
+      nt_edge<1>(cols, k, a, lda, b, ldb, c, ldc, first, last, e, row, col);
+      break;
+    default:
+      break;
   }
 }
 
@@ -350,8 +357,8 @@ void nn_gather(Index m, Index n, Index k, const float* a, const Gather& g, const
   nn_columns(m, n, kb, a, g.rows, g.row_off, g.ras, b, ldb, c, ldc, e);
 }
 
-void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
-        float* c, Index ldc, const Epilogue& e) {
+void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
+        Index ldc, const Epilogue& e) {
   if (m <= 0 || n <= 0) return;
   if (k <= 0) {
     // An empty sum: the epilogue alone.

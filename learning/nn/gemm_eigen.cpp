@@ -40,8 +40,8 @@ void apply(Out& out, const RowMajor& s, Index m, Index n, const Epilogue& e) {
 
 }  // namespace
 
-void nn(Index m, Index n, Index k, const float* a, Index ras, Index cas, const float* b,
-        Index ldb, float* c, Index ldc, const Epilogue& e) {
+void nn(Index m, Index n, Index k, const float* a, Index ras, Index cas, const float* b, Index ldb,
+        float* c, Index ldc, const Epilogue& e) {
   if (m <= 0 || n <= 0) return;
   Out out(c, m, n, Eigen::OuterStride<>(ldc));
   RowMajor s = RowMajor::Zero(m, n);
@@ -73,8 +73,8 @@ void nn_gather(Index m, Index n, Index k, const float* a, const Gather& g, const
   }
 }
 
-void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb,
-        float* c, Index ldc, const Epilogue& e) {
+void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
+        Index ldc, const Epilogue& e) {
   if (m <= 0 || n <= 0) return;
   Out out(c, m, n, Eigen::OuterStride<>(ldc));
   RowMajor s = RowMajor::Zero(m, n);

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <type_traits>
 
-#include "learning/assert.h"
+#include "core/assert.h"
 #include "learning/nn/gemm.h"
 
 namespace cosearch::learning {
@@ -14,7 +14,7 @@ namespace cosearch::learning {
 
 template <class T>
 Linear<T>::Linear(int in_features, int out_features) : in_{in_features}, out_{out_features} {
-  COSEARCH_LEARNING_ASSERT(in_features > 0 && out_features > 0, "Linear: sizes must be > 0");
+  COSEARCH_ASSERT(in_features > 0 && out_features > 0, "Linear: sizes must be > 0");
   weight.resize(out_, in_);
   bias.resize(1, out_);
 }
@@ -37,7 +37,7 @@ constexpr Eigen::Index kTransposeMaxWeights = Eigen::Index{1} << 16;
 
 template <class T>
 void Linear<T>::forward(CRef<T> x, Matrix<T>& y, bool relu) const {
-  COSEARCH_LEARNING_ASSERT(x.cols() == in_, "Linear::forward: input width");
+  COSEARCH_ASSERT(x.cols() == in_, "Linear::forward: input width");
   const Eigen::Index rows = x.rows();
   if constexpr (fast<T>) {
     const bool small = weight.value.size() <= kTransposeMaxWeights;
@@ -75,8 +75,8 @@ void Linear<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx, const Matrix<T>* 
       dx->resize(rows, in_);
       gemm::Epilogue e;
       if (relu_out != nullptr) {
-        COSEARCH_LEARNING_ASSERT(relu_out->rows() == rows && relu_out->cols() == in_,
-                                 "Linear::backward: relu_out shape");
+        COSEARCH_ASSERT(relu_out->rows() == rows && relu_out->cols() == in_,
+                        "Linear::backward: relu_out shape");
         e.gate = relu_out->data();
         e.ldg = in_;
       }
@@ -141,7 +141,7 @@ void gathered_product(Eigen::Index m, Eigen::Index n, Eigen::Index k, const T* a
 template <class T>
 Conv2d<T>::Conv2d(int in_channels, int out_channels, int height, int width)
     : cin_{in_channels}, cout_{out_channels}, h_{height}, w_{width} {
-  COSEARCH_LEARNING_ASSERT(cin_ > 0 && cout_ > 0 && h_ > 0 && w_ > 0, "Conv2d: sizes > 0");
+  COSEARCH_ASSERT(cin_ > 0 && cout_ > 0 && h_ > 0 && w_ > 0, "Conv2d: sizes > 0");
   weight.resize(cout_, 9 * cin_);
   bias.resize(1, cout_);
   // In a bordered map of C channels, output cell (y, x) reads window rows y..y+2 and
@@ -171,7 +171,7 @@ template <class T>
 void Conv2d<T>::forward(CRef<T> x, Matrix<T>& y, bool relu) const {
   // Per sample: y (H*W, Cout) = A W^T + b, A the im2col matrix gathered from the bordered
   // map (row = output cell, k = (tap, input channel)), one block of rows per output row.
-  COSEARCH_LEARNING_ASSERT(x.cols() == Eigen::Index{h_} * w_ * cin_, "Conv2d: input width");
+  COSEARCH_ASSERT(x.cols() == Eigen::Index{h_} * w_ * cin_, "Conv2d: input width");
   const Eigen::Index hw = Eigen::Index{h_} * w_;
   y.resize(x.rows(), hw * cout_);
   wt_.resize(9 * cin_, cout_);
@@ -200,14 +200,14 @@ void Conv2d<T>::backward(CRef<T> x, CRef<T> dy, Matrix<T>* dx, const Matrix<T>* 
   //     and its channel axes swapped: Wf[(8 - t)*Cout + o, c] = W[o, t*Cin + c].
   const Eigen::Index batch = x.rows();
   const Eigen::Index hw = Eigen::Index{h_} * w_;
-  COSEARCH_LEARNING_ASSERT(dy.outerStride() == hw * cout_, "Conv2d: dy must be contiguous");
+  COSEARCH_ASSERT(dy.outerStride() == hw * cout_, "Conv2d: dy must be contiguous");
   bias.grad.setZero(1, cout_);
   dwt_.setZero(9 * cin_, cout_);
   if (dx != nullptr) {
     dx->resize(batch, hw * cin_);
     if (relu_out != nullptr) {
-      COSEARCH_LEARNING_ASSERT(relu_out->rows() == batch && relu_out->cols() == hw * cin_,
-                               "Conv2d::backward: relu_out shape");
+      COSEARCH_ASSERT(relu_out->rows() == batch && relu_out->cols() == hw * cin_,
+                      "Conv2d::backward: relu_out shape");
     }
     wf_.resize(9 * cout_, cin_);
     for (int t = 0; t < 9; ++t) {
@@ -355,7 +355,7 @@ void add_column_block(CRef<T> g, Eigen::Index j0, T* out) {
 template <class T>
 void add_column_sums(CRef<T> g, Matrix<T>& out, bool accumulate) {
   if (!accumulate) out.setZero(1, g.cols());
-  COSEARCH_LEARNING_ASSERT(out.rows() == 1 && out.cols() == g.cols(), "add_column_sums: shape");
+  COSEARCH_ASSERT(out.rows() == 1 && out.cols() == g.cols(), "add_column_sums: shape");
   // Blocks of 32, 16, 8, then single columns: no dependent read-modify-write of out per
   // row, the chain that bounded this loop for a conv layer's hundreds of thousands of rows.
   Eigen::Index j = 0;
@@ -373,7 +373,7 @@ void add_column_sums(CRef<T> g, Matrix<T>& out, bool accumulate) {
 
 template <class T>
 void concat_columns(CRef<T> a, CRef<T> b, Matrix<T>& out) {
-  COSEARCH_LEARNING_ASSERT(a.rows() == b.rows(), "concat_columns: row counts differ");
+  COSEARCH_ASSERT(a.rows() == b.rows(), "concat_columns: row counts differ");
   out.resize(a.rows(), a.cols() + b.cols());
   out.leftCols(a.cols()) = a;
   out.rightCols(b.cols()) = b;

@@ -6,7 +6,7 @@
 
 #include <Eigen/QR>
 
-#include "learning/assert.h"
+#include "core/assert.h"
 #include "learning/nn/gemm.h"
 
 namespace cosearch::learning {
@@ -38,11 +38,11 @@ void orthogonal_init(Matrix<T>& w, double gain, Rng& rng) {
 
 template <class T>
 Net<T>::Net(const NetSpec& spec) : spec_{spec} {
-  COSEARCH_LEARNING_ASSERT(spec.input_dim > 0 && spec.output_dim > 0, "Net: empty spec");
+  COSEARCH_ASSERT(spec.input_dim > 0 && spec.output_dim > 0, "Net: empty spec");
   int in = spec.input_dim;
   if (!spec.conv_channels.empty()) {
-    COSEARCH_LEARNING_ASSERT(!spec.map.empty(), "Net: conv layers need a map");
-    COSEARCH_LEARNING_ASSERT(spec.map.size() <= spec.input_dim, "Net: map larger than input");
+    COSEARCH_ASSERT(!spec.map.empty(), "Net: conv layers need a map");
+    COSEARCH_ASSERT(spec.map.size() <= spec.input_dim, "Net: map larger than input");
     int c = spec.map.channels;
     for (int co : spec.conv_channels) {
       convs_.emplace_back(c, co, spec.map.height, spec.map.width);
@@ -98,7 +98,7 @@ void activate_backward(Activation a, const Matrix<T>& y, Matrix<T>& d) {
 
 template <class T>
 void Net<T>::forward(CRef<T> x, Cache& c) const {
-  COSEARCH_LEARNING_ASSERT(x.cols() == spec_.input_dim, "Net::forward: input width");
+  COSEARCH_ASSERT(x.cols() == spec_.input_dim, "Net::forward: input width");
   const std::size_t nh = spec_.hidden.size();
   c.conv.resize(convs_.size());
   c.act.resize(nh);
@@ -279,7 +279,7 @@ std::int64_t Net<T>::backward_macs() const {
 
 template <class T>
 void Net<T>::copy_weights_from(const Net& other) {
-  COSEARCH_LEARNING_ASSERT(other.spec_ == spec_, "copy_weights_from: other spec");
+  COSEARCH_ASSERT(other.spec_ == spec_, "copy_weights_from: other spec");
   auto dst = params();
   auto src = other.params();
   for (std::size_t i = 0; i < dst.size(); ++i) dst[i]->value = src[i]->value;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "learning/assert.h"
+#include "core/assert.h"
 
 namespace cosearch::learning {
 
@@ -17,7 +17,7 @@ Adam<T>::Adam(const ParamList<T>& params, AdamConfig config) : config_{config} {
 
 template <class T>
 void Adam<T>::step(const ParamList<T>& params, T grad_scale) {
-  COSEARCH_LEARNING_ASSERT(params.size() == m_.size(), "Adam::step: parameter list changed");
+  COSEARCH_ASSERT(params.size() == m_.size(), "Adam::step: parameter list changed");
   ++t_;
   const T b1 = static_cast<T>(config_.beta1);
   const T b2 = static_cast<T>(config_.beta2);
@@ -33,8 +33,8 @@ void Adam<T>::step(const ParamList<T>& params, T grad_scale) {
   constexpr Eigen::Index kChunk = 2048;
   for (std::size_t i = 0; i < params.size(); ++i) {
     const Eigen::Index n = m_[i].size();
-    COSEARCH_LEARNING_ASSERT(params[i]->grad.size() == n && params[i]->value.size() == n,
-                             "Adam::step: parameter shape changed");
+    COSEARCH_ASSERT(params[i]->grad.size() == n && params[i]->value.size() == n,
+                    "Adam::step: parameter shape changed");
     for (Eigen::Index j0 = 0; j0 < n; j0 += kChunk) {
       const Eigen::Index len = std::min(kChunk, n - j0);
       Eigen::Map<Array> m(m_[i].data() + j0, len);

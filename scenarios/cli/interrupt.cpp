@@ -2,7 +2,7 @@
 
 #include <signal.h>
 
-#include "des/assert.h"
+#include "core/assert.h"
 
 namespace cosearch::scenarios {
 namespace {

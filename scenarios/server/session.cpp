@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "core/random.h"
 #include "des/error.h"
 #include "scenarios/tasks/tasks.h"
 
@@ -257,7 +258,7 @@ void Session::reset(const Message& request, MessageWriter& out) {
   }
   const std::uint64_t k = episode.value_or(next_episode_);
   next_episode_ = k + 1;
-  task_->reset(task_->episode_seed(seed_, k));
+  task_->reset(core::episode_seed(seed_, k));
   spec_ = task_->spec();
   const auto n = static_cast<std::size_t>(spec_.num_agents);
   actions_.resize(n);

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "des/kernel.h"
-#include "des/random.h"
 #include "learning/task.h"
 #include "mission/policy.h"
 #include "mission/search_mission.h"
@@ -48,9 +47,6 @@ class SpectrumTask final : public learning::Task {
   SpectrumTask(const Scenario& scenario, int slots);
   learning::TaskSpec spec() const override;
   void reset(std::uint64_t seed) override;
-  std::uint64_t episode_seed(std::uint64_t seed, std::uint64_t k) const override {
-    return des::episode_seeds(seed, k).seed();
-  }
   learning::StepOutcome step(std::span<const int> actions, std::span<float> rewards) override;
   void observation(int agent, std::span<float> out) const override;
   void action_mask(int agent, std::span<std::uint8_t> out) const override;
@@ -109,9 +105,6 @@ class SearchTask final : public learning::Task {
   explicit SearchTask(const Scenario& scenario);
   learning::TaskSpec spec() const override;
   void reset(std::uint64_t seed) override;
-  std::uint64_t episode_seed(std::uint64_t seed, std::uint64_t k) const override {
-    return des::episode_seeds(seed, k).seed();
-  }
   learning::StepOutcome step(std::span<const int> actions, std::span<float> rewards) override;
   void observation(int agent, std::span<float> out) const override;
   void action_mask(int agent, std::span<std::uint8_t> out) const override;

@@ -187,7 +187,9 @@ float ordered_dot(Index m, Index k, const float* a, const float* b, float c, con
   return epilogue(out, tail, 0.0f, j, gate_at);
 }
 
-bool same_bits(float x, float y) { return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y); }
+bool same_bits(float x, float y) {
+  return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y);
+}
 
 TEST(Gemm, NativeKernelsSumInTheDocumentedOrder) {
   if (std::string(kernels()) == "eigen") GTEST_SKIP() << "portable build: Eigen's products";
@@ -225,8 +227,12 @@ TEST(Gemm, NativeKernelsSumInTheDocumentedOrder) {
     } else if (kind == 1) {
       nt(mm, n, k, a.data(), lda, b.data(), ldb, c.data(), ldc, e);
     } else {
-      const Gather g{.rows = rows, .row_off = row_off.data(), .len = 1, .k_off = k_off.data(),
-                     .ras = lda, .cas = 1};
+      const Gather g{.rows = rows,
+                     .row_off = row_off.data(),
+                     .len = 1,
+                     .k_off = k_off.data(),
+                     .ras = lda,
+                     .cas = 1};
       nn_gather(mm, n, k, a.data(), g, b.data(), ldb, c.data(), ldc, e);
     }
     for (Index i = 0; i < mm; ++i) {
@@ -238,7 +244,8 @@ TEST(Gemm, NativeKernelsSumInTheDocumentedOrder) {
           want = ordered_dot(mm, k, ai, b.data() + j * ldb, before[at], e, j, i * n + j);
         } else {
           float s = 0.0f;
-          for (Index q = 0; q < k; ++q) s = std::fma(ai[q], b[static_cast<std::size_t>(q * ldb + j)], s);
+          for (Index q = 0; q < k; ++q)
+            s = std::fma(ai[q], b[static_cast<std::size_t>(q * ldb + j)], s);
           want = epilogue(s, e, before[at], j, i * n + j);
         }
         ASSERT_TRUE(same_bits(c[at], want))

@@ -24,7 +24,15 @@ TEST(RngGolden, FirstOutputsOfEveryDistributionArePinned) {
   EXPECT_EQ(r.normal(), -0x1.9d8fe7651c95bp+0);
 }
 
-TEST(RngGolden, DeriveSeedIsPinned) { EXPECT_EQ(derive_seed(7, 3), 0xa79698f2a0cde86dULL); }
+TEST(RngGolden, StreamSeedsArePinned) {
+  // The learner's named streams and the episode rule (core/random.h), printed once by this
+  // code: a change of the hash, the mix or the names' spelling fails here.
+  EXPECT_EQ(stream_seed(7, "ppo.init"), 0x6f674f3d3d481992ULL);
+  EXPECT_EQ(stream_seed(42, "qmix.act"), 0x754adc19b54581eeULL);
+  EXPECT_EQ(core::episode_seed(7, 3), 0x792e6d07a1972c99ULL);
+  // The episode rule is the stream "episode/k" (des::SeedTree's child("episode", k)).
+  EXPECT_EQ(core::episode_seed(7, 3), core::stream_seed(7, "episode/3"));
+}
 
 }  // namespace
 }  // namespace cosearch::learning

@@ -360,9 +360,6 @@ class NotingTask final : public learning::Task {
     inner_.observation(0, s.obs);
     starts_.push_back(std::move(s));
   }
-  std::uint64_t episode_seed(std::uint64_t seed, std::uint64_t k) const override {
-    return inner_.episode_seed(seed, k);
-  }
   learning::StepOutcome step(std::span<const int> a, std::span<float> r) override {
     return inner_.step(a, r);
   }

@@ -7,6 +7,7 @@
 #include <span>
 #include <vector>
 
+#include "core/random.h"
 #include "learning/task.h"
 
 namespace cosearch::scenarios::server::testing {
@@ -45,7 +46,7 @@ struct Trajectory {
 inline Trajectory run_in_process(learning::Task& task, std::uint64_t seed,
                                  std::uint64_t episode = 0) {
   Trajectory tr;
-  task.reset(task.episode_seed(seed, episode));
+  task.reset(core::episode_seed(seed, episode));
   const learning::TaskSpec s = task.spec();
   const auto n = static_cast<std::size_t>(s.num_agents);
   const auto d = static_cast<std::size_t>(s.obs_dim);
