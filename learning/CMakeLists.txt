@@ -16,10 +16,12 @@ cosearch_add_module(NAME learning
     checkpoint.cpp
     algo/gae.cpp
     algo/ppo.cpp
+    algo/ppo_checkpoint.cpp
     algo/mixer.cpp
     algo/qmix.cpp
     algo/replay.cpp
     trainer.cpp
+    policy.cpp
     parallel.cpp
   DEPS core
   LIBS Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -13,29 +13,8 @@
 
 namespace cosearch::learning {
 
-Algorithm parse_algorithm(std::string_view name) {
-  if (name == "mappo") return Algorithm::kMappo;
-  if (name == "ippo") return Algorithm::kIppo;
-  if (name == "qmix") return Algorithm::kQmix;
-  if (name == "iql") return Algorithm::kIql;
-  throw Error("algorithm \"" + std::string(name) + "\": expected mappo, ippo, qmix or iql");
-}
-
-std::string_view algorithm_name(Algorithm a) {
-  switch (a) {
-    case Algorithm::kMappo: return "mappo";
-    case Algorithm::kIppo: return "ippo";
-    case Algorithm::kQmix: return "qmix";
-    case Algorithm::kIql: return "iql";
-  }
-  return "?";
-}
-
-bool is_ppo(Algorithm a) { return a == Algorithm::kMappo || a == Algorithm::kIppo; }
-
 namespace {
 
-constexpr char kHeaderTag[] = "cosearch-learner";
 
 PpoConfig ppo_config(const TrainerConfig& c) {
   PpoConfig p = c.ppo;
@@ -148,15 +127,6 @@ class Envs {
   std::vector<int> steps_;
   std::vector<int> actions_;
 };
-
-void write_checkpoint(const std::string& path, Algorithm a, const Ppo* ppo, const Qmix* qmix) {
-  CheckpointWriter w;
-  w.tag(kHeaderTag);
-  w.str(algorithm_name(a));
-  if (ppo != nullptr) ppo->save(w);
-  if (qmix != nullptr) qmix->save(w);
-  w.save(path);
-}
 
 // Copies env e's current inputs into [t][e] of the rollout (or last_* when t < 0).
 void record_inputs(Rollout& r, const Envs& envs, int t, int e) {
@@ -356,36 +326,6 @@ TrainResult train_qmix(const TaskFactory& factory, const TrainerConfig& cfg,
   return res;
 }
 
-class PpoPolicy final : public Policy {
- public:
-  PpoPolicy(Algorithm a, const TaskSpec& t, const PpoConfig& c) : algo_{a}, ppo_{t, c, 0} {}
-  Ppo& ppo() { return ppo_; }
-  Algorithm algorithm() const override { return algo_; }
-  const TaskSpec& spec() const override { return ppo_.task(); }
-  int act(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) override {
-    return ppo_.greedy_action(agent, obs, mask);
-  }
-
- private:
-  Algorithm algo_;
-  Ppo ppo_;
-};
-
-class QmixPolicy final : public Policy {
- public:
-  QmixPolicy(Algorithm a, const TaskSpec& t, const QmixConfig& c) : algo_{a}, q_{t, c, 0} {}
-  Qmix& qmix() { return q_; }
-  Algorithm algorithm() const override { return algo_; }
-  const TaskSpec& spec() const override { return q_.task(); }
-  int act(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) override {
-    return q_.greedy_action(agent, obs, mask);
-  }
-
- private:
-  Algorithm algo_;
-  Qmix q_;
-};
-
 }  // namespace
 
 TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
@@ -408,33 +348,6 @@ void replay_updates(const TaskSpec& task, const TrainerConfig& config, const Tra
     ppo.update(r);
   }
   write_checkpoint(checkpoint_path, config.algorithm, &ppo, nullptr);
-}
-
-std::unique_ptr<Policy> Policy::load(const std::string& path) {
-  CheckpointReader r = CheckpointReader::open(path);
-  r.tag(kHeaderTag);
-  const Algorithm a = parse_algorithm(r.str());
-  if (is_ppo(a)) {
-    // Read the header once to construct, then load everything from the start.
-    CheckpointReader h = CheckpointReader::open(path);
-    h.tag(kHeaderTag);
-    h.str();
-    TaskSpec t;
-    PpoConfig c;
-    Ppo::read_header(h, t, c);
-    auto p = std::make_unique<PpoPolicy>(a, t, c);
-    p->ppo().load(r);
-    return p;
-  }
-  CheckpointReader h = CheckpointReader::open(path);
-  h.tag(kHeaderTag);
-  h.str();
-  TaskSpec t;
-  QmixConfig c;
-  Qmix::read_header(h, t, c);
-  auto p = std::make_unique<QmixPolicy>(a, t, c);
-  p->qmix().load(r);
-  return p;
 }
 
 }  // namespace cosearch::learning

@@ -10,18 +10,11 @@
 
 #include "learning/algo/ppo.h"
 #include "learning/algo/qmix.h"
+#include "learning/policy.h"
 #include "learning/task.h"
 #include "learning/trace_store.h"
 
 namespace cosearch::learning {
-
-enum class Algorithm : std::uint8_t { kMappo, kIppo, kQmix, kIql };
-
-/// "mappo" | "ippo" | "qmix" | "iql"; throws learning::Error for anything else.
-Algorithm parse_algorithm(std::string_view name);
-std::string_view algorithm_name(Algorithm a);
-/// MAPPO or IPPO (policy gradient), as against QMIX or IQL (value based).
-bool is_ppo(Algorithm a);
 
 /// What train() runs. The algorithm's own settings come from `ppo` (MAPPO/IPPO: the
 /// critic input follows the algorithm) or `qmix` (QMIX/IQL: the mixer follows it).
@@ -80,18 +73,5 @@ TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
 /// (on the same thread count). Throws learning::Error for QMIX/IQL.
 void replay_updates(const TaskSpec& task, const TrainerConfig& config, const TraceStore& store,
                     const std::string& checkpoint_path);
-
-/// A trained policy for greedy playback (the argmax of the actor's masked distribution, or
-/// of the Q values), loaded from a checkpoint that train() wrote.
-class Policy {
- public:
-  virtual ~Policy() = default;
-  /// Throws learning::Error when the file is not a learner checkpoint of this version.
-  static std::unique_ptr<Policy> load(const std::string& path);
-  virtual Algorithm algorithm() const = 0;
-  virtual const TaskSpec& spec() const = 0;
-  /// Agent `agent`'s action for its observation (obs_dim floats) and mask (num_actions).
-  virtual int act(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) = 0;
-};
 
 }  // namespace cosearch::learning

@@ -357,38 +357,9 @@ void Ppo::update_critic(int k, const Batch& b, CriticWork& w, PpoStats& st) {
 
 PpoStats Ppo::update(const Rollout& r) {
   COSEARCH_ASSERT(r.spec == task_, "Ppo::update: rollout of another task");
-  const int n = task_.num_agents;
-  const int rows = r.steps * r.envs;
-  const std::size_t total = static_cast<std::size_t>(rows) * n;
-
-  // GAE per (env, agent) in the reward scale: values denormalised by that agent's network.
+  const std::size_t total = static_cast<std::size_t>(r.steps) * r.envs * task_.num_agents;
   std::vector<float> adv(total), ret(total);
-  {
-    const auto steps = static_cast<std::size_t>(r.steps);
-    std::vector<float> rw(steps), v(steps), nv(steps), a(steps), g(steps);
-    std::vector<std::uint8_t> te(steps), tr(steps);
-    for (int e = 0; e < r.envs; ++e) {
-      for (int i = 0; i < n; ++i) {
-        const ValueNorm& vn = value_norm_[cfg_.share_parameters ? 0 : static_cast<std::size_t>(i)];
-        for (int t = 0; t < r.steps; ++t) {
-          const std::size_t s = r.agent_index(t, e, i);
-          const auto ts = static_cast<std::size_t>(t);
-          rw[ts] = r.reward[s];
-          v[ts] = cfg_.value_norm ? static_cast<float>(vn.denormalize(r.value[s])) : r.value[s];
-          nv[ts] = cfg_.value_norm ? static_cast<float>(vn.denormalize(r.next_value[s]))
-                                   : r.next_value[s];
-          te[ts] = r.terminated[r.env_index(t, e)];
-          tr[ts] = r.truncated[r.env_index(t, e)];
-        }
-        compute_gae(rw, v, nv, te, tr, cfg_.gamma, cfg_.gae_lambda, a, g);
-        for (int t = 0; t < r.steps; ++t) {
-          adv[r.agent_index(t, e, i)] = a[static_cast<std::size_t>(t)];
-          ret[r.agent_index(t, e, i)] = g[static_cast<std::size_t>(t)];
-        }
-      }
-    }
-  }
-
+  compute_advantages(r, adv, ret);
   // Per network: its inputs, and a minibatch order per epoch drawn up front, so that the
   // networks can update side by side without sharing the random stream.
   const int nets = num_networks();
@@ -397,44 +368,84 @@ PpoStats Ppo::update(const Rollout& r) {
   // 500-step rollout take hundreds of MB, and a thread updates its networks one at a time.
   actor_work_.resize(static_cast<std::size_t>(num_threads()));
   critic_work_.resize(static_cast<std::size_t>(num_threads()));
-  for (int k = 0; k < nets; ++k) {
-    Batch& b = batches_[static_cast<std::size_t>(k)];
-    actor_input(k, r.obs.data(), rows, b.x);
-    critic_input(k, r.obs.data(), r.state.data(), rows, b.cx);
-    mask_input(k, r.mask.data(), rows, b.m);
-    const auto samples = static_cast<Eigen::Index>(b.x.rows());
-    b.act.resize(samples);
-    b.old_logp.resize(samples);
-    b.old_v.resize(samples);
-    b.adv.resize(samples);
-    b.ret.resize(samples);
-    for (Eigen::Index j = 0; j < samples; ++j) {
-      const std::size_t s = sample_index(k, static_cast<std::size_t>(j));
-      b.act(j) = r.action[s];
-      b.old_logp(j) = r.log_prob[s];
-      b.old_v(j) = r.value[s];
-      b.adv(j) = adv[s];
-      b.ret(j) = ret[s];
-    }
-    if (cfg_.normalize_advantages && samples > 1) {
-      // Official MAPPO: (A - mean) / (std + 1e-5), population std over the whole batch.
-      const Eigen::VectorXd ad = b.adv.cast<double>();
-      const double mean = ad.mean();
-      const double var = (ad.array() - mean).square().mean();
-      b.adv = ((ad.array() - mean) / (std::sqrt(var) + 1e-5)).cast<float>();
-    }
-    b.perm.resize(static_cast<std::size_t>(cfg_.epochs));
-    std::vector<Eigen::Index> perm(static_cast<std::size_t>(samples));
-    std::iota(perm.begin(), perm.end(), Eigen::Index{0});
-    for (auto& p : b.perm) {
-      if (cfg_.minibatches > 1) {
-        for (std::size_t j = perm.size(); j > 1; --j) {
-          std::swap(perm[j - 1], perm[update_rng_.uniform_int(j)]);
-        }
+  for (int k = 0; k < nets; ++k) fill_batch(k, r, adv, ret);
+  const PpoStats stats = update_networks();
+  ++updates_;
+  return stats;
+}
+
+// GAE per (env, agent) in the reward scale: values denormalised by that agent's network.
+void Ppo::compute_advantages(const Rollout& r, std::vector<float>& adv,
+                             std::vector<float>& ret) const {
+  const int n = task_.num_agents;
+  const auto steps = static_cast<std::size_t>(r.steps);
+  std::vector<float> rw(steps), v(steps), nv(steps), a(steps), g(steps);
+  std::vector<std::uint8_t> te(steps), tr(steps);
+  for (int e = 0; e < r.envs; ++e) {
+    for (int i = 0; i < n; ++i) {
+      const ValueNorm& vn = value_norm_[cfg_.share_parameters ? 0 : static_cast<std::size_t>(i)];
+      for (int t = 0; t < r.steps; ++t) {
+        const std::size_t s = r.agent_index(t, e, i);
+        const auto ts = static_cast<std::size_t>(t);
+        rw[ts] = r.reward[s];
+        v[ts] = cfg_.value_norm ? static_cast<float>(vn.denormalize(r.value[s])) : r.value[s];
+        nv[ts] = cfg_.value_norm ? static_cast<float>(vn.denormalize(r.next_value[s]))
+                                 : r.next_value[s];
+        te[ts] = r.terminated[r.env_index(t, e)];
+        tr[ts] = r.truncated[r.env_index(t, e)];
       }
-      p = perm;
+      compute_gae(rw, v, nv, te, tr, cfg_.gamma, cfg_.gae_lambda, a, g);
+      for (int t = 0; t < r.steps; ++t) {
+        adv[r.agent_index(t, e, i)] = a[static_cast<std::size_t>(t)];
+        ret[r.agent_index(t, e, i)] = g[static_cast<std::size_t>(t)];
+      }
     }
   }
+}
+
+void Ppo::fill_batch(int k, const Rollout& r, const std::vector<float>& adv,
+                     const std::vector<float>& ret) {
+  const int rows = r.steps * r.envs;
+  Batch& b = batches_[static_cast<std::size_t>(k)];
+  actor_input(k, r.obs.data(), rows, b.x);
+  critic_input(k, r.obs.data(), r.state.data(), rows, b.cx);
+  mask_input(k, r.mask.data(), rows, b.m);
+  const auto samples = static_cast<Eigen::Index>(b.x.rows());
+  b.act.resize(samples);
+  b.old_logp.resize(samples);
+  b.old_v.resize(samples);
+  b.adv.resize(samples);
+  b.ret.resize(samples);
+  for (Eigen::Index j = 0; j < samples; ++j) {
+    const std::size_t s = sample_index(k, static_cast<std::size_t>(j));
+    b.act(j) = r.action[s];
+    b.old_logp(j) = r.log_prob[s];
+    b.old_v(j) = r.value[s];
+    b.adv(j) = adv[s];
+    b.ret(j) = ret[s];
+  }
+  if (cfg_.normalize_advantages && samples > 1) {
+    // Official MAPPO: (A - mean) / (std + 1e-5), population std over the whole batch.
+    const Eigen::VectorXd ad = b.adv.cast<double>();
+    const double mean = ad.mean();
+    const double var = (ad.array() - mean).square().mean();
+    b.adv = ((ad.array() - mean) / (std::sqrt(var) + 1e-5)).cast<float>();
+  }
+  b.perm.resize(static_cast<std::size_t>(cfg_.epochs));
+  std::vector<Eigen::Index> perm(static_cast<std::size_t>(samples));
+  std::iota(perm.begin(), perm.end(), Eigen::Index{0});
+  for (auto& p : b.perm) {
+    if (cfg_.minibatches > 1) {
+      for (std::size_t j = perm.size(); j > 1; --j) {
+        std::swap(perm[j - 1], perm[update_rng_.uniform_int(j)]);
+      }
+    }
+    p = perm;
+  }
+}
+
+PpoStats Ppo::update_networks() {
+  const int nets = num_networks();
   std::vector<PpoStats> part(static_cast<std::size_t>(2 * nets));
   const int threads = num_threads();
 #pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1 && nets > 1)
@@ -465,159 +476,7 @@ PpoStats Ppo::update(const Rollout& r) {
   stats.clip_fraction /= count;
   stats.actor_grad_norm /= count;
   stats.critic_grad_norm /= count;
-  ++updates_;
   return stats;
-}
-
-namespace {
-
-void write_shape(CheckpointWriter& w, const NetShape& s) {
-  w.ints(s.conv_channels);
-  w.ints(s.hidden);
-  w.i64(static_cast<std::int64_t>(s.activation));
-  w.i64(s.layer_norm ? 1 : 0);
-}
-
-NetShape read_shape(CheckpointReader& r) {
-  NetShape s;
-  s.conv_channels = r.ints();
-  s.hidden = r.ints();
-  s.activation = static_cast<Activation>(r.i64());
-  s.layer_norm = r.i64() != 0;
-  return s;
-}
-
-void write_task(CheckpointWriter& w, const TaskSpec& t) {
-  for (int v : {t.num_agents, t.obs_dim, t.state_dim, t.num_actions, t.obs_map.height,
-                t.obs_map.width, t.obs_map.channels, t.state_map.height, t.state_map.width,
-                t.state_map.channels, t.max_steps}) {
-    w.i64(v);
-  }
-}
-
-TaskSpec read_task(CheckpointReader& r) {
-  TaskSpec t;
-  for (int* v : {&t.num_agents, &t.obs_dim, &t.state_dim, &t.num_actions, &t.obs_map.height,
-                 &t.obs_map.width, &t.obs_map.channels, &t.state_map.height,
-                 &t.state_map.width, &t.state_map.channels, &t.max_steps}) {
-    *v = static_cast<int>(r.i64());
-  }
-  return t;
-}
-
-std::string describe(const TaskSpec& t) {
-  return std::to_string(t.num_agents) + " agents, obs " + std::to_string(t.obs_dim) +
-         ", state " + std::to_string(t.state_dim) + ", actions " +
-         std::to_string(t.num_actions);
-}
-
-void write_net(CheckpointWriter& w, Net<float>& net, Adam<float>& opt) {
-  const ParamList<float> ps = net.params();
-  w.i64(static_cast<std::int64_t>(ps.size()));
-  for (Param<float>* p : ps) w.matrix(p->value);
-  w.i64(opt.steps());
-  for (const MatrixF& m : opt.first_moments()) w.matrix(m);
-  for (const MatrixF& m : opt.second_moments()) w.matrix(m);
-}
-
-void read_net(CheckpointReader& r, Net<float>& net, Adam<float>& opt, const std::string& name) {
-  const ParamList<float> ps = net.params();
-  r.expect_i64(static_cast<std::int64_t>(ps.size()), name + " parameter count");
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    r.matrix_into(ps[i]->value, name + " parameter " + std::to_string(i));
-  }
-  opt.set_steps(r.i64());
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    r.matrix_into(opt.first_moments()[i], name + " Adam m " + std::to_string(i));
-  }
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    r.matrix_into(opt.second_moments()[i], name + " Adam v " + std::to_string(i));
-  }
-}
-
-}  // namespace
-
-void Ppo::save(CheckpointWriter& w) const {
-  w.tag("ppo");
-  write_task(w, task_);
-  w.i64(cfg_.centralized_critic ? 1 : 0);
-  w.i64(cfg_.share_parameters ? 1 : 0);
-  write_shape(w, cfg_.actor);
-  write_shape(w, cfg_.critic);
-  for (double v : {cfg_.actor_lr, cfg_.critic_lr, cfg_.adam_eps, cfg_.clip, cfg_.entropy_coef,
-                   cfg_.value_loss_coef, cfg_.max_grad_norm, cfg_.huber_delta, cfg_.gamma,
-                   cfg_.gae_lambda}) {
-    w.f64(v);
-  }
-  w.i64(cfg_.epochs);
-  w.i64(cfg_.minibatches);
-  w.i64((cfg_.clip_value_loss ? 1 : 0) | (cfg_.value_norm ? 2 : 0) |
-        (cfg_.normalize_advantages ? 4 : 0));
-  w.tag("state");
-  auto* self = const_cast<Ppo*>(this);
-  for (std::size_t k = 0; k < actors_.size(); ++k) {
-    write_net(w, self->actors_[k], self->actor_opt_[k]);
-    write_net(w, self->critics_[k], self->critic_opt_[k]);
-    const ValueNorm::State s = value_norm_[k].state();
-    w.f64(s.mean);
-    w.f64(s.mean_sq);
-    w.f64(s.debias);
-  }
-  w.i64(updates_);
-  w.rng(act_rng_);
-  w.rng(update_rng_);
-  w.tag("end");
-}
-
-void Ppo::read_header(CheckpointReader& r, TaskSpec& task, PpoConfig& cfg) {
-  r.tag("ppo");
-  task = read_task(r);
-  cfg.centralized_critic = r.i64() != 0;
-  cfg.share_parameters = r.i64() != 0;
-  cfg.actor = read_shape(r);
-  cfg.critic = read_shape(r);
-  for (double* v : {&cfg.actor_lr, &cfg.critic_lr, &cfg.adam_eps, &cfg.clip, &cfg.entropy_coef,
-                    &cfg.value_loss_coef, &cfg.max_grad_norm, &cfg.huber_delta, &cfg.gamma,
-                    &cfg.gae_lambda}) {
-    *v = r.f64();
-  }
-  cfg.epochs = static_cast<int>(r.i64());
-  cfg.minibatches = static_cast<int>(r.i64());
-  const std::int64_t flags = r.i64();
-  cfg.clip_value_loss = (flags & 1) != 0;
-  cfg.value_norm = (flags & 2) != 0;
-  cfg.normalize_advantages = (flags & 4) != 0;
-}
-
-void Ppo::load(CheckpointReader& r) {
-  TaskSpec task;
-  PpoConfig cfg;
-  read_header(r, task, cfg);
-  if (!(task == task_)) {
-    r.fail("task is (" + describe(task) + "), this learner's is (" + describe(task_) + ")");
-  }
-  if (cfg.share_parameters != cfg_.share_parameters ||
-      cfg.centralized_critic != cfg_.centralized_critic || !(cfg.actor == cfg_.actor) ||
-      !(cfg.critic == cfg_.critic)) {
-    r.fail("network layout (sharing, critic input or layer sizes) differs from this learner's");
-  }
-  cfg_ = cfg;  // the hyperparameters continue as saved
-  r.tag("state");
-  for (std::size_t k = 0; k < actors_.size(); ++k) {
-    read_net(r, actors_[k], actor_opt_[k], "actor/" + std::to_string(k));
-    read_net(r, critics_[k], critic_opt_[k], "critic/" + std::to_string(k));
-    ValueNorm::State s;
-    s.mean = r.f64();
-    s.mean_sq = r.f64();
-    s.debias = r.f64();
-    value_norm_[k].set_state(s);
-    actor_opt_[k].set_lr(cfg_.actor_lr);
-    critic_opt_[k].set_lr(cfg_.critic_lr);
-  }
-  updates_ = r.i64();
-  r.rng(act_rng_);
-  r.rng(update_rng_);
-  r.tag("end");
 }
 
 }  // namespace cosearch::learning

@@ -156,6 +156,13 @@ class Ppo {
   };
   void update_actor(int k, const Batch& b, ActorWork& w, PpoStats& s);
   void update_critic(int k, const Batch& b, CriticWork& w, PpoStats& s);
+  // The three parts of update(): GAE per (env, agent) into adv and ret; network k's batch
+  // (inputs, targets, normalised advantages, the epochs' minibatch orders); every network's
+  // epochs, side by side, and their mean statistics.
+  void compute_advantages(const Rollout& r, std::vector<float>& adv, std::vector<float>& ret) const;
+  void fill_batch(int k, const Rollout& r, const std::vector<float>& adv,
+                  const std::vector<float>& ret);
+  PpoStats update_networks();
   std::vector<Batch> batches_;
   std::vector<ActorWork> actor_work_;
   std::vector<CriticWork> critic_work_;

@@ -11,6 +11,11 @@ foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sw
 endforeach()
 # Training a few episodes of each task and algorithm takes ~20 s: slow.
 set_tests_properties(cli_train PROPERTIES LABELS "cli;slow")
+# The learned-search regression: 1000 training episodes on the small search scenario, about
+# a minute on one idle core (AVX2), then the playback on 100 held-out layouts.
+add_test(NAME cli_learn_search COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_learn_search.sh
+  $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_learn_search PROPERTIES LABELS "cli;slow" TIMEOUT 600)
 
 # `bench des --ns3`: with ns-3 every ns3_* case and ratio appears; without it, a clear error
 # naming libns3-dev and exit 2 (COSEARCH_NS3, cmake/CosearchNs3.cmake).
