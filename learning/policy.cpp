@@ -10,34 +10,35 @@ namespace {
 
 constexpr char kHeaderTag[] = "cosearch-learner";
 
-class PpoPolicy final : public Policy {
+// The greedy policy of a trained Learner (Ppo or Qmix, whose Config is PpoConfig or
+// QmixConfig): the argmax of the actor's masked distribution, or of the Q values.
+template <class Learner, class Config>
+class GreedyPolicy final : public Policy {
  public:
-  PpoPolicy(Algorithm a, const TaskSpec& t, const PpoConfig& c) : algo_{a}, ppo_{t, c, 0} {}
-  Ppo& ppo() { return ppo_; }
+  GreedyPolicy(Algorithm a, const TaskSpec& t, const Config& c) : algo_{a}, learner_{t, c, 0} {}
   Algorithm algorithm() const override { return algo_; }
-  const TaskSpec& spec() const override { return ppo_.task(); }
+  const TaskSpec& spec() const override { return learner_.task(); }
   int act(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) override {
-    return ppo_.greedy_action(agent, obs, mask);
+    return learner_.greedy_action(agent, obs, mask);
+  }
+
+  /// Reads the header of the checkpoint at `path` once to construct the learner, then loads
+  /// everything through `r` (positioned after the algorithm's name).
+  static std::unique_ptr<Policy> load(Algorithm a, const std::string& path, CheckpointReader& r) {
+    CheckpointReader h = CheckpointReader::open(path);
+    h.tag(kHeaderTag);
+    h.str();
+    TaskSpec t;
+    Config c;
+    Learner::read_header(h, t, c);
+    auto p = std::make_unique<GreedyPolicy>(a, t, c);
+    p->learner_.load(r);
+    return p;
   }
 
  private:
   Algorithm algo_;
-  Ppo ppo_;
-};
-
-class QmixPolicy final : public Policy {
- public:
-  QmixPolicy(Algorithm a, const TaskSpec& t, const QmixConfig& c) : algo_{a}, q_{t, c, 0} {}
-  Qmix& qmix() { return q_; }
-  Algorithm algorithm() const override { return algo_; }
-  const TaskSpec& spec() const override { return q_.task(); }
-  int act(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) override {
-    return q_.greedy_action(agent, obs, mask);
-  }
-
- private:
-  Algorithm algo_;
-  Qmix q_;
+  Learner learner_;
 };
 
 }  // namespace
@@ -75,27 +76,8 @@ std::unique_ptr<Policy> Policy::load(const std::string& path) {
   CheckpointReader r = CheckpointReader::open(path);
   r.tag(kHeaderTag);
   const Algorithm a = parse_algorithm(r.str());
-  if (is_ppo(a)) {
-    // Read the header once to construct, then load everything from the start.
-    CheckpointReader h = CheckpointReader::open(path);
-    h.tag(kHeaderTag);
-    h.str();
-    TaskSpec t;
-    PpoConfig c;
-    Ppo::read_header(h, t, c);
-    auto p = std::make_unique<PpoPolicy>(a, t, c);
-    p->ppo().load(r);
-    return p;
-  }
-  CheckpointReader h = CheckpointReader::open(path);
-  h.tag(kHeaderTag);
-  h.str();
-  TaskSpec t;
-  QmixConfig c;
-  Qmix::read_header(h, t, c);
-  auto p = std::make_unique<QmixPolicy>(a, t, c);
-  p->qmix().load(r);
-  return p;
+  if (is_ppo(a)) return GreedyPolicy<Ppo, PpoConfig>::load(a, path, r);
+  return GreedyPolicy<Qmix, QmixConfig>::load(a, path, r);
 }
 
 }  // namespace cosearch::learning

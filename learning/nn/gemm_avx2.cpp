@@ -4,6 +4,7 @@
 // output (gemm.h), so the two give the same bits.
 
 #include "learning/nn/gemm.h"
+#include "learning/nn/gemm_common.h"
 
 #if defined(__AVX2__) && defined(__FMA__) && !defined(__AVX512F__)
 
@@ -12,6 +13,8 @@
 #include <vector>
 
 namespace cosearch::learning::gemm {
+
+using detail::KBlocks;
 
 const char* kernels() { return "avx2"; }
 
@@ -43,16 +46,6 @@ inline void prefetch(const float* p) {
 // For every k, the NV vectors of B's row k are loaded once and each of the MR values A(i,k)
 // is broadcast against them: MR * NV accumulators (at most 13 of the 16 ymm registers). The
 // last vector of a Tail tile is partial (mask `tail`).
-
-// The k axis of a tile: `count` blocks of `len` steps; block s starts at A offset off[s]
-// and steps by cas within the block, while B's rows run on through all blocks. A plain
-// product is one block of k steps.
-struct KBlocks {
-  Index count;
-  Index len;
-  const Index* off;
-  Index cas;
-};
 
 template <int MR, int NV, bool Tail, bool Packed>
 void nn_tile(const KBlocks& kb, const float* a, Index ras, const float* b, Index ldb, float* c,
@@ -237,8 +230,6 @@ void nn_columns(Index m, Index n, const KBlocks& kb, const float* a, Index rows,
 // The 16 partial sums of each output (gemm.h) are two vectors, lanes 0-7 and 8-15: per 16
 // k, 2 (MR + NR) loads and 2 MR NR FMAs, reduced at the end of each k block.
 
-constexpr Index kNtBlock = 1024;   // part of the summation order (gemm.h)
-constexpr Index kNtWholeRows = 4;  // m <= this: one block of all k (gemm.h)
 constexpr int kNtMr = 2;
 constexpr int kNtNr = 3;
 constexpr Index kNtPanel = 32;
@@ -363,21 +354,12 @@ void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, In
         Index ldc, const Epilogue& e) {
   if (m <= 0 || n <= 0) return;
   if (k <= 0) {
-    // An empty sum: the epilogue alone.
-    for (Index i = 0; i < m; ++i) {
-      for (Index j = 0; j < n; ++j) {
-        float s = e.accumulate ? c[i * ldc + j] : 0.0f;
-        if (e.bias != nullptr) s += e.bias[j];
-        if (e.relu) s = std::max(s, 0.0f);
-        if (e.gate != nullptr && !(e.gate[i * e.ldg + j] > 0.0f)) s = 0.0f;
-        c[i * ldc + j] = s;
-      }
-    }
+    detail::empty_sum(m, n, c, ldc, e);
     return;
   }
   // Per k block and panel of kNtPanel rows of A (128 KB, in L2): each kNtNr rows of B (in
   // L1) against the panel's rows. Every output still meets its k blocks in order.
-  const Index block = m <= kNtWholeRows ? k : kNtBlock;
+  const Index block = detail::nt_block(m, k);
   for (Index k0 = 0; k0 < k; k0 += block) {
     const Index kb = std::min(block, k - k0);
     const bool first = k0 == 0;

@@ -3,6 +3,7 @@
 // written in gemm.h, shared with the AVX2 kernels.
 
 #include "learning/nn/gemm.h"
+#include "learning/nn/gemm_common.h"
 
 #if defined(__AVX512F__)
 
@@ -11,6 +12,8 @@
 #include <immintrin.h>
 
 namespace cosearch::learning::gemm {
+
+using detail::KBlocks;
 
 const char* kernels() { return "avx512"; }
 
@@ -33,16 +36,6 @@ inline __m512 finish(__m512 r, const Epilogue& e, const float* c, const float* b
   }
   return r;
 }
-
-// The k axis of a tile: `count` blocks of `len` steps; block s starts at A offset off[s]
-// and steps by cas within the block, while B's rows run on through all blocks. A plain
-// product is one block of k steps.
-struct KBlocks {
-  Index count;
-  Index len;
-  const Index* off;
-  Index cas;
-};
 
 template <int MR, int NV>
 void nn_tile(const KBlocks& kb, const float* a, Index ras, const float* b, Index ldb, float* c,
@@ -166,9 +159,7 @@ __mmask16 lanes(Index n) { return n >= 16 ? __mmask16(0xFFFF) : __mmask16((1u <<
 
 // ---- C = A B^T: dot products of rows, MR rows of A x NR rows of B ------------------------
 // Per 16 k: MR + NR loads and MR*NR FMAs into lane-wise partial sums, reduced at the end of
-// each k block (kNtBlock: the NR rows of B stay in L1, A's block in L2).
-
-constexpr Index kNtBlock = 1024;
+// each k block (detail::kNtBlock: the NR rows of B stay in L1, A's block in L2).
 
 // Lane q = the sum of the 16 lanes of v[q] for q < N (N <= 16), by a transposing tree: each
 // step adds two vectors' halves side by side (256-bit halves, 128-bit lanes, pairs, then
@@ -361,22 +352,13 @@ void nt(Index m, Index n, Index k, const float* a, Index lda, const float* b, In
         Index ldc, const Epilogue& e) {
   if (m <= 0 || n <= 0) return;
   if (k <= 0) {
-    // An empty sum: the epilogue alone.
-    for (Index i = 0; i < m; ++i) {
-      for (Index j = 0; j < n; ++j) {
-        float s = e.accumulate ? c[i * ldc + j] : 0.0f;
-        if (e.bias != nullptr) s += e.bias[j];
-        if (e.relu) s = std::max(s, 0.0f);
-        if (e.gate != nullptr && !(e.gate[i * e.ldg + j] > 0.0f)) s = 0.0f;
-        c[i * ldc + j] = s;
-      }
-    }
+    detail::empty_sum(m, n, c, ldc, e);
     return;
   }
   // Per k block: each kNtNr rows of B (in L1) against all rows of A (the block in L2). A
   // single row tile (a rollout step) has no A to keep: it streams whole rows of B instead,
   // which the prefetchers follow better than short pieces of many rows.
-  const Index block = m <= kNtMr ? k : kNtBlock;
+  const Index block = detail::nt_block(m, k);
   for (Index k0 = 0; k0 < k; k0 += block) {
     const Index kb = std::min(block, k - k0);
     const bool first = k0 == 0;

@@ -5,13 +5,14 @@
 // GFLOP/s counts 2 flops per multiply-add of the layers (Net::forward_macs/backward_macs).
 // The machine's read bandwidth is measured by summing a 256 MB array; the search step is
 // memory-bound (every step streams the first-layer weights of six networks), so its floor is
-// the bytes of all weights over that bandwidth.
+// the bytes of all weights over that bandwidth. Products: the search networks' widest layer
+// in our kernels (learning/nn/gemm.h) against Eigen's products, in the same run.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdint>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "learning/algo/ppo.h"
+#include "learning/nn/gemm.h"
 #include "learning/parallel.h"
 #include "scenarios/bench/bench.h"
 
@@ -100,6 +102,61 @@ std::vector<Shape> shapes(bool quick) {
 
 void fill_random(std::vector<float>& v, learning::Rng& rng) {
   for (float& x : v) x = static_cast<float>(rng.uniform());
+}
+
+// The first dense layer of the search networks (a 25 x 25 x 8 conv output into 256 units) in
+// its three products of one update of 384 samples: forward (nt), weight gradient (nn with A
+// transposed) and input gradient (nn through the ReLU gate). Each against Eigen's product of
+// the same operands in the same run: the baseline the learner falls back to.
+void bench_products(BenchReport& report, int trials, bool quick) {
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Index rows = quick ? 96 : 384, units = 256, inputs = 5000;
+  learning::Rng rng{7};
+  RowMajor x(rows, inputs), w(units, inputs), g(rows, units), y(rows, units), dw(units, inputs),
+      dx(rows, inputs);
+  for (RowMajor* m : {&x, &w, &g}) {
+    for (Eigen::Index i = 0; i < m->size(); ++i) m->data()[i] = static_cast<float>(rng.normal());
+  }
+  const double flops = 2.0 * static_cast<double>(rows) * units * inputs;
+  auto best_of = [&](auto&& f) {
+    double best = 1e30;
+    for (int t = 0; t < trials; ++t) {
+      const auto t0 = Clock::now();
+      f();
+      best = std::min(best, seconds_since(t0));
+    }
+    return flops / best / 1e9;
+  };
+  struct Case {
+    const char* name;
+    double ours, eigen;
+  };
+  const Case cases[] = {
+      {"forward", best_of([&] {
+         learning::gemm::nt(rows, units, inputs, x.data(), inputs, w.data(), inputs, y.data(),
+                            units);
+       }),
+       best_of([&] { y.noalias() = x * w.transpose(); })},
+      {"weight_grad", best_of([&] {
+         learning::gemm::nn(units, inputs, rows, g.data(), 1, units, x.data(), inputs, dw.data(),
+                            inputs);
+       }),
+       best_of([&] { dw.noalias() = g.transpose() * x; })},
+      {"input_grad", best_of([&] {
+         learning::gemm::nn(rows, inputs, units, g.data(), units, 1, w.data(), inputs, dx.data(),
+                            inputs, {.gate = x.data(), .ldg = inputs});
+       }),
+       best_of([&] {
+         dx.noalias() = g * w;
+         dx = (x.array() > 0.0f).select(dx, 0.0f);
+       })},
+  };
+  for (const Case& c : cases) {
+    const std::string name = std::string("products/") + c.name + "/1t";
+    report.add(name, std::string("gflops_") + learning::gemm::kernels(), c.ours, "GFLOP/s");
+    report.add(name, "gflops_eigen", c.eigen, "GFLOP/s");
+    report.add(name, "speedup", c.ours / c.eigen, "x");
+  }
 }
 
 }  // namespace
@@ -218,6 +275,7 @@ int bench_learner(const BenchOptions& options) {
     }
   }
   learning::set_num_threads(1);
+  if (wanted("products")) bench_products(report, trials, options.quick);
   report.add("machine/load", "load1_end", load1(), "runnable");
   report.note(
       "rollout = Ppo::act for 3 agents at batch 1; update = Ppo::update, 1 minibatch; "
