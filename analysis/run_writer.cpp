@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "analysis/tables.h"
 #include "core/assert.h"
 
 namespace cosearch::analysis {
@@ -56,6 +57,15 @@ void insert_rows(Connection& c, const std::string& head, int columns, const std:
       pc.tick();
     }
   }
+}
+
+// All of `rows` into table `t` (analysis/tables.h: its columns and their bindings) for run `id`.
+template <class Row>
+void insert_table(Connection& c, const tables::Table<Row>& t, std::int64_t id,
+                  const std::vector<Row>& rows, ProgressCounter& pc) {
+  insert_rows(
+      c, tables::insert_head(t), tables::written_columns(t), rows, pc,
+      [&t, id](Statement& st, int first, const Row& r) { tables::bind_row(st, first, id, t, r); });
 }
 
 }  // namespace
@@ -236,184 +246,28 @@ std::int64_t RunWriter::commit(Store& store, RunStatus status, std::string_view 
   const std::int64_t run_id = store.write_transaction([&](Connection& c) {
     const std::int64_t id = insert_run_row(c, info_, status, error);
     ProgressCounter pc{progress};
-
-    {
-      Statement& st = c.cached("INSERT INTO run_params(run_id, key, value) VALUES (?,?,?)");
-      for (const auto& [k, v] : params_) {
-        st.bind_int(1, id);
-        st.bind_text(2, k);
-        st.bind_text(3, v);
-        st.run();
-        pc.tick();
+    // One table after another, in the order of analysis/tables.h.
+    std::vector<tables::ParamRow> params;
+    params.reserve(params_.size());
+    for (const auto& [k, v] : params_) params.push_back({k, v});
+    insert_table(c, tables::kRunParams, id, params, pc);
+    insert_table(c, tables::kEpisodes, id, episodes_, pc);
+    insert_table(c, tables::kTrainEpisodes, id, train_, pc);
+    insert_table(c, tables::kCycles, id, cycles_, pc);
+    insert_table(c, tables::kUavCycles, id, uav_cycles_, pc);
+    insert_table(c, tables::kTargets, id, targets_, pc);
+    insert_table(c, tables::kTpm, id, tpm_, pc);
+    insert_table(c, tables::kTpmChanges, id, tpm_changes_, pc);
+    insert_table(c, tables::kSlots, id, slots_, pc);
+    insert_table(c, tables::kJammerSlots, id, jammer_slots_, pc);
+    insert_table(c, tables::kEvents, id, events_, pc);
+    std::vector<tables::EventTypeRow> types;
+    for (std::size_t t = 0; t < event_type_names_.size(); ++t) {
+      if (!event_type_names_[t].empty()) {
+        types.push_back({static_cast<std::int64_t>(t), event_type_names_[t]});
       }
     }
-    {
-      Statement& st = c.cached(
-          "INSERT INTO episodes(run_id, episode, seed, cycles, completed, initial_coverage, "
-          "final_coverage, targets, targets_found, wrongly_cleared, slots, mean_sum_rate_bps, "
-          "genie_sum_rate_bps, upload_success_rate, switches, jammed_uav_slots, "
-          "collided_uav_slots, total_reward, wall_s) "
-          "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-      for (const EpisodeRow& r : episodes_) {
-        st.bind_int(1, id);
-        st.bind_int(2, r.episode);
-        st.bind_int(3, static_cast<std::int64_t>(r.seed));
-        st.bind_int(4, r.cycles);
-        st.bind_int(5, r.completed ? 1 : 0);
-        st.bind_double(6, r.initial_coverage);
-        st.bind_double(7, r.final_coverage);
-        st.bind_int(8, r.targets);
-        st.bind_int(9, r.targets_found);
-        st.bind_int(10, r.wrongly_cleared);
-        st.bind_int(11, r.slots);
-        st.bind_double(12, r.mean_sum_rate_bps);
-        st.bind_double(13, r.genie_sum_rate_bps);
-        st.bind_double(14, r.upload_success_rate);
-        st.bind_int(15, r.switches);
-        st.bind_int(16, r.jammed_uav_slots);
-        st.bind_int(17, r.collided_uav_slots);
-        st.bind_double(18, r.total_reward);
-        st.bind_optional(19, non_negative(r.wall_s));
-        st.run();
-        pc.tick();
-      }
-    }
-    {
-      Statement& st = c.cached(
-          "INSERT INTO train_episodes(run_id, task, algo, episode, reward, steps, wall_s, "
-          "genie_fraction, cycles, coverage, policy_loss, value_loss, entropy) "
-          "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
-      for (const TrainEpisodeRow& r : train_) {
-        st.bind_int(1, id);
-        st.bind_text(2, r.task);
-        st.bind_text(3, r.algo);
-        st.bind_int(4, r.episode);
-        st.bind_double(5, r.reward);
-        st.bind_int(6, r.steps);
-        st.bind_optional(7, non_negative(r.wall_s));
-        st.bind_optional(8, r.genie_fraction);
-        st.bind_optional(9, r.cycles);
-        st.bind_optional(10, r.coverage);
-        st.bind_optional(11, r.policy_loss);
-        st.bind_optional(12, r.value_loss);
-        st.bind_optional(13, r.entropy);
-        st.run();
-        pc.tick();
-      }
-    }
-    insert_rows(c,
-                "INSERT INTO cycles(run_id, episode, cycle, time_s, coverage, uncertainty, "
-                "uploads_ok, reward) VALUES ",
-                8, cycles_, pc, [id](Statement& st, int p, const CycleRow& r) {
-                  st.bind_int(p, id);
-                  st.bind_int(p + 1, r.episode);
-                  st.bind_int(p + 2, r.cycle);
-                  st.bind_double(p + 3, r.time_s);
-                  st.bind_double(p + 4, r.coverage);
-                  st.bind_double(p + 5, r.uncertainty);
-                  st.bind_int(p + 6, r.uploads_ok);
-                  st.bind_double(p + 7, r.reward);
-                });
-    insert_rows(c,
-                "INSERT INTO uav_cycles(run_id, episode, cycle, uav, x, y, heading, mu, "
-                "data_bits, r_max_bits) VALUES ",
-                10, uav_cycles_, pc, [id](Statement& st, int p, const UavCycleRow& r) {
-                  st.bind_int(p, id);
-                  st.bind_int(p + 1, r.episode);
-                  st.bind_int(p + 2, r.cycle);
-                  st.bind_int(p + 3, r.uav);
-                  st.bind_int(p + 4, r.x);
-                  st.bind_int(p + 5, r.y);
-                  if (r.heading < 0) {
-                    st.bind_null(p + 6);
-                  } else {
-                    st.bind_int(p + 6, r.heading);
-                  }
-                  st.bind_int(p + 7, r.mu ? 1 : 0);
-                  st.bind_double(p + 8, r.data_bits);
-                  st.bind_double(p + 9, r.r_max_bits);
-                });
-    {
-      Statement& st = c.cached(
-          "INSERT INTO targets(run_id, episode, target, x, y, found) VALUES (?,?,?,?,?,?)");
-      for (const TargetRow& r : targets_) {
-        st.bind_int(1, id);
-        st.bind_int(2, r.episode);
-        st.bind_int(3, r.target);
-        st.bind_int(4, r.x);
-        st.bind_int(5, r.y);
-        st.bind_optional(6, r.found ? std::optional<std::int64_t>(*r.found ? 1 : 0) : std::nullopt);
-        st.run();
-        pc.tick();
-      }
-    }
-    insert_rows(c, "INSERT INTO tpm(run_id, episode, stage, x, y, p) VALUES ", 6, tpm_, pc,
-                [id](Statement& st, int p, const TpmCellRow& r) {
-                  st.bind_int(p, id);
-                  st.bind_int(p + 1, r.episode);
-                  st.bind_text(p + 2, tpm_stage_name(r.stage));
-                  st.bind_int(p + 3, r.x);
-                  st.bind_int(p + 4, r.y);
-                  st.bind_double(p + 5, r.p);
-                });
-    insert_rows(c, "INSERT INTO tpm_changes(run_id, episode, cycle, x, y, p) VALUES ", 6,
-                tpm_changes_, pc, [id](Statement& st, int p, const TpmChangeRow& r) {
-                  st.bind_int(p, id);
-                  st.bind_int(p + 1, r.episode);
-                  st.bind_int(p + 2, r.cycle);
-                  st.bind_int(p + 3, r.x);
-                  st.bind_int(p + 4, r.y);
-                  st.bind_double(p + 5, r.p);
-                });
-    insert_rows(c,
-                "INSERT INTO slots(run_id, episode, cycle, slot, uav, channel, time_s, sinr_db, "
-                "rate_bps, jammed, collided, switched) VALUES ",
-                12, slots_, pc, [id](Statement& st, int p, const SlotRow& r) {
-                  st.bind_int(p, id);
-                  st.bind_int(p + 1, r.episode);
-                  st.bind_int(p + 2, r.cycle);
-                  st.bind_int(p + 3, r.slot);
-                  st.bind_int(p + 4, r.uav);
-                  st.bind_int(p + 5, r.channel);
-                  st.bind_double(p + 6, r.time_s);
-                  st.bind_double(p + 7, r.sinr_db);
-                  st.bind_double(p + 8, r.rate_bps);
-                  st.bind_int(p + 9, r.jammed ? 1 : 0);
-                  st.bind_int(p + 10, r.collided ? 1 : 0);
-                  st.bind_int(p + 11, r.switched ? 1 : 0);
-                });
-    insert_rows(c,
-                "INSERT INTO jammer_slots(run_id, episode, cycle, slot, jammer, channel, overlap) "
-                "VALUES ",
-                7, jammer_slots_, pc, [id](Statement& st, int p, const JammerSlotRow& r) {
-                  st.bind_int(p, id);
-                  st.bind_int(p + 1, r.episode);
-                  st.bind_int(p + 2, r.cycle);
-                  st.bind_int(p + 3, r.slot);
-                  st.bind_int(p + 4, r.jammer);
-                  st.bind_int(p + 5, r.channel);
-                  st.bind_double(p + 6, r.overlap);
-                });
-    insert_rows(c, "INSERT INTO events(run_id, episode, seq, time_ns, type, priority) VALUES ", 6,
-                events_, pc, [id](Statement& st, int p, const EventRow& r) {
-                  st.bind_int(p, id);
-                  st.bind_int(p + 1, r.episode);
-                  st.bind_int(p + 2, static_cast<std::int64_t>(r.seq));
-                  st.bind_int(p + 3, r.time_ns);
-                  st.bind_int(p + 4, r.type);
-                  st.bind_int(p + 5, r.priority);
-                });
-    {
-      Statement& st = c.cached("INSERT INTO event_types(run_id, type, name) VALUES (?,?,?)");
-      for (std::size_t t = 0; t < event_type_names_.size(); ++t) {
-        if (event_type_names_[t].empty()) continue;
-        st.bind_int(1, id);
-        st.bind_int(2, static_cast<std::int64_t>(t));
-        st.bind_text(3, event_type_names_[t]);
-        st.run();
-        pc.tick();
-      }
-    }
+    insert_table(c, tables::kEventTypes, id, types, pc);
     return id;
   });
   clear();

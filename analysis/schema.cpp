@@ -1,5 +1,9 @@
 #include "analysis/schema.h"
 
+#include <string>
+
+#include "analysis/tables.h"
+
 namespace cosearch::analysis {
 namespace {
 
@@ -8,7 +12,7 @@ namespace {
 // Every child table is WITHOUT ROWID with the natural key as primary key, so the rows of a
 // run (written in key order) append to the end of one B-tree and a run's rows are contiguous.
 // STRICT makes SQLite check the column types. Columns are documented in analysis/SCHEMA.md.
-constexpr std::string_view kTables = R"sql(
+constexpr std::string_view kTablesHead = R"sql(
 CREATE TABLE IF NOT EXISTS meta(
   key   TEXT PRIMARY KEY,
   value TEXT NOT NULL
@@ -45,155 +49,10 @@ CREATE TABLE IF NOT EXISTS runs(
 ) STRICT;
 CREATE INDEX IF NOT EXISTS runs_by_batch ON runs(batch, label);
 
-CREATE TABLE IF NOT EXISTS run_params(
-  run_id INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  key    TEXT NOT NULL,
-  value  TEXT NOT NULL,
-  PRIMARY KEY (run_id, key)
-) STRICT, WITHOUT ROWID;
-CREATE INDEX IF NOT EXISTS run_params_by_key ON run_params(key, value);
+)sql";
 
-CREATE TABLE IF NOT EXISTS episodes(
-  run_id               INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode              INTEGER NOT NULL,
-  seed                 INTEGER,
-  cycles               INTEGER NOT NULL,
-  completed            INTEGER NOT NULL CHECK (completed IN (0, 1)),
-  cycles_to_completion INTEGER GENERATED ALWAYS AS (CASE WHEN completed THEN cycles END) VIRTUAL,
-  initial_coverage     REAL,
-  final_coverage       REAL,
-  targets              INTEGER,
-  targets_found        INTEGER,
-  wrongly_cleared      INTEGER,
-  slots                INTEGER NOT NULL,
-  mean_sum_rate_bps    REAL,
-  genie_sum_rate_bps   REAL,
-  upload_success_rate  REAL,
-  switches             INTEGER,
-  jammed_uav_slots     INTEGER,
-  collided_uav_slots   INTEGER,
-  total_reward         REAL,
-  wall_s               REAL,
-  PRIMARY KEY (run_id, episode)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS cycles(
-  run_id      INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode     INTEGER NOT NULL,
-  cycle       INTEGER NOT NULL,
-  time_s      REAL,
-  coverage    REAL,
-  uncertainty REAL,
-  uploads_ok  INTEGER,
-  reward      REAL,
-  PRIMARY KEY (run_id, episode, cycle)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS uav_cycles(
-  run_id     INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode    INTEGER NOT NULL,
-  cycle      INTEGER NOT NULL,
-  uav        INTEGER NOT NULL,
-  x          INTEGER NOT NULL,
-  y          INTEGER NOT NULL,
-  heading    INTEGER CHECK (heading BETWEEN 0 AND 8),
-  mu         INTEGER NOT NULL CHECK (mu IN (0, 1)),
-  data_bits  REAL,
-  r_max_bits REAL,
-  PRIMARY KEY (run_id, episode, cycle, uav)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS targets(
-  run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode INTEGER NOT NULL,
-  target  INTEGER NOT NULL,
-  x       INTEGER NOT NULL,
-  y       INTEGER NOT NULL,
-  found   INTEGER CHECK (found IN (0, 1)),
-  PRIMARY KEY (run_id, episode, target)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS tpm(
-  run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode INTEGER NOT NULL,
-  stage   TEXT NOT NULL CHECK (stage IN ('initial', 'final')),
-  x       INTEGER NOT NULL,
-  y       INTEGER NOT NULL,
-  p       REAL NOT NULL,
-  PRIMARY KEY (run_id, episode, stage, x, y)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS tpm_changes(
-  run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode INTEGER NOT NULL,
-  cycle   INTEGER NOT NULL,
-  x       INTEGER NOT NULL,
-  y       INTEGER NOT NULL,
-  p       REAL NOT NULL,
-  PRIMARY KEY (run_id, episode, cycle, x, y)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS slots(
-  run_id   INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode  INTEGER NOT NULL,
-  cycle    INTEGER NOT NULL,
-  slot     INTEGER NOT NULL,
-  uav      INTEGER NOT NULL,
-  channel  INTEGER NOT NULL,
-  time_s   REAL,
-  sinr_db  REAL,
-  rate_bps REAL,
-  jammed   INTEGER NOT NULL,
-  collided INTEGER NOT NULL,
-  switched INTEGER NOT NULL,
-  PRIMARY KEY (run_id, episode, cycle, slot, uav)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS jammer_slots(
-  run_id  INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode INTEGER NOT NULL,
-  cycle   INTEGER NOT NULL,
-  slot    INTEGER NOT NULL,
-  jammer  INTEGER NOT NULL,
-  channel INTEGER NOT NULL,
-  overlap REAL NOT NULL,
-  PRIMARY KEY (run_id, episode, cycle, slot, jammer, channel)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS events(
-  run_id   INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  episode  INTEGER NOT NULL,
-  seq      INTEGER NOT NULL,
-  time_ns  INTEGER NOT NULL,
-  type     INTEGER NOT NULL,
-  priority INTEGER NOT NULL,
-  PRIMARY KEY (run_id, episode, seq)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS event_types(
-  run_id INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  type   INTEGER NOT NULL,
-  name   TEXT NOT NULL,
-  PRIMARY KEY (run_id, type)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE IF NOT EXISTS train_episodes(
-  run_id         INTEGER NOT NULL REFERENCES runs ON DELETE CASCADE,
-  task           TEXT NOT NULL,
-  algo           TEXT NOT NULL,
-  episode        INTEGER NOT NULL,
-  reward         REAL,
-  steps          INTEGER,
-  wall_s         REAL,
-  genie_fraction REAL,
-  cycles         INTEGER,
-  coverage       REAL,
-  policy_loss    REAL,
-  value_loss     REAL,
-  entropy        REAL,
-  PRIMARY KEY (run_id, task, algo, episode)
-) STRICT, WITHOUT ROWID;
-
+// The tables after the child tables of runs (the study's), in the same raw form.
+constexpr std::string_view kTablesTail = R"sql(
 CREATE TABLE IF NOT EXISTS study_cells(
   cell             TEXT PRIMARY KEY,
   study            TEXT NOT NULL,
@@ -372,9 +231,33 @@ SELECT e.run_id, e.episode, e.seq, e.time_ns, e.time_ns * 1e-9 AS time_s, e.type
 FROM events e LEFT JOIN event_types t ON t.run_id = e.run_id AND t.type = e.type;
 )sql";
 
+// meta and runs, then the child tables of runs from their descriptions (analysis/tables.h,
+// shared with the RunWriter), then the study's tables.
+const std::string& tables_sql() {
+  static const std::string sql = [] {
+    std::string t(kTablesHead);
+    auto add = [&t](const auto& table) { t += tables::create_sql(table) + "\n"; };
+    add(tables::kRunParams);
+    add(tables::kEpisodes);
+    add(tables::kCycles);
+    add(tables::kUavCycles);
+    add(tables::kTargets);
+    add(tables::kTpm);
+    add(tables::kTpmChanges);
+    add(tables::kSlots);
+    add(tables::kJammerSlots);
+    add(tables::kEvents);
+    add(tables::kEventTypes);
+    add(tables::kTrainEpisodes);
+    t += kTablesTail.substr(1);  // the raw literal's leading newline
+    return t;
+  }();
+  return sql;
+}
+
 }  // namespace
 
-std::string_view schema_tables_sql() { return kTables; }
+std::string_view schema_tables_sql() { return tables_sql(); }
 std::string_view schema_views_sql() { return kViews; }
 
 const std::vector<ViewInfo>& documented_views() {
