@@ -1,12 +1,17 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include <boost/program_options/options_description.hpp>
 
+namespace cosearch::analysis {
+struct RunInfo;
+}
 namespace cosearch::scenarios::view {
 struct ViewOptions;
+struct RunMeta;
 }
 
 namespace cosearch::scenarios {
@@ -39,5 +44,8 @@ int cmd_view(const std::vector<std::string>& args);
 boost::program_options::options_description view_server_options(view::ViewOptions& opt);
 /// Throws InputError unless `port` is in [0, 65535]; `key` names the option.
 void check_view_port(int port, const char* key);
+/// What a live view shows of a run about to be played: its sizes, policies and scene, from
+/// the run's RunInfo (`run --view`, `train --view`).
+view::RunMeta live_run_meta(const analysis::RunInfo& info, std::string kind, std::uint64_t seed);
 
 }  // namespace cosearch::scenarios

@@ -140,22 +140,7 @@ int cmd_run(const std::vector<std::string>& args) {
       throw InputError("", "--view-pace", std::to_string(view_pace_ms), "must be in [0, 60000] ms");
     }
     view_opt.port = static_cast<std::uint16_t>(view_port);
-    const analysis::RunInfo& info = writer.info();
-    view::RunMeta meta;
-    meta.kind = "run";
-    meta.status = "running";
-    meta.trace_level = std::string(analysis::trace_level_name(info.trace_level));
-    meta.spectrum = info.spectrum_policy;
-    meta.search = info.search_policy;
-    meta.episodes = info.episodes;
-    meta.nx = info.grid_x.value_or(0);
-    meta.ny = info.grid_y.value_or(0);
-    meta.uavs = info.uavs.value_or(0);
-    meta.channels = info.channels.value_or(0);
-    meta.slots_per_cycle = info.slots_per_cycle.value_or(0);
-    meta.cycle_limit = info.cycle_limit.value_or(0);
-    view::fill_scene(meta, info.scenario_text, sc.run.seed);
-    feed = std::make_unique<view::LiveFeed>(std::move(meta));
+    feed = std::make_unique<view::LiveFeed>(live_run_meta(writer.info(), "run", sc.run.seed));
     feed->set_pace(std::chrono::milliseconds(view_pace_ms));
     viewer = std::make_unique<view::ViewServer>(view_opt, "", feed.get());
     feed->set_notify([v = viewer.get()] { v->wake_live(); });

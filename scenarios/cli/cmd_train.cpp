@@ -6,7 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-
+#include <memory>
+#include <thread>
 #include <unistd.h>
 
 #include <boost/program_options.hpp>
@@ -23,6 +24,7 @@
 #include "scenarios/cli/json_lines.h"
 #include "scenarios/cli/options.h"
 #include "scenarios/cli/progress.h"
+#include "scenarios/cli/train_view.h"
 #include "scenarios/config/scenario.h"
 #include "scenarios/tasks/tasks.h"
 #include "scenarios/world/world.h"
@@ -46,6 +48,8 @@ struct TrainOptions {
   int episodes = 1000, threads = 1, envs = 1, save_every = 0, slots = 1000, rollout_steps = 0;
   std::uint64_t seed = 1;
   bool json = false, quiet = false;
+  int view_port = -1;  ///< --view: < 0 none
+  view::ViewOptions view;
 };
 
 po::options_description train_options(TrainOptions& o) {
@@ -70,7 +74,11 @@ po::options_description train_options(TrainOptions& o) {
       "checkpoint every K episodes")("replay", po::value(&o.replay),
                                      "repeat the PPO updates of the latest trace in this database")(
       "json", po::bool_switch(&o.json), "one JSON object per episode on stdout")(
-      "quiet,q", po::bool_switch(&o.quiet), "no progress on stderr");
+      "quiet,q", po::bool_switch(&o.quiet), "no progress on stderr")(
+      "view", po::value(&o.view_port),
+      "serve a live view on this port (0: any free one): each checkpoint written (--save-every, "
+      "50 unless given) plays one greedy episode in the browser");
+  desc.add(view_server_options(o.view));
   return desc;
 }
 
@@ -89,6 +97,9 @@ void check_train_options(const TrainOptions& o) {
   }
   if (o.trace_store != "sqlite" && o.trace_store != "memory" && o.trace_store != "none") {
     throw InputError("", "--trace-store", o.trace_store, "expected sqlite, memory or none");
+  }
+  if (o.save_every < 0) {
+    throw InputError("", "--save-every", std::to_string(o.save_every), "must be >= 0");
   }
 }
 
@@ -258,6 +269,13 @@ int cmd_train(const std::vector<std::string>& args) {
   if (cmd.positional.empty()) throw InputError("", "task", "", "expected spectrum or search");
   o.task = cmd.positional[0];
   check_train_options(o);
+  if (cmd.vm.count("view")) {
+    check_view_port(o.view_port, "--view");
+  } else {
+    o.view_port = -1;
+  }
+  // --view plays each checkpoint: without --save-every, one every 50 episodes.
+  if (o.view_port >= 0 && o.save_every == 0) o.save_every = 50;
   const std::string path = cmd.positional.size() > 1 ? cmd.positional[1] : std::string();
   std::vector<Override> ov = cmd.overrides;
   const Scenario sc = path.empty() ? Scenario::defaults(ov) : Scenario::load(path, ov);
@@ -286,6 +304,15 @@ int cmd_train(const std::vector<std::string>& args) {
   if (o.trace_store == "memory") store = std::make_unique<learning::MemoryTraceStore>();
   analysis::RunWriter writer = train_run_writer(sc, o, trace);
 
+  // --view: a server on its own thread; each new checkpoint is played into it between episodes.
+  std::unique_ptr<TrainView> view;
+  if (o.view_port >= 0 && o.replay.empty()) {
+    o.view.port = static_cast<std::uint16_t>(o.view_port);
+    view = std::make_unique<TrainView>(sc, o.task, o.out, o.view);
+    fmt::print(stderr, "view: live at {} (one greedy episode per checkpoint, every {} episodes)\n",
+               view->url(), o.save_every);
+  }
+
   Progress progress(fmt::format("train {} {}", o.task, o.algo),
                     static_cast<std::uint64_t>(o.episodes), "episodes");
   progress.set_enabled(!o.quiet);
@@ -297,6 +324,7 @@ int cmd_train(const std::vector<std::string>& args) {
     std::string status;
     writer.add_train_episode(report_episode(o, ppo, r, rate, status));
     progress.update(static_cast<std::uint64_t>(r.episode + 1), status);
+    if (view) view->poll();
   };
   const learning::TrainResult res =
       train_until_done_or_stopped(factory, cfg, on_episode, store.get(), writer, results);
@@ -320,6 +348,14 @@ int cmd_train(const std::vector<std::string>& args) {
              "trained {} episodes in {:.1f} s; checkpoint {}; curve: run {} in {} "
              "(cosearch query {} training_curve)\n",
              res.episodes, res.wall_s, o.out, run_id, o.db, o.db);
+  if (view) {
+    view->poll();  // the final checkpoint
+    view->finish(run_id);
+    fmt::print(stderr, "view: {} episodes played; still serving {} (Ctrl-C to stop)\n",
+               view->played(), view->url());
+    const InterruptGuard interrupt;
+    while (!interrupt.requested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   return 0;
 }
 

@@ -5,9 +5,11 @@
 #include <boost/program_options.hpp>
 #include <fmt/format.h>
 
+#include "analysis/rows.h"
 #include "des/error.h"
 #include "scenarios/cli/cli.h"
 #include "scenarios/cli/options.h"
+#include "scenarios/view/episode.h"
 #include "scenarios/view/view_server.h"
 
 namespace po = boost::program_options;
@@ -30,6 +32,24 @@ void check_view_port(int port, const char* key) {
   if (port < 0 || port > 65535) {
     throw InputError("", key, std::to_string(port), "must be in [0, 65535] (0: pick a free one)");
   }
+}
+
+view::RunMeta live_run_meta(const analysis::RunInfo& info, std::string kind, std::uint64_t seed) {
+  view::RunMeta meta;
+  meta.kind = std::move(kind);
+  meta.status = "running";
+  meta.trace_level = std::string(analysis::trace_level_name(info.trace_level));
+  meta.spectrum = info.spectrum_policy;
+  meta.search = info.search_policy;
+  meta.episodes = info.episodes;
+  meta.nx = info.grid_x.value_or(0);
+  meta.ny = info.grid_y.value_or(0);
+  meta.uavs = info.uavs.value_or(0);
+  meta.channels = info.channels.value_or(0);
+  meta.slots_per_cycle = info.slots_per_cycle.value_or(0);
+  meta.cycle_limit = info.cycle_limit.value_or(0);
+  view::fill_scene(meta, info.scenario_text, seed);
+  return meta;
 }
 
 int cmd_view(const std::vector<std::string>& args) {

@@ -4,13 +4,15 @@
 # writing exit 2 with earlier runs intact, every --json line is JSON (docs/RELIABILITY.md).
 cosearch_add_test(scenarios/cli json_lines)
 foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep cli_train
-    cli_json cli_interrupt cli_policy_names cli_faults cli_fast_forward)
+    cli_json cli_interrupt cli_policy_names cli_faults cli_fast_forward cli_train_view)
   add_test(NAME ${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh
     $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS cli)
 endforeach()
 # Training a few episodes of each task and algorithm takes ~20 s: slow.
 set_tests_properties(cli_train PROPERTIES LABELS "cli;slow")
+# 30 training episodes with the view, then the playback to compare: about 7 s.
+set_tests_properties(cli_train_view PROPERTIES LABELS "cli;slow")
 # The learned-search regression: 1000 training episodes on the small search scenario, about
 # a minute on one idle core (AVX2), then the playback on 100 held-out layouts.
 add_test(NAME cli_learn_search COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_learn_search.sh
