@@ -6,9 +6,11 @@
 #   rank 0:   200 trivial runs (1 episode, no jammer) on -np 2, 4 and 6 oversubscribed ranks
 #             with rank 0 only dispatching and writing (COSEARCH_MPI_ROOT_JOBS=0): the runs
 #             per second one rank 0 takes.
-# Usage: scenarios/cluster/scaling.sh build/bin/cosearch [ROUNDS]
+# Usage: scenarios/cluster/scaling.sh build/bin/cosearch [ROUNDS [EPISODES]]
+#   EPISODES: episodes per run of the scaling sweep (default 3, about 50 ms of work a run;
+#   30 makes each run about 0.5 s, the regime where spreading runs over ranks pays).
 set -euo pipefail
-bin=$1 rounds=${2:-2}
+bin=$1 rounds=${2:-2} episodes=${3:-3}
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 mpi=(mpirun --oversubscribe)
 if [ "$(id -u)" -eq 0 ]; then mpi+=(--allow-run-as-root); fi
@@ -25,8 +27,8 @@ timed() {  # label, command...: prints label, wall seconds, 1-min load before
   printf '%-26s %8.2f s  %4d runs  %7.1f runs/s  load %s\n' "$label" \
     "$(echo "$t1 - $t0" | bc)" "$runs" "$(echo "$runs / ($t1 - $t0)" | bc -l)" "$load"
 }
-grid=(sweep --grid jammer.count=0,1,2,3 --seeds 50 --episodes 3 --run.trace=summary)
-echo "== scaling: 200 runs, 3 episodes each; $(nproc) cores"
+grid=(sweep --grid jammer.count=0,1,2,3 --seeds 50 --episodes "$episodes" --run.trace=summary)
+echo "== scaling: 200 runs, $episodes episodes each; $(nproc) cores"
 for r in $(seq "$rounds"); do
   timed "one process, --jobs 1" "$bin" "${grid[@]}" --jobs 1
   timed "mpirun -np 1" "${mpi[@]}" -np 1 "$bin" "${grid[@]}" --jobs 1

@@ -4,7 +4,7 @@
 # writing exit 2 with earlier runs intact, every --json line is JSON (docs/RELIABILITY.md).
 cosearch_add_test(scenarios/cli json_lines)
 foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sweep cli_train
-    cli_json cli_interrupt cli_policy_names cli_faults cli_fast_forward cli_train_view)
+    cli_json cli_interrupt cli_policy_names cli_faults cli_fast_forward cli_train_view cli_policies)
   add_test(NAME ${script} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script}.sh
     $<TARGET_FILE:cosearch> ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS cli)
