@@ -386,6 +386,21 @@ void add_learning_keys(std::vector<KeyDef>& t) {
   t.push_back(COSEARCH_BOOL("learning.spectrum_windows", learning.spectrum_windows,
                             "spectrum task in upload windows, as the co-simulation plays "
                             "(false: contiguous slots)"));
+  t.push_back(KeyDef{"learning.spectrum_jammer_counts", "list",
+                     "spectrum task: each episode's jammer count drawn from this list, "
+                     "\"0, 1, 2, 3, 4, 5, 6\" (empty: jammer.count)",
+                     [](Scenario& s, std::string_view v) {
+                       std::vector<int> out;
+                       for (auto item : split(v, ',')) {
+                         const int n = to_int(item);
+                         if (n < 0 || n > 64) throw BadValue{"expected jammer counts in [0, 64]"};
+                         out.push_back(n);
+                       }
+                       s.learning.spectrum_jammer_counts = std::move(out);
+                     },
+                     [](const Scenario& s) {
+                       return fmt::format("{}", fmt::join(s.learning.spectrum_jammer_counts, ", "));
+                     }});
   t.push_back(COSEARCH_REAL("learning.search_time_cost", learning.search_time_cost, "",
                             "search reward cost per cycle (MODEL §5's optional time cost)"));
   t.push_back(COSEARCH_BOOL("learning.search_teammates", learning.search_teammates,
@@ -634,6 +649,13 @@ void validate_all(Scenario& s, const std::string& name) {
   }
   if (s.learning.search_teammates && s.learning.search_obs != SearchObs::kEgo) {
     problems.push_back({"learning.search_teammates", "true", "needs learning.search_obs = ego"});
+  }
+  if (!s.learning.spectrum_jammer_counts.empty() &&
+      (!s.radio.jammer.positions_m.empty() || !s.radio.jammer.start_channels.empty())) {
+    problems.push_back({"learning.spectrum_jammer_counts",
+                        fmt::format("{}", fmt::join(s.learning.spectrum_jammer_counts, ", ")),
+                        "needs jammer.positions_m and jammer.start_channels empty (one per "
+                        "jammer, and the count varies)"});
   }
   if (s.learning.spectrum_hidden.empty()) {
     problems.push_back({"learning.spectrum_hidden", "", "needs at least one hidden layer"});

@@ -56,6 +56,10 @@ struct LearningConfig {
   /// cycle, the jammers running on through the rest of the cycle. false: one contiguous run of
   /// slots, the paper's training setting (docs/MODEL.md §5.1).
   bool spectrum_windows = true;
+  /// The spectrum task draws each episode's jammer count from this list (uniformly, from
+  /// the episode's seed), so that one policy learns every count it will meet. Empty: the
+  /// scenario's jammer.count in every episode (the paper's training).
+  std::vector<int> spectrum_jammer_counts;
 
   // The learners' hyperparameters (defaults as learning::PpoConfig and QmixConfig, which
   // cite their sources; docs/QMIX.md). The learning rates of PPO are the *_lr keys above.

@@ -60,10 +60,17 @@ void SpectrumTask::reset(std::uint64_t seed) {
   // A fresh kernel and engine per episode: every random stream of the episode (fading,
   // jammer hops, positions, phases) then derives from `seed` alone.
   const des::SeedTree seeds(seed);
+  // learning.spectrum_jammer_counts: this episode's count, from its own stream.
+  radio::RadioConfig radio = scenario_.radio;
+  const std::vector<int>& counts = scenario_.learning.spectrum_jammer_counts;
+  if (!counts.empty()) {
+    des::Rng pick = seeds.stream("task.spectrum.jammer_count");
+    radio.jammer.count = counts[static_cast<std::size_t>(pick.uniform_int(counts.size()))];
+  }
   engine_.reset();
   kernel_ = std::make_unique<des::Kernel>(256);
-  engine_ = std::make_unique<radio::SlotEngine>(*kernel_, scenario_.radio,
-                                                static_cast<std::size_t>(n_), seeds);
+  engine_ =
+      std::make_unique<radio::SlotEngine>(*kernel_, radio, static_cast<std::size_t>(n_), seeds);
   engine_->set_policy(policy_);
   des::Rng pos = seeds.stream("task.spectrum.positions");
   std::vector<radio::UavPosition> p(static_cast<std::size_t>(n_));
@@ -74,7 +81,7 @@ void SpectrumTask::reset(std::uint64_t seed) {
   }
   engine_->set_uav_positions(p);
   des::Rng phase_rng = seeds.stream("radio.jammer_phases");
-  const std::vector<int> phases = radio::jammer_start_channels(scenario_.radio, phase_rng);
+  const std::vector<int> phases = radio::jammer_start_channels(radio, phase_rng);
   engine_->start_jammers(kernel_->now(), phases);
   window_start_ = kernel_->now();
   slot_in_window_ = 0;

@@ -41,6 +41,37 @@ TEST(SpectrumTask, FirstObservationIsAnIdleSlot) {
   }
 }
 
+TEST(SpectrumTask, DrawsEachEpisodesJammerCountFromTheListWhenGiven) {
+  // learning.spectrum_jammer_counts = 0, 6: each episode has 0 or 6 jammers, drawn from its
+  // seed; the idle first slot shows as many hot channels as jammers (at most 6, they may
+  // share), and none without jammers.
+  SpectrumTask t(Scenario::defaults({{"learning.spectrum_jammer_counts", "0, 6"}}), 100);
+  std::set<int> seen;
+  std::vector<float> obs(16);
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    t.reset(seed);
+    const int jammers = t.engine().config().jammer.count;
+    seen.insert(jammers);
+    t.observation(0, obs);
+    int hot = 0;
+    for (float v : obs) hot += v > 0.3f ? 1 : 0;
+    if (jammers == 0) {
+      EXPECT_EQ(hot, 0) << "seed " << seed;
+    } else {
+      EXPECT_GE(hot, 1);
+      EXPECT_LE(hot, 6);
+    }
+    SpectrumTask again(Scenario::defaults({{"learning.spectrum_jammer_counts", "0, 6"}}), 100);
+    again.reset(seed);
+    EXPECT_EQ(again.engine().config().jammer.count, jammers) << "the count is the seed's";
+  }
+  EXPECT_EQ(seen, (std::set<int>{0, 6}));
+  // Explicit positions name one per jammer: with a varying count the scenario is refused.
+  EXPECT_THROW(Scenario::defaults({{"learning.spectrum_jammer_counts", "1, 2"},
+                                   {"jammer.positions_m", "100,100; 200,200; 300,300"}}),
+               InputError);
+}
+
 TEST(SpectrumTask, RewardIsRelativeRateLessTheSwitchPenalty) {
   SpectrumTask t(Scenario::defaults(), 1000);
   t.reset(7);
