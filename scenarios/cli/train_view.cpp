@@ -29,15 +29,15 @@ Scenario view_scenario(const Scenario& s, const std::string& task) {
 
 }  // namespace
 
-TrainView::TrainView(const Scenario& scenario, std::string task, std::string checkpoint,
+TrainView::TrainView(const Scenario& scenario, const std::string& task, std::string checkpoint,
                      view::ViewOptions options)
-    : scenario_{view_scenario(scenario, task)},
-      task_{std::move(task)},
-      checkpoint_{std::move(checkpoint)},
-      policy_{as_policy_path(checkpoint_)} {
-  const bool spectrum = task_ == "spectrum";
-  analysis::RunInfo info = make_run_info(scenario_, "run", spectrum ? policy_ : "perfect",
-                                         spectrum ? scenario_.run.search : policy_);
+    : scenario_{view_scenario(scenario, task)}, checkpoint_{std::move(checkpoint)} {
+  // Search: the checkpoint with perfect spectrum, as the search task trains; spectrum: the
+  // checkpoint with the scenario's search policy.
+  const std::string policy = as_policy_path(checkpoint_);
+  spectrum_ = task == "spectrum" ? policy : "perfect";
+  search_ = task == "spectrum" ? scenario_.run.search : policy;
+  analysis::RunInfo info = make_run_info(scenario_, "run", spectrum_, search_);
   info.episodes = 0;  // one per checkpoint, as training goes
   feed_ = std::make_unique<view::LiveFeed>(live_run_meta(info, "train", scenario_.run.seed));
   server_ = std::make_unique<view::ViewServer>(options, "", feed_.get());
@@ -61,11 +61,9 @@ void TrainView::poll() {
 }
 
 void TrainView::play() {
-  const bool spectrum = task_ == "spectrum";
   // A fresh world per checkpoint: it loads the file as it is now.
-  World world(scenario_, spectrum ? policy_ : "perfect", spectrum ? scenario_.run.search : policy_);
-  analysis::RunWriter writer(make_run_info(scenario_, "run", spectrum ? policy_ : "perfect",
-                                           spectrum ? scenario_.run.search : policy_));
+  World world(scenario_, spectrum_, search_);
+  analysis::RunWriter writer(make_run_info(scenario_, "run", spectrum_, search_));
   writer.set_observer(feed_.get());
   EpisodeStats stats;
   world.run_episode(played_, &writer, stats);

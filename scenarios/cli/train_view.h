@@ -18,7 +18,7 @@ namespace cosearch::scenarios {
 class TrainView {
  public:
   /// `task` is "spectrum" or "search"; `checkpoint` the file the trainer writes.
-  TrainView(const Scenario& scenario, std::string task, std::string checkpoint,
+  TrainView(const Scenario& scenario, const std::string& task, std::string checkpoint,
             view::ViewOptions options);
   ~TrainView();
 
@@ -34,7 +34,8 @@ class TrainView {
   void play();
 
   Scenario scenario_;
-  std::string task_, checkpoint_, policy_;
+  std::string checkpoint_;
+  std::string spectrum_, search_;  ///< the policies each play uses (one is the checkpoint)
   std::unique_ptr<view::LiveFeed> feed_;
   std::unique_ptr<view::ViewServer> server_;
   std::string url_;

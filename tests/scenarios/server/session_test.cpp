@@ -412,19 +412,14 @@ TEST(SeedRule, RunTrainAndServePlayTheSameFirstEpisodesOfASeed) {
   ASSERT_GE(train.size(), std::size_t{kEpisodes});
 
   // cosearch serve (run.seed = 7): resets without a seed, then one with seed 7, episode 2.
+  // The session reads its config at each reset, so the client's overrides apply.
   Client c;
   c.config.overrides = ov;
-  Session session{c.config};
   std::vector<std::vector<float>> served;
   auto reset = [&](const std::string& header) {
-    std::vector<std::uint8_t> p(4 + header.size());
-    const auto n = static_cast<std::uint32_t>(header.size());
-    std::memcpy(p.data(), &n, 4);
-    std::memcpy(p.data() + 4, header.data(), header.size());
-    session.handle(p, c.out);
-    decode_reply(c.out.frame().subspan(4), c.reply);
+    ASSERT_EQ(c.send(header), "reset") << c.error();
     const ArrayView* obs = c.reply.array("obs");
-    ASSERT_NE(obs, nullptr) << c.error();
+    ASSERT_NE(obs, nullptr);
     const std::size_t d = obs->shape[1];
     std::vector<float> first(d);
     std::memcpy(first.data(), obs->bytes.data(), d * sizeof(float));
