@@ -61,6 +61,12 @@ class Task {
   virtual void state(std::span<float> out) const = 0;
   /// Figures of the episode that just ended (called after the ending step, before reset).
   virtual void episode_metrics(std::vector<Metric>& out) const { out.clear(); }
+  /// The actions a task-defined reference policy (a teacher for imitation) would take now,
+  /// one per agent, each allowed by its mask. False, writing nothing, when the task has none.
+  virtual bool reference_actions(std::span<int> out) {
+    (void)out;
+    return false;
+  }
 };
 
 /// Makes the task instance of parallel environment `env_index` (0, 1, ...).

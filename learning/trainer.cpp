@@ -58,6 +58,14 @@ class Envs {
     return span_of(mask_, e, agents() * spec_.num_actions);
   }
   std::span<const float> state(int e) const { return span_of(state_, e, spec_.state_dim); }
+  /// Env e's reference actions now (Task::reference_actions); throws when it has none.
+  void reference(int e, std::span<std::int32_t> out) {
+    reference_.resize(out.size());
+    if (!tasks_[static_cast<std::size_t>(e)]->reference_actions(reference_)) {
+      throw Error("trainer: imitation_episodes is set but the task has no reference policy");
+    }
+    std::copy(reference_.begin(), reference_.end(), out.begin());
+  }
 
   /// Steps env e; accumulates the episode return; refreshes the inputs (final ones if done).
   StepOutcome step(int e, std::span<const std::int32_t> actions, std::span<float> rewards) {
@@ -126,7 +134,17 @@ class Envs {
   std::vector<double> ret_;
   std::vector<int> steps_;
   std::vector<int> actions_;
+  std::vector<int> reference_;
 };
+
+// Episodes that ended within rollout r (each env's terminal or truncating step).
+std::int64_t episodes_ended(const Rollout& r) {
+  std::int64_t n = 0;
+  for (std::size_t k = 0; k < r.terminated.size(); ++k) {
+    n += (r.terminated[k] != 0 || r.truncated[k] != 0) ? 1 : 0;
+  }
+  return n;
+}
 
 // Copies env e's current inputs into [t][e] of the rollout (or last_* when t < 0).
 void record_inputs(Rollout& r, const Envs& envs, int t, int e) {
@@ -167,17 +185,37 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   std::vector<int> ended;
   ended.reserve(static_cast<std::size_t>(envs.count()));
   PpoStats last{};
+  // Imitation (TrainerConfig::imitation_episodes): the actions executed, when they differ from
+  // the labels in r.action, and the stream that mixes teacher and learner.
+  std::vector<std::int32_t> executed(ei);
+  Rng mix_rng{core::stream_seed(cfg.seed, "trainer.imitation_mix")};
   while (res.episodes < cfg.episodes) {
+    const bool imitating = res.episodes < cfg.imitation_episodes;
     for (int t = 0; t < steps; ++t) {
       const std::size_t base = r.agent_index(t, 0, 0);
       for (int e = 0; e < envs.count(); ++e) record_inputs(r, envs, t, e);
       std::span<std::int32_t> acts(r.action.data() + base, ei);
       ppo.act(envs.batch(), acts, std::span<float>(r.log_prob.data() + base, ei), {});
       std::copy(cur_values.begin(), cur_values.end(), r.value.begin() + static_cast<std::ptrdiff_t>(base));
+      const std::int32_t* act_from = r.action.data() + base;
+      if (imitating) {
+        // Label every step with the teacher's actions; execute them with probability beta.
+        std::copy(acts.begin(), acts.end(), executed.begin());
+        const double beta = 1.0 - static_cast<double>(res.episodes) / cfg.imitation_episodes;
+        for (int e = 0; e < envs.count(); ++e) {
+          const auto eb = static_cast<std::size_t>(e) * static_cast<std::size_t>(n);
+          envs.reference(e, acts.subspan(eb, static_cast<std::size_t>(n)));
+          if (mix_rng.uniform() < beta) {
+            std::copy_n(acts.begin() + static_cast<std::ptrdiff_t>(eb), n, executed.begin() + static_cast<std::ptrdiff_t>(eb));
+          }
+        }
+        act_from = executed.data();
+      }
       ended.clear();
       for (int e = 0; e < envs.count(); ++e) {
         const std::size_t eb = r.agent_index(t, e, 0);
-        const StepOutcome o = envs.step(e, std::span<const std::int32_t>(r.action.data() + eb, static_cast<std::size_t>(n)), rewards);
+        const std::size_t xb = eb - base;
+        const StepOutcome o = envs.step(e, std::span<const std::int32_t>(act_from + xb, static_cast<std::size_t>(n)), rewards);
         std::copy(rewards.begin(), rewards.end(), r.reward.begin() + static_cast<std::ptrdiff_t>(eb));
         r.terminated[r.env_index(t, e)] = o.terminated ? 1 : 0;
         r.truncated[r.env_index(t, e)] = o.truncated && !o.terminated ? 1 : 0;
@@ -194,6 +232,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
         EpisodeReport rep = envs.finish(e, r.terminated[r.env_index(t, e)] != 0, res.episodes, wall());
         rep.updates = res.updates;
         rep.ppo = last;
+        rep.imitation = imitating;
         if (res.episodes < cfg.episodes && on_episode) on_episode(rep);
         ++res.episodes;
       }
@@ -202,9 +241,9 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
     if (store != nullptr) {
       const std::int64_t id = store->write_rollout(r);
       store->read_rollout(id, back);
-      last = ppo.update(back);
+      last = imitating ? ppo.imitate(back) : ppo.update(back);
     } else {
-      last = ppo.update(r);
+      last = imitating ? ppo.imitate(r) : ppo.update(r);
     }
     ++res.updates;
     if (cfg.save_every > 0 && !cfg.checkpoint_path.empty() && res.episodes >= next_save) {
@@ -332,6 +371,10 @@ TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
                   const EpisodeCallback& on_episode, TraceStore* store) {
   if (config.num_envs < 1) throw Error("trainer: num_envs must be >= 1");
   if (config.episodes < 1) throw Error("trainer: episodes must be >= 1");
+  if (config.imitation_episodes < 0) throw Error("trainer: imitation_episodes must be >= 0");
+  if (config.imitation_episodes > 0 && !is_ppo(config.algorithm)) {
+    throw Error("trainer: imitation_episodes needs MAPPO or IPPO");
+  }
   set_num_threads(config.threads);
   if (is_ppo(config.algorithm)) return train_ppo(factory, config, on_episode, store);
   return train_qmix(factory, config, on_episode, store);
@@ -343,9 +386,15 @@ void replay_updates(const TaskSpec& task, const TrainerConfig& config, const Tra
   set_num_threads(config.threads);
   Ppo ppo(task, ppo_config(config), config.seed);
   Rollout r;
+  std::int64_t ended = 0;
   for (std::int64_t id = 0; id < store.rollout_count(); ++id) {
     store.read_rollout(id, r);
-    ppo.update(r);
+    if (ended < config.imitation_episodes) {
+      ppo.imitate(r);
+    } else {
+      ppo.update(r);
+    }
+    ended += episodes_ended(r);
   }
   write_checkpoint(checkpoint_path, config.algorithm, &ppo, nullptr);
 }

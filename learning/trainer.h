@@ -27,6 +27,13 @@ struct TrainerConfig {
   int threads = 1;              ///< Eigen threads (results are reproducible per thread count)
   std::string checkpoint_path;  ///< "" = none; written at the end (and every save_every)
   int save_every = 0;           ///< episodes between checkpoints (0: only at the end)
+  /// MAPPO/IPPO: the first rollouts, until this many episodes have ended, imitate the task's
+  /// reference policy (Task::reference_actions) instead of updating by PPO: DAgger (Ross,
+  /// Gordon and Bagnell 2011) with a linear mix, each step executing the teacher's actions with
+  /// probability beta = 1 - episodes ended / imitation_episodes and the learner's sampled ones
+  /// otherwise, every step labelled with the teacher's, and Ppo::imitate as the update. PPO
+  /// then goes on from the imitating networks. 0: pure PPO.
+  int imitation_episodes = 0;
   PpoConfig ppo{};
   QmixConfig qmix{};
   /// Asked after every update (PPO) or episode (QMIX/IQL): true ends training early, with
@@ -48,6 +55,7 @@ struct EpisodeReport {
   /// latest one (PPO: `ppo`; QMIX/IQL: `td_loss`, the mean TD loss of the latest episode's
   /// train steps, and `epsilon`). Both are meaningless while `updates` is 0.
   std::int64_t updates = 0;
+  bool imitation = false;    ///< ended in an imitation rollout (TrainerConfig::imitation_episodes)
   PpoStats ppo{};
   double td_loss = 0;
   double epsilon = 0;
@@ -70,7 +78,9 @@ TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
 
 /// Repeats the PPO updates of a stored training run (rollouts 0..n-1 of `store`) from the
 /// same seed, and writes the checkpoint: the weights equal the original run's bit for bit
-/// (on the same thread count). Throws learning::Error for QMIX/IQL.
+/// (on the same thread count). A rollout that starts before config.imitation_episodes
+/// episodes have ended (counted from the rollouts' own ends) replays as Ppo::imitate, as in
+/// train(). Throws learning::Error for QMIX/IQL.
 void replay_updates(const TaskSpec& task, const TrainerConfig& config, const TraceStore& store,
                     const std::string& checkpoint_path);
 

@@ -288,7 +288,12 @@ void Ppo::update_actor(int k, const Batch& b, ActorWork& w, PpoStats& st) {
         ab(j) = b.act(s);
         const double lp = logp(j, b.act(s));
         double dlp = 0;
-        pl += clipped_surrogate_loss(lp, b.old_logp(s), b.adv(s), cfg_.clip, &dlp);
+        if (imitating_) {
+          pl -= lp;  // cross-entropy of the teacher's label
+          dlp = -1;
+        } else {
+          pl += clipped_surrogate_loss(lp, b.old_logp(s), b.adv(s), cfg_.clip, &dlp);
+        }
         c_logp(j) = static_cast<float>(dlp * inv);
         kl += static_cast<double>(b.old_logp(s)) - lp;
         clipped += std::abs(std::exp(lp - static_cast<double>(b.old_logp(s))) - 1) > cfg_.clip ? 1 : 0;
@@ -372,6 +377,18 @@ PpoStats Ppo::update(const Rollout& r) {
   const PpoStats stats = update_networks();
   ++updates_;
   return stats;
+}
+
+PpoStats Ppo::imitate(const Rollout& r) {
+  imitating_ = true;
+  try {
+    const PpoStats stats = update(r);
+    imitating_ = false;
+    return stats;
+  } catch (...) {
+    imitating_ = false;
+    throw;
+  }
 }
 
 // GAE per (env, agent) in the reward scale: values denormalised by that agent's network.

@@ -94,6 +94,11 @@ class Ppo {
   void values(const StepBatch& in, std::span<float> values);
   /// One PPO update (epochs x minibatches) from a complete rollout.
   PpoStats update(const Rollout& rollout);
+  /// One behaviour-cloning update from a rollout whose `action` holds a teacher's labels:
+  /// update() with the actors' clipped surrogate replaced by the cross-entropy -log pi(a|o)
+  /// of the labels (the entropy bonus kept), and the critics trained as in update() on the
+  /// returns of the actions that were executed. PpoStats::policy_loss is the cross-entropy.
+  PpoStats imitate(const Rollout& rollout);
 
   /// Writes everything (spec, config, weights, Adam moments, value normalisers, counters,
   /// random streams).
@@ -130,6 +135,7 @@ class Ppo {
   Rng act_rng_;
   Rng update_rng_;
   std::int64_t updates_ = 0;
+  bool imitating_ = false;  // the actors' loss of the update in progress (imitate())
 
   // Forward passes of all actors and critics (side by side on several threads).
   void forward_all(const StepBatch& in, bool with_actors, bool with_critics);

@@ -110,6 +110,16 @@ learning::TrainerConfig trainer_config(const TrainOptions& o, const LearningConf
   } catch (const learning::Error&) {
     throw InputError("", "--algo", o.algo, "expected mappo, ippo, qmix or iql");
   }
+  if (lc.imitation_episodes > 0) {
+    const std::string v = std::to_string(lc.imitation_episodes);
+    if (o.task != "search") {
+      throw InputError("", "learning.imitation_episodes", v,
+                       "only the search task has a reference policy (greedy) to imitate");
+    }
+    if (!learning::is_ppo(cfg.algorithm)) {
+      throw InputError("", "learning.imitation_episodes", v, "needs --algo mappo or ippo");
+    }
+  }
   cfg.episodes = o.episodes;
   cfg.num_envs = o.envs;
   cfg.rollout_steps = o.rollout_steps;
@@ -129,6 +139,7 @@ learning::TrainerConfig trainer_config(const TrainOptions& o, const LearningConf
     cfg.ppo.critic_lr = lc.search_critic_lr;
   }
   cfg.ppo.share_parameters = lc.share_parameters;
+  cfg.imitation_episodes = lc.imitation_episodes;
   cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
   cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
   cfg.qmix.agent = cfg.ppo.actor;
@@ -225,6 +236,7 @@ analysis::TrainEpisodeRow report_episode(const TrainOptions& o, bool ppo,
                          *row.cycles, *row.coverage, rate);
   }
   if (r.updates > 0 && ppo) status += fmt::format(", entropy {:.2f}", r.ppo.entropy);
+  if (r.imitation) status += ", imitating greedy";
   if (o.json) {
     std::fputs(train_episode_json(o.task, r, ppo).c_str(), stdout);
     std::fflush(stdout);

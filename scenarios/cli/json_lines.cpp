@@ -30,6 +30,7 @@ std::string train_episode_json(const std::string& task, const learning::EpisodeR
   w.key("learner").begin_object();
   if (r.updates > 0) {
     w.key("updates").value(std::int64_t{r.updates});
+    if (ppo && r.imitation) w.key("imitation").value(true);  // policy_loss: cross-entropy
     if (ppo) {
       w.key("policy_loss").value(r.ppo.policy_loss).key("value_loss").value(r.ppo.value_loss);
       w.key("entropy").value(r.ppo.entropy).key("approx_kl").value(r.ppo.approx_kl);

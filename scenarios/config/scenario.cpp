@@ -411,6 +411,9 @@ void add_learning_keys(std::vector<KeyDef>& t) {
                             "unresolved cell (0: none)"));
   t.push_back(COSEARCH_BOOL("learning.share_parameters", learning.share_parameters,
                             "PPO: one actor and critic for all agents, with an agent one-hot"));
+  t.push_back(COSEARCH_INT("learning.imitation_episodes", learning.imitation_episodes,
+                           "MAPPO/IPPO, search: first episodes imitate greedy (DAgger), then "
+                           "PPO (0: pure PPO)"));
   t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "",
                             "Adam learning rate"));
   t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "",
@@ -596,6 +599,7 @@ void validate_learning(const LearningConfig& l, ConfigProblems& problems) {
   real("learning.ppo_clip", l.ppo_clip, l.ppo_clip > 0 && l.ppo_clip < 1, "must be in (0, 1)");
   integer("learning.ppo_epochs", l.ppo_epochs, 1, 1000);
   integer("learning.ppo_minibatches", l.ppo_minibatches, 1, 65536);
+  integer("learning.imitation_episodes", l.imitation_episodes, 0, 100'000'000);
   real("learning.ppo_entropy_coef", l.ppo_entropy_coef, l.ppo_entropy_coef >= 0,
        "must be a finite number >= 0");
   real("learning.ppo_value_loss_coef", l.ppo_value_loss_coef, l.ppo_value_loss_coef > 0,

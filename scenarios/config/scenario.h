@@ -51,6 +51,10 @@ struct LearningConfig {
   /// PPO on either task: one actor and one critic for all UAVs, with an agent one-hot
   /// (MAPPO's default for homogeneous agents). false: one network pair per UAV (the paper's).
   bool share_parameters = false;
+  /// MAPPO/IPPO on the search task: the first this many training episodes imitate the greedy
+  /// heuristic (DAgger with a linear mix, learning::TrainerConfig::imitation_episodes), then
+  /// PPO. 0: pure PPO (the paper's MAPPO).
+  int imitation_episodes = 0;
   /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots
   /// (each window opened by the sensing slot when radio.sensing_slot), one window per search
   /// cycle, the jammers running on through the rest of the cycle. false: one contiguous run of

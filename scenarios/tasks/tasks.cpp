@@ -261,6 +261,16 @@ learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<f
   return learning::StepOutcome{r.terminated, r.truncated && !r.terminated};
 }
 
+bool SearchTask::reference_actions(std::span<int> out) {
+  if (!teacher_) teacher_ = mission::make_search_policy("greedy");
+  teacher_actions_.resize(actions_.size());
+  teacher_->choose(mission_->view(), teacher_actions_);
+  for (std::size_t i = 0; i < teacher_actions_.size(); ++i) {
+    out[i] = static_cast<int>(teacher_actions_[i]);
+  }
+  return true;
+}
+
 namespace {
 
 // The ego view of `tpm` from `cell` into channels c0, c0 + 1 of an HWC map with `channels`

@@ -110,6 +110,9 @@ class SearchTask final : public learning::Task {
   void action_mask(int agent, std::span<std::uint8_t> out) const override;
   void state(std::span<float> out) const override;
   void episode_metrics(std::vector<learning::Metric>& out) const override;
+  /// The greedy heuristic's headings in the current decision view (the imitation teacher of
+  /// `learning.imitation_episodes`, MODEL §5.2).
+  bool reference_actions(std::span<int> out) override;
 
   mission::SearchMission& mission() { return *mission_; }
   /// The observation of UAV `agent` of `uavs`, whose map is `ltpm` (as observation()); out
@@ -143,6 +146,8 @@ class SearchTask final : public learning::Task {
   mission::ExternalSearchPolicy policy_;
   std::unique_ptr<mission::SearchMission> mission_;
   std::vector<mission::Action> actions_;
+  std::unique_ptr<mission::SearchPolicy> teacher_;  // greedy, made on first use
+  std::vector<mission::Action> teacher_actions_;
 };
 
 }  // namespace cosearch::scenarios

@@ -3,6 +3,7 @@
 // Small tasks with known optima for the learning tests.
 
 #include <array>
+#include <vector>
 
 #include "learning/rng.h"
 #include "learning/task.h"
@@ -35,6 +36,31 @@ class BanditTask final : public Task {
   void set_context(int c) { context_ = c; }
 
  private:
+  int context_ = 0;
+};
+
+/// BanditTask with a teacher whose choice, (c + 2) % 3, earns nothing: a policy that plays it
+/// learned from the teacher's labels, not from the reward (imitation tests).
+class TaughtBanditTask final : public Task {
+ public:
+  TaskSpec spec() const override { return bandit_.spec(); }
+  void reset(std::uint64_t seed) override {
+    bandit_.reset(seed);
+    std::vector<float> obs(3);
+    bandit_.observation(0, obs);
+    context_ = obs[0] > 0 ? 0 : obs[1] > 0 ? 1 : 2;
+  }
+  StepOutcome step(std::span<const int> a, std::span<float> r) override { return bandit_.step(a, r); }
+  void observation(int i, std::span<float> out) const override { bandit_.observation(i, out); }
+  void action_mask(int i, std::span<std::uint8_t> out) const override { bandit_.action_mask(i, out); }
+  void state(std::span<float> out) const override { bandit_.state(out); }
+  bool reference_actions(std::span<int> out) override {
+    out[0] = (context_ + 2) % 3;
+    return true;
+  }
+
+ private:
+  BanditTask bandit_;
   int context_ = 0;
 };
 

@@ -4,9 +4,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <utility>
 
 #include <gtest/gtest.h>
 
+#include "learning/checkpoint.h"
 #include "learning/error.h"
 #include "tests/learning/test_tasks.h"
 
@@ -62,6 +64,111 @@ TEST(Trainer, MappoSolvesTheContextualBandit) {
     EXPECT_EQ(policy->act(0, obs, mask), (c + 1) % 3) << "context " << c;
   }
   std::remove(ckpt.c_str());
+}
+
+// The greedy action of a trained bandit policy in each context.
+std::vector<int> bandit_choices(const std::string& ckpt) {
+  auto policy = Policy::load(ckpt);
+  const std::vector<std::uint8_t> mask{1, 1, 1, 0};
+  std::vector<int> out;
+  for (int c = 0; c < 3; ++c) {
+    std::vector<float> obs(3, 0.0f);
+    obs[static_cast<std::size_t>(c)] = 1.0f;
+    out.push_back(policy->act(0, obs, mask));
+  }
+  return out;
+}
+
+TEST(Trainer, ImitationCopiesTheTeacherEvenWhereItEarnsNothing) {
+  // Every episode imitates: the policy plays the teacher's (c + 2) % 3, which pays 0, and not
+  // the rewarded (c + 1) % 3 that PPO finds (MappoSolvesTheContextualBandit).
+  const std::string ckpt = temp_path("taught.ckpt");
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 20 * 128, .num_envs = 16,
+                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ckpt};
+  cfg.imitation_episodes = cfg.episodes;
+  int imitated = 0;
+  double late_reward = 0;
+  train(factory_of<testing::TaughtBanditTask>(), cfg, [&](const EpisodeReport& r) {
+    imitated += r.imitation ? 1 : 0;
+    if (r.episode >= cfg.episodes - 128) late_reward += r.reward;
+  });
+  EXPECT_EQ(imitated, cfg.episodes);
+  EXPECT_EQ(bandit_choices(ckpt), (std::vector<int>{2, 0, 1}));
+  // By the end beta is near 0: the learner acts, and it plays the teacher's unpaid choice.
+  EXPECT_LT(late_reward / 128, 0.1);
+  std::remove(ckpt.c_str());
+}
+
+TEST(Trainer, PpoAfterImitationLearnsFromTheReward) {
+  // 5 updates of imitation, then 60 of PPO: the reward wins over the teacher.
+  const std::string ckpt = temp_path("taught_then_ppo.ckpt");
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 65 * 128, .num_envs = 16,
+                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ckpt};
+  cfg.imitation_episodes = 5 * 128;
+  int imitated = 0;
+  const TrainResult res = train(factory_of<testing::TaughtBanditTask>(), cfg,
+                                [&](const EpisodeReport& r) { imitated += r.imitation ? 1 : 0; });
+  EXPECT_EQ(imitated, 5 * 128);
+  EXPECT_EQ(res.updates, 65);
+  EXPECT_EQ(bandit_choices(ckpt), (std::vector<int>{1, 2, 0}));
+  std::remove(ckpt.c_str());
+}
+
+TEST(Trainer, ImitationNeedsATeacherAndPpo) {
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 16, .num_envs = 2,
+                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ""};
+  cfg.imitation_episodes = 8;
+  EXPECT_THROW(train(factory_of<BanditTask>(), cfg), Error);  // no reference policy
+  cfg.algorithm = Algorithm::kQmix;
+  EXPECT_THROW(train(factory_of<testing::TaughtBanditTask>(), cfg), Error);
+  cfg.algorithm = Algorithm::kMappo;
+  cfg.imitation_episodes = -1;
+  EXPECT_THROW(train(factory_of<testing::TaughtBanditTask>(), cfg), Error);
+}
+
+TEST(Trainer, ReplayingAnImitationRunImitatesTheSameRollouts) {
+  // 3 rollouts of imitation, then 3 of PPO, through the trace store; the replay must tell them
+  // apart from the rollouts' own episode ends. A replay that ran PPO on the first three (or
+  // imitation on all) would end elsewhere: checked against the wrong replays below.
+  const std::string stored = temp_path("imitation_stored.ckpt");
+  const std::string replayed = temp_path("imitation_replayed.ckpt");
+  const std::string wrong = temp_path("imitation_wrong.ckpt");
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 6 * 128, .num_envs = 16,
+                    .rollout_steps = 8, .seed = 4, .checkpoint_path = stored};
+  cfg.imitation_episodes = 3 * 128;
+  MemoryTraceStore store;
+  train(factory_of<testing::TaughtBanditTask>(), cfg, {}, &store);
+  ASSERT_EQ(store.rollout_count(), 6);
+  const TaskSpec spec = testing::TaughtBanditTask().spec();
+  replay_updates(spec, cfg, store, replayed);
+  auto weights = [](const std::string& path) {  // every actor and critic parameter, in order
+    CheckpointReader h = CheckpointReader::open(path);
+    h.tag("cosearch-learner");
+    h.str();
+    TaskSpec t;
+    PpoConfig c;
+    Ppo::read_header(h, t, c);
+    Ppo ppo(t, c, 0);
+    CheckpointReader r = CheckpointReader::open(path);
+    r.tag("cosearch-learner");
+    r.str();
+    ppo.load(r);
+    std::vector<float> out;
+    for (Net<float>* net : {&ppo.actor(0), &ppo.critic(0)}) {
+      for (const Param<float>* p : std::as_const(*net).params()) {
+        out.insert(out.end(), p->value.data(), p->value.data() + p->value.size());
+      }
+    }
+    return out;
+  };
+  EXPECT_EQ(weights(stored), weights(replayed));
+  TrainerConfig pure = cfg;
+  pure.imitation_episodes = 0;
+  replay_updates(spec, pure, store, wrong);
+  EXPECT_NE(weights(stored), weights(wrong));
+  std::remove(stored.c_str());
+  std::remove(replayed.c_str());
+  std::remove(wrong.c_str());
 }
 
 // Greedy joint action of a trained matrix-game policy.

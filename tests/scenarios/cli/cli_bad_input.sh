@@ -31,6 +31,8 @@ check jammer_outside 'jam.ini:3: jammer.positions_m' run jam.ini --db x.db
 check unreadable 'missing.ini: cannot read the scenario file' run missing.ini --db x.db
 check override '--jammer.count: jammer.count = "many": expected a whole number' run --jammer.count=many --db x.db
 check policy '--spectrum = "psychic": unknown channel policy' run --spectrum psychic --db x.db
+check imitation_task 'learning.imitation_episodes = "10": only the search task' train spectrum --learning.imitation_episodes=10 --episodes 20 --db x.db
+check imitation_algo 'learning.imitation_episodes = "10": needs --algo mappo or ippo' train search --algo qmix --learning.imitation_episodes=10 --episodes 20 --db x.db
 printf 'not a database\n' > foreign.db
 check foreign_db 'foreign.db' query foreign.db throughput
 exit $fail

@@ -389,6 +389,36 @@ TEST(SearchTask, RandomMaskedActionsEndTheEpisodeWithTheRightFlag) {
   EXPECT_EQ(m[0].value, 40.0);
 }
 
+TEST(SearchTask, ReferenceActionsPlayTheGreedyHeuristicsEpisode) {
+  // Stepping the task with its reference actions (the imitation teacher) plays the episode
+  // that the greedy heuristic plays in the mission on the same seed: the same cycles and the
+  // same targets found.
+  const Scenario sc = Scenario::defaults({{"run.max_cycles", "200"}});
+  for (std::uint64_t seed : {5u, 6u}) {
+    SearchTask t(sc);
+    t.reset(seed);
+    std::vector<int> a(3);
+    std::vector<float> r(3);
+    learning::StepOutcome o;
+    do {
+      ASSERT_TRUE(t.reference_actions(a));
+      o = t.step(a, r);
+    } while (!o.done());
+    const mission::EpisodeSummary played = t.mission().summary();
+
+    des::Kernel kernel(1024);
+    mission::PerfectUploadLink link;
+    auto greedy = mission::make_search_policy("greedy");
+    mission::SearchMission m(kernel, sc.mission, link, *greedy);
+    m.start_episode(des::SeedTree(seed));
+    const mission::EpisodeSummary ref = m.run_episode();
+    ASSERT_TRUE(ref.cycles_to_completion.has_value()) << seed;
+    EXPECT_EQ(played.cycles_to_completion, ref.cycles_to_completion) << seed;
+    EXPECT_EQ(played.targets_found, ref.targets_found) << seed;
+    EXPECT_TRUE(o.terminated);
+  }
+}
+
 TEST(SearchTask, TimeCostIsSubtractedFromEveryCycle) {
   // The same episode (seed, actions) with and without the cost: each reward drops by it.
   auto rewards = [](const char* cost) {
