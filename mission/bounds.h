@@ -1,7 +1,9 @@
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "mission/grid.h"
 #include "mission/sensor.h"
@@ -30,6 +32,33 @@ struct CompletionBounds {
 
   /// The largest of the bounds.
   int best() const;
+};
+
+/// A minimum-makespan team tour of the model of CompletionBounds::tour: UAV u (at starts[u])
+/// watches nodes routes[u][0], routes[u][1], ... in that order, node j for need[j] cycles.
+struct TeamTour {
+  int makespan = 0;                      ///< cycles until the last watch ends
+  std::vector<std::vector<int>> routes;  ///< per UAV, indices into the nodes
+};
+
+/// Plans the team tour exactly (dynamic programming over subsets of nodes, O(2^n n^2) per UAV
+/// plus O(3^n) per UAV for the split); at most 16 nodes. `work` keeps the tables between calls
+/// so that repeated planning allocates nothing once it has seen its largest instance.
+class TeamTourPlanner {
+ public:
+  static constexpr int kMaxNodes = 16;
+  /// Throws std::invalid_argument for more than kMaxNodes nodes or need.size() != nodes.size().
+  const TeamTour& plan(std::span<const Cell> nodes, std::span<const int> need,
+                       std::span<const Cell> starts, int reach);
+
+ private:
+  TeamTour tour_;
+  std::vector<int> f_;                // [u][S][j]: earliest end of the last watch, at j
+  std::vector<std::int8_t> parent_;   // [u][S][j]: the node watched before j (-1: none)
+  std::vector<int> cost_;             // [u][S]: UAV u's makespan for S
+  std::vector<int> best_, next_;      // [S]: the best split of S among UAVs 0..u
+  std::vector<long> sum_, next_sum_;  // [S]: the sum of the UAVs' costs in that split
+  std::vector<std::uint32_t> share_;  // [u][S]: UAV u's part of S in that split
 };
 
 /// The bounds for `initial` with ground truth `truth` and the team at `starts`.

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "des/error.h"
+#include "mission/bounds.h"
 #include "mission/policy.h"
 
 namespace cosearch::mission {
@@ -60,12 +61,14 @@ class Claims {
 };
 
 // Uncertainty the footprint at `at` would observe, over cells nobody claimed and that can
-// still change. Reads the GTPM and its cached u: at decision time every LTPM equals the GTPM.
-double footprint_gain(const SearchView& v, Cell at, const Claims& claims) {
+// still change (and, with a `focus`, that lie within the footprint's reach of it). Reads the GTPM and its cached u: at decision time every LTPM equals the GTPM.
+double footprint_gain(const SearchView& v, Cell at, const Claims& claims,
+                      const Cell* focus = nullptr) {
   double gain = 0.0;
   for (Cell o : v.footprint.offsets) {
     const Cell c{at.x + o.x, at.y + o.y};
     if (!v.grid.contains(c)) continue;
+    if (focus != nullptr && chebyshev(c, *focus) > v.footprint.reach) continue;
     const auto idx = static_cast<std::size_t>(v.grid.index(c));
     if (!claims.taken(static_cast<int>(idx)) && counts(v.gtpm.q[idx], v.model)) {
       gain += v.uncertainty[idx];
@@ -138,14 +141,16 @@ Action first_allowed(const SearchView& v, std::size_t i) {
 
 // One greedy decision for UAV i: the allowed heading whose next footprint holds the most
 // unclaimed uncertainty; with no gain anywhere, steer for the nearest unresolved cell nobody
-// else is heading for. Claims the chosen next footprint.
-Action greedy_decision(const SearchView& v, std::size_t i, Claims& claims) {
+// else is heading for. With a `focus` cell, only the cells within the footprint's reach of it
+// count, and with no gain there the UAV steers for it. Claims the chosen next footprint.
+Action greedy_decision(const SearchView& v, std::size_t i, Claims& claims,
+                       const Cell* focus = nullptr) {
   const UavState& u = v.uavs[i];
   Action best = kHover;
   double best_gain = 0.0;
   for (int d : preference_order(u.last_heading)) {
     if (!v.masks[i].allows(static_cast<Action>(d))) continue;
-    const double g = footprint_gain(v, step(u.cell, d), claims);
+    const double g = footprint_gain(v, step(u.cell, d), claims, focus);
     if (g > best_gain + kGainEpsilon) {
       best = static_cast<Action>(d);
       best_gain = g;
@@ -153,7 +158,9 @@ Action greedy_decision(const SearchView& v, std::size_t i, Claims& claims) {
   }
   if (best_gain <= kGainEpsilon) {
     Cell target;
-    if (nearest_unresolved(v, u.cell, claims, target)) {
+    if (focus != nullptr) {
+      best = steer(v, i, *focus);
+    } else if (nearest_unresolved(v, u.cell, claims, target)) {
       best = steer(v, i, target);
       claims.add_target(target);
     } else {
@@ -304,7 +311,94 @@ class SpiralPolicy final : public WaypointPolicy {
   }
 };
 
-constexpr std::array<std::string_view, 3> kNames = {"lawnmower", "spiral", "greedy"};
+// The receding-horizon team tour (MODEL §5.5): the blob centres of the fused map (its
+// unresolved cells whose p is a local maximum among the unresolved) are the nodes of
+// CompletionBounds::tour's model, each to be watched for the detections a target there would
+// need; the exact minimum-makespan tour (ties: the least total) assigns them to UAVs in order,
+// re-planned from where the UAVs are whenever the set of centres changes. A UAV decides as
+// greedy does on the 3 x 3 block of its next centre only, steering for the centre when its
+// next footprint would see nothing of that block. A UAV with no centre left decides as greedy
+// does, away from every planned centre; so does every UAV while the map has more centres than
+// the planner takes.
+class TourPolicy final : public SearchPolicy {
+ public:
+  void begin_episode(const SearchView& /*view*/) override { planned_.clear(); }
+
+  void choose(const SearchView& v, std::span<Action> out) override {
+    find_centres(v);
+    claims_.begin(v.grid);
+    if (centres_.size() > static_cast<std::size_t>(TeamTourPlanner::kMaxNodes)) {
+      for (std::size_t i = 0; i < v.uavs.size(); ++i) out[i] = greedy_decision(v, i, claims_);
+      planned_.clear();
+      return;
+    }
+    if (centres_ != planned_) replan(v);
+    // Every planned centre is somebody's: a UAV that decides as greedy steers elsewhere.
+    for (const std::vector<int>& route : routes_) {
+      for (int idx : route) claims_.add_target(v.grid.cell(idx));
+    }
+    for (std::size_t i = 0; i < v.uavs.size(); ++i) {
+      const std::vector<int>& route = routes_[i];
+      if (route.empty()) {
+        out[i] = greedy_decision(v, i, claims_);
+        continue;
+      }
+      const Cell c = v.grid.cell(route.front());
+      out[i] = greedy_decision(v, i, claims_, &c);
+    }
+  }
+
+ private:
+  // The unresolved cells of the GTPM whose p is a local maximum among the unresolved cells
+  // (no unresolved neighbour higher, none equal at a lower index), ascending index. Once a
+  // blob's centre resolves, the rest of the blob shows up as centres of its own.
+  void find_centres(const SearchView& v) {
+    centres_.clear();
+    for (int idx : v.unresolved) {
+      const Cell c = v.grid.cell(idx);
+      const double q = v.gtpm.q[static_cast<std::size_t>(idx)];  // lower q: higher p
+      bool peak = true;
+      for (int dy = -1; dy <= 1 && peak; ++dy) {
+        for (int dx = -1; dx <= 1 && peak; ++dx) {
+          const Cell o{c.x + dx, c.y + dy};
+          if ((dx == 0 && dy == 0) || !v.grid.contains(o)) continue;
+          const int oi = v.grid.index(o);
+          const double oq = v.gtpm.q[static_cast<std::size_t>(oi)];
+          if (is_resolved(oq, v.model)) continue;  // a confirmed target leaves its rim a centre
+          if (oq < q || (oq == q && oi < idx)) peak = false;
+        }
+      }
+      if (peak) centres_.push_back(idx);
+    }
+  }
+
+  void replan(const SearchView& v) {
+    nodes_.clear();
+    need_.clear();
+    starts_.clear();
+    for (int idx : centres_) {
+      nodes_.push_back(v.grid.cell(idx));
+      need_.push_back(std::max(1, looks_needed(v.gtpm.q[static_cast<std::size_t>(idx)], true, v.model)));
+    }
+    for (const UavState& u : v.uavs) starts_.push_back(u.cell);
+    const TeamTour& tour = planner_.plan(nodes_, need_, starts_, v.footprint.reach);
+    routes_.resize(v.uavs.size());
+    for (std::size_t i = 0; i < v.uavs.size(); ++i) {
+      routes_[i].clear();
+      for (int j : tour.routes[i]) routes_[i].push_back(centres_[static_cast<std::size_t>(j)]);
+    }
+    planned_ = centres_;
+  }
+
+  TeamTourPlanner planner_;
+  std::vector<int> centres_, planned_;
+  std::vector<Cell> nodes_, starts_;
+  std::vector<int> need_;
+  std::vector<std::vector<int>> routes_;  // per UAV, centre cell indices in visiting order
+  Claims claims_;
+};
+
+constexpr std::array<std::string_view, 4> kNames = {"lawnmower", "spiral", "greedy", "tour"};
 
 }  // namespace
 
@@ -325,8 +419,9 @@ std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name) {
   if (name == "greedy") return std::make_unique<GreedyPolicy>();
   if (name == "lawnmower") return std::make_unique<LawnmowerPolicy>();
   if (name == "spiral") return std::make_unique<SpiralPolicy>();
+  if (name == "tour") return std::make_unique<TourPolicy>();
   throw InputError("", "search.policy", std::string(name),
-                   "unknown search policy: expected lawnmower, spiral or greedy");
+                   "unknown search policy: expected lawnmower, spiral, greedy or tour");
 }
 
 std::span<const std::string_view> search_policy_names() { return kNames; }

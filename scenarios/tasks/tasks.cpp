@@ -212,6 +212,7 @@ learning::TaskSpec SearchTask::spec() const {
 }
 
 void SearchTask::reset(std::uint64_t seed) {
+  ++episodes_;
   mission_->start_episode(des::SeedTree(seed));
   mission_->run_cycle();  // cycle 0 sensed: the first decision's view
   potential_ = potential();
@@ -262,7 +263,11 @@ learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<f
 }
 
 bool SearchTask::reference_actions(std::span<int> out) {
-  if (!teacher_) teacher_ = mission::make_search_policy("greedy");
+  if (!teacher_) teacher_ = mission::make_search_policy(scenario_.learning.imitation_teacher);
+  if (teacher_episode_ != episodes_) {  // the teacher's first decision of this episode
+    teacher_->begin_episode(mission_->view());
+    teacher_episode_ = episodes_;
+  }
   teacher_actions_.resize(actions_.size());
   teacher_->choose(mission_->view(), teacher_actions_);
   for (std::size_t i = 0; i < teacher_actions_.size(); ++i) {

@@ -110,8 +110,8 @@ class SearchTask final : public learning::Task {
   void action_mask(int agent, std::span<std::uint8_t> out) const override;
   void state(std::span<float> out) const override;
   void episode_metrics(std::vector<learning::Metric>& out) const override;
-  /// The greedy heuristic's headings in the current decision view (the imitation teacher of
-  /// `learning.imitation_episodes`, MODEL §5.2).
+  /// The headings of `learning.imitation_teacher` (greedy or tour) in the current decision
+  /// view: the imitation teacher of `learning.imitation_episodes` (MODEL §5.2).
   bool reference_actions(std::span<int> out) override;
 
   mission::SearchMission& mission() { return *mission_; }
@@ -146,8 +146,9 @@ class SearchTask final : public learning::Task {
   mission::ExternalSearchPolicy policy_;
   std::unique_ptr<mission::SearchMission> mission_;
   std::vector<mission::Action> actions_;
-  std::unique_ptr<mission::SearchPolicy> teacher_;  // greedy, made on first use
+  std::unique_ptr<mission::SearchPolicy> teacher_;  // made on first use
   std::vector<mission::Action> teacher_actions_;
+  std::uint64_t episodes_ = 0, teacher_episode_ = 0;  // resets so far; the teacher's episode
 };
 
 }  // namespace cosearch::scenarios

@@ -1,5 +1,10 @@
 #include "mission/bounds.h"
 
+#include <algorithm>
+#include <climits>
+#include <stdexcept>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "mission/search_mission.h"
@@ -81,6 +86,119 @@ TEST(CompletionBounds, PaperMapConfirmationFloorIs15) {
       EXPECT_GE(s.cycles, static_cast<std::uint64_t>(b.confirmation));
     }
   }
+}
+
+// The makespan of `routes` under the tour model, walked step by step (the reference for the
+// planner's dynamic programme).
+int walk_makespan(std::span<const Cell> nodes, std::span<const int> need,
+                  std::span<const Cell> starts, int reach,
+                  const std::vector<std::vector<int>>& routes) {
+  int makespan = 0;
+  for (std::size_t u = 0; u < routes.size(); ++u) {
+    int end = -1;  // last watch cycle
+    Cell at = starts[u];
+    bool first = true;
+    for (int j : routes[u]) {
+      const Cell c = nodes[static_cast<std::size_t>(j)];
+      const int look = first ? std::max(0, chebyshev(at, c) - reach)
+                             : end + std::max(1, chebyshev(at, c) - 2 * reach);
+      end = look + need[static_cast<std::size_t>(j)] - 1;
+      at = c;
+      first = false;
+    }
+    makespan = std::max(makespan, end + 1);
+  }
+  return makespan;
+}
+
+// The best makespan over every assignment of nodes to UAVs and every order (brute force).
+int brute_force_makespan(std::span<const Cell> nodes, std::span<const int> need,
+                         std::span<const Cell> starts, int reach) {
+  const int n = static_cast<int>(nodes.size());
+  const int u = static_cast<int>(starts.size());
+  int best = INT_MAX;
+  std::vector<int> owner(static_cast<std::size_t>(n), 0);
+  for (;;) {
+    // Best order per UAV for this assignment: all permutations of its nodes.
+    int worst = 0;
+    for (int k = 0; k < u; ++k) {
+      std::vector<int> mine;
+      for (int j = 0; j < n; ++j) {
+        if (owner[static_cast<std::size_t>(j)] == k) mine.push_back(j);
+      }
+      int b = INT_MAX;
+      do {
+        std::vector<std::vector<int>> one(starts.size());
+        one[static_cast<std::size_t>(k)] = mine;
+        b = std::min(b, walk_makespan(nodes, need, starts, reach, one));
+      } while (std::next_permutation(mine.begin(), mine.end()));
+      worst = std::max(worst, b);
+    }
+    best = std::min(best, worst);
+    int j = 0;  // next assignment (base-u counter)
+    while (j < n && ++owner[static_cast<std::size_t>(j)] == u) owner[static_cast<std::size_t>(j++)] = 0;
+    if (j == n) break;
+  }
+  return best;
+}
+
+TEST(TeamTourPlanner, RoutesAchieveTheExactMakespanOfBruteForce) {
+  // Random instances of up to 6 nodes and 2 or 3 UAVs on the paper's grid: the planner's
+  // routes visit every node once, walk to its makespan, and no assignment and order does
+  // better.
+  des::Rng rng(17);
+  TeamTourPlanner planner;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 1 + static_cast<int>(rng.uniform_int(6));
+    const int uavs = 2 + static_cast<int>(rng.uniform_int(2));
+    std::vector<Cell> nodes, starts;
+    std::vector<int> need;
+    for (int j = 0; j < n; ++j) {
+      nodes.push_back({static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
+      need.push_back(1 + static_cast<int>(rng.uniform_int(3)));
+    }
+    for (int k = 0; k < uavs; ++k) starts.push_back({static_cast<int>(rng.uniform_int(25)), 0});
+    const TeamTour& t = planner.plan(nodes, need, starts, 1);
+    ASSERT_EQ(t.routes.size(), starts.size());
+    std::vector<int> seen(static_cast<std::size_t>(n), 0);
+    for (const auto& r : t.routes) {
+      for (int j : r) ++seen[static_cast<std::size_t>(j)];
+    }
+    EXPECT_EQ(seen, std::vector<int>(static_cast<std::size_t>(n), 1)) << trial;
+    EXPECT_EQ(walk_makespan(nodes, need, starts, 1, t.routes), t.makespan) << trial;
+    EXPECT_EQ(t.makespan, brute_force_makespan(nodes, need, starts, 1)) << trial;
+  }
+}
+
+TEST(TeamTourPlanner, TwoTargetsByHand) {
+  // TwoTargetsInALineShareOneUavTour's instance: one UAV at (12,0) watches (12,5) first
+  // (cycles 4..6), then (12,11) (10..12): makespan 13. From (0,24) the order flips: 21.
+  TeamTourPlanner planner;
+  const std::vector<Cell> nodes = {{12, 5}, {12, 11}};
+  const std::vector<int> need = {3, 3};
+  const std::vector<Cell> south = {{12, 0}};
+  const TeamTour& a = planner.plan(nodes, need, south, 1);
+  EXPECT_EQ(a.makespan, 13);
+  EXPECT_EQ(a.routes[0], (std::vector<int>{0, 1}));
+  const std::vector<Cell> north_west = {{0, 24}};
+  const TeamTour& b = planner.plan(nodes, need, north_west, 1);
+  EXPECT_EQ(b.makespan, 21);
+  EXPECT_EQ(b.routes[0], (std::vector<int>{1, 0}));
+  // A second UAV at (12,24) first sees (12,11) at 13 - 1 = 12 and would end at 15: the UAV
+  // from the south still does both in 13, and the second stays idle.
+  const std::vector<Cell> both = {{12, 0}, {12, 24}};
+  const TeamTour& c = planner.plan(nodes, need, both, 1);
+  EXPECT_EQ(c.makespan, 13);
+  EXPECT_EQ(c.routes[0], (std::vector<int>{0, 1}));
+  EXPECT_TRUE(c.routes[1].empty());
+  // At (12,16) it sees (12,11) at 5 - 1 = 4, ending at 7 like the first UAV's (12,5): a split.
+  const std::vector<Cell> split = {{12, 0}, {12, 16}};
+  const TeamTour& d = planner.plan(nodes, need, split, 1);
+  EXPECT_EQ(d.makespan, 7);
+  EXPECT_EQ(d.routes[0], (std::vector<int>{0}));
+  EXPECT_EQ(d.routes[1], (std::vector<int>{1}));
+  EXPECT_THROW(planner.plan(std::vector<Cell>(17, Cell{0, 0}), std::vector<int>(17, 1), south, 1),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -215,7 +215,7 @@ TEST(SearchMission, LayoutSeedFixesTheTargetsButNotTheReadings) {
   EXPECT_NE(run(4, 7).second, run(5, 7).second);
 }
 
-// Greedy and lawnmower (and spiral) finish the paper scenario with perfect collaboration.
+// Greedy, lawnmower, spiral and tour finish the paper scenario with perfect collaboration.
 class PolicyCompletes : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PolicyCompletes, PaperScenarioReachesFullCoverageWithinTheLimit) {
@@ -238,11 +238,11 @@ TEST_P(PolicyCompletes, PaperScenarioReachesFullCoverageWithinTheLimit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Classical, PolicyCompletes,
-                         ::testing::Values("greedy", "lawnmower", "spiral"));
+                         ::testing::Values("greedy", "lawnmower", "spiral", "tour"));
 
 TEST(SearchPolicyFactory, UnknownNameIsAnInputError) {
   EXPECT_THROW(make_search_policy("random-walk"), InputError);
-  EXPECT_EQ(search_policy_names().size(), 3u);
+  EXPECT_EQ(search_policy_names().size(), 4u);
 }
 
 }  // namespace
