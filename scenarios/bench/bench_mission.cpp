@@ -124,8 +124,9 @@ int run_policies(BenchReport& report, int seeds_n) {
       "collaboration, cycle limit {}; cycles of a truncated episode count as the limit",
       seeds_n, cfg.max_cycles));
   report.note(
-      "bounds assume ideal readings and ignore the turn limit; tour = exact min-makespan "
-      "team tour over the targets (one UAV per target)");
+      "bounds assume ideal readings and ignore the turn limit; bound/tour = exact min-makespan "
+      "team tour over the targets (one UAV per target); the tour policy follows that model's "
+      "tour over the map's blob centres, re-planned as they change (MODEL 5.5)");
   return 0;
 }
 

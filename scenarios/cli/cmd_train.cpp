@@ -236,7 +236,6 @@ analysis::TrainEpisodeRow report_episode(const TrainOptions& o, bool ppo,
                          *row.cycles, *row.coverage, rate);
   }
   if (r.updates > 0 && ppo) status += fmt::format(", entropy {:.2f}", r.ppo.entropy);
-  if (r.imitation) status += ", imitating greedy";
   if (o.json) {
     std::fputs(train_episode_json(o.task, r, ppo).c_str(), stdout);
     std::fflush(stdout);
@@ -335,6 +334,7 @@ int cmd_train(const std::vector<std::string>& args) {
     const double rate = r.wall_s > 0 ? double(steps_total) / r.wall_s : 0;
     std::string status;
     writer.add_train_episode(report_episode(o, ppo, r, rate, status));
+    if (r.imitation) status += ", imitating " + sc.learning.imitation_teacher;
     progress.update(static_cast<std::uint64_t>(r.episode + 1), status);
     if (view) view->poll();
   };

@@ -30,7 +30,11 @@ EVAL="--spectrum perfect --episodes 100 --seed 1000 --trace summary --db $DB --q
 mkdir -p "$CKPT_DIR"
 
 done_already() {  # $1: a checkpoint path; true when its playback is in the database
-  [[ -f "$DB" ]] && [[ $(sqlite3 "$DB" "SELECT count(*) FROM runs WHERE kind = 'run' AND status = 'done' AND search_policy = '$1'") != 0 ]]
+  [[ -f "$DB" ]] || return 1
+  local n  # wait out the other jobs' writes; an unreadable database stops the study
+  n=$(sqlite3 -cmd ".timeout 60000" "$DB" "SELECT count(*) FROM runs WHERE kind = 'run' AND status = 'done' AND search_policy = '$1'") ||
+    { echo "search_levers: cannot read $DB" >&2; exit 1; }
+  [[ "$n" != 0 ]]
 }
 
 one() {  # NAME SEED [OVERRIDE ...]
@@ -49,7 +53,7 @@ one() {  # NAME SEED [OVERRIDE ...]
 export -f one done_already
 export COSEARCH DB CKPT_DIR EPISODES SCENARIO EVAL
 
-for ref in greedy lawnmower spiral; do
+for ref in greedy lawnmower spiral tour; do
   done_already "$ref" || "$COSEARCH" run "$SCENARIO" --search "$ref" $EVAL > /dev/null
 done
 
