@@ -1,6 +1,9 @@
 #include "learning/policy.h"
 
+#include <optional>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "learning/checkpoint.h"
 #include "learning/error.h"
@@ -9,6 +12,7 @@ namespace cosearch::learning {
 namespace {
 
 constexpr char kHeaderTag[] = "cosearch-learner";
+constexpr char kPolicyTag[] = "cosearch-policy";  // export_policy(): actors and provenance
 
 // The greedy policy of a trained Learner (Ppo or Qmix, whose Config is PpoConfig or
 // QmixConfig): the argmax of the actor's masked distribution, or of the Q values.
@@ -18,20 +22,28 @@ class GreedyPolicy final : public Policy {
   GreedyPolicy(Algorithm a, const TaskSpec& t, const Config& c) : algo_{a}, learner_{t, c, 0} {}
   Algorithm algorithm() const override { return algo_; }
   const TaskSpec& spec() const override { return learner_.task(); }
+  const std::string& provenance() const override { return provenance_; }
   int act(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) override {
     return learner_.greedy_action(agent, obs, mask);
   }
 
-  /// Reads the header of the checkpoint at `path` once to construct the learner, then loads
-  /// everything through `r` (positioned after the algorithm's name).
-  static std::unique_ptr<Policy> load(Algorithm a, const std::string& path, CheckpointReader& r) {
-    CheckpointReader h = CheckpointReader::open(path);
-    h.tag(kHeaderTag);
-    h.str();
+  /// Reads the learner's header from a copy of `r` (positioned after the file's preamble) to
+  /// construct the learner, then loads everything through `r`: the whole learner from a
+  /// checkpoint, the actors alone from a policy file (`provenance` set).
+  static std::unique_ptr<Policy> load(Algorithm a, CheckpointReader& r,
+                                      std::optional<std::string> provenance) {
+    CheckpointReader h = r;
     TaskSpec t;
     Config c;
     Learner::read_header(h, t, c);
     auto p = std::make_unique<GreedyPolicy>(a, t, c);
+    if constexpr (std::is_same_v<Learner, Ppo>) {
+      if (provenance) {
+        p->learner_.load_actors(r);
+        p->provenance_ = std::move(*provenance);
+        return p;
+      }
+    }
     p->learner_.load(r);
     return p;
   }
@@ -39,6 +51,7 @@ class GreedyPolicy final : public Policy {
  private:
   Algorithm algo_;
   Learner learner_;
+  std::string provenance_;
 };
 
 }  // namespace
@@ -72,12 +85,41 @@ void write_checkpoint(const std::string& path, Algorithm a, const Ppo* ppo, cons
   w.save(path);
 }
 
+void export_policy(const std::string& checkpoint, const std::string& out,
+                   std::string_view provenance) {
+  CheckpointReader r = CheckpointReader::open(checkpoint);
+  const std::string tag = r.str();
+  if (tag != kHeaderTag) r.fail("expected section '" + std::string(kHeaderTag) + "', found '" + tag + "'");
+  const std::string name = r.str();
+  const Algorithm a = parse_algorithm(name);
+  if (!is_ppo(a)) r.fail("only MAPPO and IPPO checkpoints export (this one is " + name + ")");
+  CheckpointReader h = r;
+  TaskSpec t;
+  PpoConfig c;
+  Ppo::read_header(h, t, c);
+  Ppo ppo(t, c, 0);
+  ppo.load(r);
+  CheckpointWriter w;
+  w.tag(kPolicyTag);
+  w.str(name);
+  w.str(provenance);
+  ppo.save_actors(w);
+  w.save(out);
+}
+
 std::unique_ptr<Policy> Policy::load(const std::string& path) {
   CheckpointReader r = CheckpointReader::open(path);
-  r.tag(kHeaderTag);
+  const std::string tag = r.str();
+  std::optional<std::string> provenance;
+  if (tag != kHeaderTag && tag != kPolicyTag) {
+    r.fail("expected section '" + std::string(kHeaderTag) + "' or '" + kPolicyTag + "', found '" +
+           tag + "'");
+  }
   const Algorithm a = parse_algorithm(r.str());
-  if (is_ppo(a)) return GreedyPolicy<Ppo, PpoConfig>::load(a, path, r);
-  return GreedyPolicy<Qmix, QmixConfig>::load(a, path, r);
+  if (tag == kPolicyTag) provenance = r.str();
+  if (is_ppo(a)) return GreedyPolicy<Ppo, PpoConfig>::load(a, r, std::move(provenance));
+  if (provenance) r.fail("a policy file of QMIX/IQL");
+  return GreedyPolicy<Qmix, QmixConfig>::load(a, r, std::nullopt);
 }
 
 }  // namespace cosearch::learning

@@ -27,8 +27,17 @@ bool is_ppo(Algorithm a);
 /// the algorithm's own state): exactly one of `ppo` and `qmix` is given.
 void write_checkpoint(const std::string& path, Algorithm a, const Ppo* ppo, const Qmix* qmix);
 
+/// Writes the policy file of the MAPPO/IPPO checkpoint at `checkpoint` to `out`: the header
+/// and the actors only, without the critics, optimiser moments, value normalisers and random
+/// streams (a third or less of the bytes), and `provenance`, free text saying where it came
+/// from. Policy::load plays it exactly as the checkpoint. Throws learning::Error for a file
+/// that is not a MAPPO/IPPO checkpoint.
+void export_policy(const std::string& checkpoint, const std::string& out,
+                   std::string_view provenance);
+
 /// A trained policy for greedy playback (the argmax of the actor's masked distribution, or
-/// of the Q values), loaded from a checkpoint that train() wrote.
+/// of the Q values), loaded from a checkpoint that train() wrote or a policy file that
+/// export_policy() wrote.
 class Policy {
  public:
   virtual ~Policy() = default;
@@ -36,6 +45,8 @@ class Policy {
   static std::unique_ptr<Policy> load(const std::string& path);
   virtual Algorithm algorithm() const = 0;
   virtual const TaskSpec& spec() const = 0;
+  /// A policy file's provenance text; empty for a checkpoint.
+  virtual const std::string& provenance() const = 0;
   /// Agent `agent`'s action for its observation (obs_dim floats) and mask (num_actions).
   virtual int act(int agent, std::span<const float> obs, std::span<const std::uint8_t> mask) = 0;
 };

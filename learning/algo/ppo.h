@@ -108,6 +108,11 @@ class Ppo {
   void load(CheckpointReader& r);
   /// Reads the spec and config that a checkpoint's header holds (to construct a Ppo for it).
   static void read_header(CheckpointReader& r, TaskSpec& task, PpoConfig& cfg);
+  /// The actors alone: save()'s header, then each actor's parameters (a policy file,
+  /// learning/policy.h). load_actors() restores them into a learner built for that header;
+  /// its critics, optimisers and random streams stay as constructed.
+  void save_actors(CheckpointWriter& w) const;
+  void load_actors(CheckpointReader& r);
 
   Net<float>& actor(int k) { return actors_[static_cast<std::size_t>(k)]; }
   Net<float>& critic(int k) { return critics_[static_cast<std::size_t>(k)]; }
@@ -117,6 +122,8 @@ class Ppo {
   static NetSpec critic_spec(const TaskSpec& task, const PpoConfig& cfg);
 
  private:
+  void write_header(CheckpointWriter& w) const;
+  void check_header(CheckpointReader& r);  // read_header(), refusing another task or layout
   // Rows of network k's inputs for `rows` (t, e) pairs of [r][i][...] data.
   void actor_input(int k, const float* obs, int rows, MatrixF& out) const;
   void critic_input(int k, const float* obs, const float* state, int rows, MatrixF& out) const;

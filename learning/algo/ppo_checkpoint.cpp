@@ -77,7 +77,7 @@ void read_net(CheckpointReader& r, Net<float>& net, Adam<float>& opt, const std:
 
 }  // namespace
 
-void Ppo::save(CheckpointWriter& w) const {
+void Ppo::write_header(CheckpointWriter& w) const {
   w.tag("ppo");
   write_task(w, task_);
   w.i64(cfg_.centralized_critic ? 1 : 0);
@@ -93,6 +93,10 @@ void Ppo::save(CheckpointWriter& w) const {
   w.i64(cfg_.minibatches);
   w.i64((cfg_.clip_value_loss ? 1 : 0) | (cfg_.value_norm ? 2 : 0) |
         (cfg_.normalize_advantages ? 4 : 0));
+}
+
+void Ppo::save(CheckpointWriter& w) const {
+  write_header(w);
   w.tag("state");
   auto* self = const_cast<Ppo*>(this);
   for (std::size_t k = 0; k < actors_.size(); ++k) {
@@ -129,7 +133,7 @@ void Ppo::read_header(CheckpointReader& r, TaskSpec& task, PpoConfig& cfg) {
   cfg.normalize_advantages = (flags & 4) != 0;
 }
 
-void Ppo::load(CheckpointReader& r) {
+void Ppo::check_header(CheckpointReader& r) {
   TaskSpec task;
   PpoConfig cfg;
   read_header(r, task, cfg);
@@ -142,6 +146,36 @@ void Ppo::load(CheckpointReader& r) {
     r.fail("network layout (sharing, critic input or layer sizes) differs from this learner's");
   }
   cfg_ = cfg;  // the hyperparameters continue as saved
+}
+
+void Ppo::save_actors(CheckpointWriter& w) const {
+  write_header(w);
+  w.tag("actors");
+  auto* self = const_cast<Ppo*>(this);
+  for (Net<float>& net : self->actors_) {
+    const ParamList<float> ps = net.params();
+    w.i64(static_cast<std::int64_t>(ps.size()));
+    for (Param<float>* p : ps) w.matrix(p->value);
+  }
+  w.tag("end");
+}
+
+void Ppo::load_actors(CheckpointReader& r) {
+  check_header(r);
+  r.tag("actors");
+  for (std::size_t k = 0; k < actors_.size(); ++k) {
+    const std::string name = "actor/" + std::to_string(k);
+    const ParamList<float> ps = actors_[k].params();
+    r.expect_i64(static_cast<std::int64_t>(ps.size()), name + " parameter count");
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      r.matrix_into(ps[i]->value, name + " parameter " + std::to_string(i));
+    }
+  }
+  r.tag("end");
+}
+
+void Ppo::load(CheckpointReader& r) {
+  check_header(r);
   r.tag("state");
   for (std::size_t k = 0; k < actors_.size(); ++k) {
     read_net(r, actors_[k], actor_opt_[k], "actor/" + std::to_string(k));

@@ -2,7 +2,7 @@
 # stderr, and one file per command (cmd_<name>.cpp).
 cosearch_add_module(NAME cli
   SOURCES cli.cpp cmd_query.cpp cmd_report.cpp cmd_run.cpp cmd_serve.cpp cmd_sweep.cpp
-    cmd_train.cpp cmd_study.cpp cmd_merge.cpp cmd_view.cpp interrupt.cpp json_lines.cpp options.cpp progress.cpp
+    cmd_train.cpp cmd_study.cpp cmd_merge.cpp cmd_export.cpp cmd_view.cpp interrupt.cpp json_lines.cpp options.cpp progress.cpp
     train_view.cpp
   DEPS cluster study bench server session view world tasks config des radio mission learning analysis
   LIBS Boost::program_options fmt::fmt Threads::Threads)

@@ -21,6 +21,7 @@ const std::vector<Command>& commands() {
       {"study", "run a study file: trainings and evaluations, resumable (docs/STUDY.md)",
        &cmd_study},
       {"merge", "merge results databases (shards of a study or sweep) into one", &cmd_merge},
+      {"export", "write a checkpoint's policy file (its actors and provenance) to ship", &cmd_export},
       {"keys", "list every scenario key with its default", &cmd_keys},
       {"bench", "run a benchmark: cosearch bench NAME [--json]", &cmd_bench},
       {"query", "print a view of a results database: cosearch query DB NAME [--csv|--json]",

@@ -37,6 +37,7 @@ int cmd_report(const std::vector<std::string>& args);
 int cmd_serve(const std::vector<std::string>& args);
 int cmd_study(const std::vector<std::string>& args);
 int cmd_merge(const std::vector<std::string>& args);
+int cmd_export(const std::vector<std::string>& args);
 int cmd_view(const std::vector<std::string>& args);
 
 /// The view server's options (--bind, --allow-remote, --idle-timeout, --max-connections),

@@ -2,7 +2,8 @@
 # The shipped policies (scenarios/policies/README.md) load and play as documented: the
 # spectrum policy at 0.99 of the genie or more over 5 episodes of seed 1000 (documented:
 # 0.9999), the small-scenario search policy finishing all 100 held-out layouts in at most
-# 17.0 cycles on average (documented: 15.76; lawnmower takes 17.7).
+# 17.0 cycles on average (documented: 15.76; lawnmower takes 17.7); both are policy files of
+# `cosearch export` that name their training run, and an export plays as its checkpoint.
 set -euo pipefail
 bin=$1 src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -19,3 +20,27 @@ read -r cycles finished < <(sqlite3 -separator ' ' p.db \
 echo "spectrum-mappo.ckpt: $genie of the genie; small-search-mappo.ckpt: $cycles cycles, finished $finished"
 awk -v g="$genie" -v c="$cycles" -v f="$finished" 'BEGIN { exit !(g >= 0.99 && f == 1 && c <= 17.0) }' ||
   { echo "FAIL: want >= 0.99 of the genie and all layouts finished in <= 17.0 cycles" >&2; exit 1; }
+# Each shipped file is a policy file that names the training run behind it.
+for f in spectrum-mappo.ckpt small-search-mappo.ckpt; do
+  "$bin" export "$src/scenarios/policies/$f" --show > show.txt
+  grep -q '^trained by: cosearch train ' show.txt ||
+    { echo "FAIL: $f names no training command:" >&2; cat show.txt >&2; exit 1; }
+done
+# `cosearch export` of a fresh checkpoint: the policy file records the run from the database
+# and plays the same episodes as the checkpoint.
+"$bin" train search "$src/scenarios/small_search.ini" --algo mappo --episodes 20 --seed 5 \
+  --trace-store none --db t.db --out fresh.ckpt --quiet > /dev/null
+"$bin" export fresh.ckpt --db t.db --note "cli_policies" --out fresh.policy.ckpt 2> /dev/null
+"$bin" export fresh.policy.ckpt --show > show.txt
+grep -qF 'trained by: cosearch train search' show.txt && grep -qF -- '--episodes 20 --seed 5' show.txt &&
+  grep -qF 'note: cli_policies' show.txt || { echo "FAIL: provenance:" >&2; cat show.txt >&2; exit 1; }
+for f in fresh.ckpt fresh.policy.ckpt; do
+  "$bin" run "$src/scenarios/small_search.ini" --search "./$f" --spectrum perfect --episodes 5 \
+    --seed 1000 --trace summary --db e.db --quiet > /dev/null
+done
+same=$(sqlite3 e.db "SELECT count(*) FROM episodes a JOIN episodes b ON a.episode = b.episode
+  AND a.run_id = 1 AND b.run_id = 2 WHERE a.cycles = b.cycles AND a.targets_found = b.targets_found")
+[[ "$same" == 5 ]] || { echo "FAIL: the policy file played $same of 5 episodes as the checkpoint" >&2; exit 1; }
+"$bin" export fresh.policy.ckpt --out again.ckpt 2> err.txt && { echo "FAIL: re-exported a policy file" >&2; exit 1; }
+grep -q "expected section 'cosearch-learner'" err.txt || { cat err.txt >&2; exit 1; }
+echo "export: provenance recorded, 5 of 5 episodes played alike"
