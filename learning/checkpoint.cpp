@@ -9,6 +9,8 @@
 #include <iterator>
 #include <sstream>
 
+#include <Eigen/Core>
+
 #include "learning/error.h"
 
 namespace cosearch::learning {
@@ -30,6 +32,15 @@ void CheckpointWriter::matrix(const MatrixF& m) {
   i64(m.rows());
   i64(m.cols());
   raw(m.data(), sizeof(float) * static_cast<std::size_t>(m.size()));
+}
+
+void CheckpointWriter::matrix_half(const MatrixF& m) {
+  i64(m.rows());
+  i64(m.cols());
+  for (Eigen::Index k = 0; k < m.size(); ++k) {
+    const std::uint16_t bits = Eigen::numext::bit_cast<std::uint16_t>(Eigen::half(m.data()[k]));
+    raw(&bits, sizeof bits);
+  }
 }
 
 void CheckpointWriter::ints(const std::vector<int>& v) {
@@ -145,6 +156,22 @@ void CheckpointReader::matrix_into(MatrixF& m, const std::string& what) {
     fail(os.str());
   }
   raw(m.data(), sizeof(float) * static_cast<std::size_t>(m.size()));
+}
+
+void CheckpointReader::matrix_half_into(MatrixF& m, const std::string& what) {
+  const std::int64_t rows = i64();
+  const std::int64_t cols = i64();
+  if (rows != m.rows() || cols != m.cols()) {
+    std::ostringstream os;
+    os << what << " has shape " << rows << "x" << cols << ", expected " << m.rows() << "x"
+       << m.cols();
+    fail(os.str());
+  }
+  for (Eigen::Index k = 0; k < m.size(); ++k) {
+    std::uint16_t bits = 0;
+    raw(&bits, sizeof bits);
+    m.data()[k] = static_cast<float>(Eigen::numext::bit_cast<Eigen::half>(bits));
+  }
 }
 
 std::vector<int> CheckpointReader::ints() {

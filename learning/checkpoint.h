@@ -27,6 +27,8 @@ class CheckpointWriter {
   /// A section tag: the reader checks that it finds the same tag at the same place.
   void tag(std::string_view name) { str(name); }
   void matrix(const MatrixF& m);
+  /// The same with each value rounded to IEEE binary16 (half the bytes; policy files).
+  void matrix_half(const MatrixF& m);
   void ints(const std::vector<int>& v);
   void rng(const Rng& r);
   const std::string& bytes() const { return buf_; }
@@ -56,6 +58,8 @@ class CheckpointReader {
   /// Reads a matrix into m, which must already have the stored shape (`what` names it in
   /// the error: "checkpoint f.ckpt: actor/0 parameter 2 has shape 64x16, expected 64x48").
   void matrix_into(MatrixF& m, const std::string& what);
+  /// Reads a matrix_half() into m (shape checked as matrix_into).
+  void matrix_half_into(MatrixF& m, const std::string& what);
   std::vector<int> ints();
   void rng(Rng& r);
   /// Expects an integer equal to `expected` ("what" names it in the error).

@@ -86,7 +86,7 @@ void write_checkpoint(const std::string& path, Algorithm a, const Ppo* ppo, cons
 }
 
 void export_policy(const std::string& checkpoint, const std::string& out,
-                   std::string_view provenance) {
+                   std::string_view provenance, bool half) {
   CheckpointReader r = CheckpointReader::open(checkpoint);
   const std::string tag = r.str();
   if (tag != kHeaderTag) r.fail("expected section '" + std::string(kHeaderTag) + "', found '" + tag + "'");
@@ -103,7 +103,7 @@ void export_policy(const std::string& checkpoint, const std::string& out,
   w.tag(kPolicyTag);
   w.str(name);
   w.str(provenance);
-  ppo.save_actors(w);
+  ppo.save_actors(w, half);
   w.save(out);
 }
 

@@ -31,9 +31,11 @@ void write_checkpoint(const std::string& path, Algorithm a, const Ppo* ppo, cons
 /// and the actors only, without the critics, optimiser moments, value normalisers and random
 /// streams (a third or less of the bytes), and `provenance`, free text saying where it came
 /// from. Policy::load plays it exactly as the checkpoint. Throws learning::Error for a file
-/// that is not a MAPPO/IPPO checkpoint.
+/// that is not a MAPPO/IPPO checkpoint. `half` stores the weights rounded to binary16 (half
+/// the bytes again; the file then plays the rounded weights, which may break a near tie
+/// between two actions the other way).
 void export_policy(const std::string& checkpoint, const std::string& out,
-                   std::string_view provenance);
+                   std::string_view provenance, bool half = false);
 
 /// A trained policy for greedy playback (the argmax of the actor's masked distribution, or
 /// of the Q values), loaded from a checkpoint that train() wrote or a policy file that

@@ -111,7 +111,8 @@ class Ppo {
   /// The actors alone: save()'s header, then each actor's parameters (a policy file,
   /// learning/policy.h). load_actors() restores them into a learner built for that header;
   /// its critics, optimisers and random streams stay as constructed.
-  void save_actors(CheckpointWriter& w) const;
+  /// `half`: the weights rounded to binary16 (the file records it; load_actors() reads either).
+  void save_actors(CheckpointWriter& w, bool half = false) const;
   void load_actors(CheckpointReader& r);
 
   Net<float>& actor(int k) { return actors_[static_cast<std::size_t>(k)]; }

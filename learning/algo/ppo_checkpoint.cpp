@@ -148,27 +148,42 @@ void Ppo::check_header(CheckpointReader& r) {
   cfg_ = cfg;  // the hyperparameters continue as saved
 }
 
-void Ppo::save_actors(CheckpointWriter& w) const {
+void Ppo::save_actors(CheckpointWriter& w, bool half) const {
   write_header(w);
-  w.tag("actors");
+  w.tag(half ? "actors/half" : "actors");
   auto* self = const_cast<Ppo*>(this);
   for (Net<float>& net : self->actors_) {
     const ParamList<float> ps = net.params();
     w.i64(static_cast<std::int64_t>(ps.size()));
-    for (Param<float>* p : ps) w.matrix(p->value);
+    for (Param<float>* p : ps) {
+      if (half) {
+        w.matrix_half(p->value);
+      } else {
+        w.matrix(p->value);
+      }
+    }
   }
   w.tag("end");
 }
 
 void Ppo::load_actors(CheckpointReader& r) {
   check_header(r);
-  r.tag("actors");
+  const std::string section = r.str();
+  if (section != "actors" && section != "actors/half") {
+    r.fail("expected section 'actors' or 'actors/half', found '" + section + "'");
+  }
+  const bool half = section == "actors/half";
   for (std::size_t k = 0; k < actors_.size(); ++k) {
     const std::string name = "actor/" + std::to_string(k);
     const ParamList<float> ps = actors_[k].params();
     r.expect_i64(static_cast<std::int64_t>(ps.size()), name + " parameter count");
     for (std::size_t i = 0; i < ps.size(); ++i) {
-      r.matrix_into(ps[i]->value, name + " parameter " + std::to_string(i));
+      const std::string what = name + " parameter " + std::to_string(i);
+      if (half) {
+        r.matrix_half_into(ps[i]->value, what);
+      } else {
+        r.matrix_into(ps[i]->value, what);
+      }
     }
   }
   r.tag("end");

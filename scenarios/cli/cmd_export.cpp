@@ -72,14 +72,15 @@ std::string training_provenance(const std::string& db, const std::string& ckpt) 
 int cmd_export(const std::vector<std::string>& args) {
   std::string out, db, note;
   po::options_description desc(
-      "cosearch export CHECKPOINT --out POLICY [--db RESULTS.db] [--note TEXT]\n\n"
+      "cosearch export CHECKPOINT --out POLICY [--db RESULTS.db] [--note TEXT] [--half]\n\n"
       "Writes the policy file of a MAPPO/IPPO checkpoint: its actors alone (no critics,\n"
       "optimiser state or random streams), which `cosearch run --spectrum|--search POLICY`\n"
       "plays exactly as the checkpoint. The file records its provenance: with --db, the\n"
       "training run that wrote the checkpoint (its command, seed and revision); --note adds\n"
       "free text. `cosearch export POLICY --show` prints a policy file's provenance.\n\noptions");
-  bool show = false;
+  bool show = false, half = false;
   desc.add_options()("help,h", "show this help")("out", po::value(&out), "the policy file")(
+      "half", po::bool_switch(&half), "store the weights as binary16 (half the bytes)")(
       "db", po::value(&db), "results database of the training run")(
       "note", po::value(&note), "free text to record")(
       "show", po::bool_switch(&show), "print the provenance of a policy file");
@@ -103,7 +104,8 @@ int cmd_export(const std::vector<std::string>& args) {
   if (!db.empty()) provenance += training_provenance(db, ckpt);
   if (!note.empty()) provenance += "note: " + note + "\n";
   provenance += fmt::format("exported by: cosearch {}\n", git_revision());
-  learning::export_policy(ckpt, out, provenance);
+  if (half) provenance += "weights: binary16\n";
+  learning::export_policy(ckpt, out, provenance, half);
   const auto bytes = [](const std::string& p) { return static_cast<double>(std::filesystem::file_size(p)); };
   fmt::print(stderr, "exported {} ({:.1f} MB) to {} ({:.1f} MB)\n", ckpt, bytes(ckpt) / 1e6, out,
              bytes(out) / 1e6);

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "learning/checkpoint.h"
 #include "learning/error.h"
 #include "learning/trainer.h"
 #include "tests/learning/test_tasks.h"
@@ -52,6 +53,45 @@ TEST(ExportPolicy, PlaysAsTheCheckpointWithItsProvenanceInASixthOfTheBytes) {
   EXPECT_THROW(export_policy(policy, temp_path("again.ckpt"), ""), Error);
   std::remove(ckpt.c_str());
   std::remove(policy.c_str());
+}
+
+TEST(ExportPolicy, HalfPrecisionRoundsEachWeightToBinary16) {
+  // 0.1 is 0x2E66 in binary16, 0.0999755859375; 1/3 is 0x3555, 0.333251953125; 65504 is the
+  // largest finite value, exact.
+  CheckpointWriter w;
+  MatrixF m(1, 3);
+  m << 0.1f, 1.0f / 3.0f, 65504.0f;
+  w.matrix_half(m);
+  CheckpointReader r(w.bytes(), "test");
+  MatrixF back(1, 3);
+  r.matrix_half_into(back, "m");
+  EXPECT_EQ(back(0, 0), 0.0999755859375f);
+  EXPECT_EQ(back(0, 1), 0.333251953125f);
+  EXPECT_EQ(back(0, 2), 65504.0f);
+  MatrixF wrong(3, 1);
+  CheckpointReader again(w.bytes(), "test");
+  EXPECT_THROW(again.matrix_half_into(wrong, "m"), Error);
+
+  // A half policy file: the bandit's choices unchanged, in fewer bytes.
+  const std::string ckpt = temp_path("half.ckpt");
+  const std::string full = temp_path("full.policy");
+  const std::string half = temp_path("half.policy");
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 10 * 128, .num_envs = 16,
+                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ckpt};
+  train([](int) { return std::make_unique<testing::BanditTask>(); }, cfg);
+  export_policy(ckpt, full, "");
+  export_policy(ckpt, half, "", /*half=*/true);
+  const auto p = Policy::load(half);
+  const std::vector<std::uint8_t> mask{1, 1, 1, 0};
+  for (int c = 0; c < 3; ++c) {
+    std::vector<float> obs(3, 0.0f);
+    obs[static_cast<std::size_t>(c)] = 1.0f;
+    EXPECT_EQ(p->act(0, obs, mask), (c + 1) % 3) << "context " << c;
+  }
+  EXPECT_LT(std::filesystem::file_size(half), std::filesystem::file_size(full) * 6 / 10);
+  std::remove(ckpt.c_str());
+  std::remove(full.c_str());
+  std::remove(half.c_str());
 }
 
 TEST(ExportPolicy, RefusesQmixCheckpoints) {
