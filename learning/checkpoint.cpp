@@ -1,13 +1,12 @@
 #include "learning/checkpoint.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <unistd.h>
 
 #include <Eigen/Core>
 

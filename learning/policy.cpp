@@ -89,7 +89,8 @@ void export_policy(const std::string& checkpoint, const std::string& out,
                    std::string_view provenance, bool half) {
   CheckpointReader r = CheckpointReader::open(checkpoint);
   const std::string tag = r.str();
-  if (tag != kHeaderTag) r.fail("expected section '" + std::string(kHeaderTag) + "', found '" + tag + "'");
+  if (tag != kHeaderTag)
+    r.fail("expected section '" + std::string(kHeaderTag) + "', found '" + tag + "'");
   const std::string name = r.str();
   const Algorithm a = parse_algorithm(name);
   if (!is_ppo(a)) r.fail("only MAPPO and IPPO checkpoints export (this one is " + name + ")");

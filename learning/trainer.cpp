@@ -206,7 +206,8 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
           const auto eb = static_cast<std::size_t>(e) * static_cast<std::size_t>(n);
           envs.reference(e, acts.subspan(eb, static_cast<std::size_t>(n)));
           if (mix_rng.uniform() < beta) {
-            std::copy_n(acts.begin() + static_cast<std::ptrdiff_t>(eb), n, executed.begin() + static_cast<std::ptrdiff_t>(eb));
+            std::copy_n(acts.begin() + static_cast<std::ptrdiff_t>(eb), n,
+                        executed.begin() + static_cast<std::ptrdiff_t>(eb));
           }
         }
         act_from = executed.data();
@@ -215,7 +216,8 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
       for (int e = 0; e < envs.count(); ++e) {
         const std::size_t eb = r.agent_index(t, e, 0);
         const std::size_t xb = eb - base;
-        const StepOutcome o = envs.step(e, std::span<const std::int32_t>(act_from + xb, static_cast<std::size_t>(n)), rewards);
+        const StepOutcome o = envs.step(
+            e, std::span<const std::int32_t>(act_from + xb, static_cast<std::size_t>(n)), rewards);
         std::copy(rewards.begin(), rewards.end(), r.reward.begin() + static_cast<std::ptrdiff_t>(eb));
         r.terminated[r.env_index(t, e)] = o.terminated ? 1 : 0;
         r.truncated[r.env_index(t, e)] = o.truncated && !o.terminated ? 1 : 0;

@@ -55,7 +55,7 @@ struct EpisodeReport {
   /// latest one (PPO: `ppo`; QMIX/IQL: `td_loss`, the mean TD loss of the latest episode's
   /// train steps, and `epsilon`). Both are meaningless while `updates` is 0.
   std::int64_t updates = 0;
-  bool imitation = false;    ///< ended in an imitation rollout (TrainerConfig::imitation_episodes)
+  bool imitation = false;  ///< ended in an imitation rollout (TrainerConfig::imitation_episodes)
   PpoStats ppo{};
   double td_loss = 0;
   double epsilon = 0;

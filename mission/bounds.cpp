@@ -33,12 +33,14 @@ const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<con
   share_.assign(uavs * states, 0);
   for (std::size_t u = 0; u < uavs; ++u) {
     int* f = f_.data() + u * states * un;
-    std::int8_t* par = parent_.data() + u * states * un;
+    std::int16_t* par = parent_.data() + u * states * un;
     int* cost = cost_.data() + u * states;
     for (int j = 0; j < n; ++j) {
       // First look at cycle max(0, d - reach); `need` looks on consecutive cycles at best.
-      const int first = std::max(0, chebyshev(starts[u], nodes[static_cast<std::size_t>(j)]) - reach);
-      f[(std::size_t{1} << j) * un + static_cast<std::size_t>(j)] = first + need[static_cast<std::size_t>(j)] - 1;
+      const int first =
+          std::max(0, chebyshev(starts[u], nodes[static_cast<std::size_t>(j)]) - reach);
+      f[(std::size_t{1} << j) * un + static_cast<std::size_t>(j)] =
+          first + need[static_cast<std::size_t>(j)] - 1;
     }
     for (std::uint32_t s = 1; s <= full; ++s) {
       for (std::uint32_t js = s; js != 0; js &= js - 1) {  // j: the nodes of s
@@ -51,11 +53,12 @@ const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<con
           // From within `reach` of j to within `reach` of k, and never two targets in one
           // cycle (a footprint holds at most one target centre).
           const int first = e + std::max(1, chebyshev(nodes[static_cast<std::size_t>(j)],
-                                                      nodes[static_cast<std::size_t>(k)]) - 2 * reach);
+                                                      nodes[static_cast<std::size_t>(k)]) -
+                                                2 * reach);
           const std::size_t to = std::size_t{s | (1U << k)} * un + static_cast<std::size_t>(k);
           if (first + need[static_cast<std::size_t>(k)] - 1 < f[to]) {
             f[to] = first + need[static_cast<std::size_t>(k)] - 1;
-            par[to] = static_cast<std::int8_t>(j);
+            par[to] = static_cast<std::int16_t>(j);
           }
         }
       }
@@ -104,11 +107,12 @@ const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<con
     rest ^= mine;
     if (mine == 0) continue;
     const int* f = f_.data() + u * states * un;
-    const std::int8_t* par = parent_.data() + u * states * un;
+    const std::int16_t* par = parent_.data() + u * states * un;
     int j = -1;
     for (int k = 0; k < n; ++k) {
       const int e = f[std::size_t{mine} * un + static_cast<std::size_t>(k)];
-      if (e != INT_MAX && (j < 0 || e < f[std::size_t{mine} * un + static_cast<std::size_t>(j)])) j = k;
+      if (e != INT_MAX && (j < 0 || e < f[std::size_t{mine} * un + static_cast<std::size_t>(j)]))
+        j = k;
     }
     std::vector<int>& route = tour_.routes[u];
     for (std::uint32_t s = mine; j >= 0;) {

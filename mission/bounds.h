@@ -54,7 +54,7 @@ class TeamTourPlanner {
  private:
   TeamTour tour_;
   std::vector<int> f_;                // [u][S][j]: earliest end of the last watch, at j
-  std::vector<std::int8_t> parent_;   // [u][S][j]: the node watched before j (-1: none)
+  std::vector<std::int16_t> parent_;  // [u][S][j]: the node watched before j (-1: none)
   std::vector<int> cost_;             // [u][S]: UAV u's makespan for S
   std::vector<int> best_, next_;      // [S]: the best split of S among UAVs 0..u
   std::vector<long> sum_, next_sum_;  // [S]: the sum of the UAVs' costs in that split

@@ -61,7 +61,8 @@ class Claims {
 };
 
 // Uncertainty the footprint at `at` would observe, over cells nobody claimed and that can
-// still change (and, with a `focus`, that lie within the footprint's reach of it). Reads the GTPM and its cached u: at decision time every LTPM equals the GTPM.
+// still change (and, with a `focus`, that lie within the footprint's reach of it). Reads the GTPM
+// and its cached u: at decision time every LTPM equals the GTPM.
 double footprint_gain(const SearchView& v, Cell at, const Claims& claims,
                       const Cell* focus = nullptr) {
   double gain = 0.0;
@@ -378,7 +379,8 @@ class TourPolicy final : public SearchPolicy {
     starts_.clear();
     for (int idx : centres_) {
       nodes_.push_back(v.grid.cell(idx));
-      need_.push_back(std::max(1, looks_needed(v.gtpm.q[static_cast<std::size_t>(idx)], true, v.model)));
+      need_.push_back(
+          std::max(1, looks_needed(v.gtpm.q[static_cast<std::size_t>(idx)], true, v.model)));
     }
     for (const UavState& u : v.uavs) starts_.push_back(u.cell);
     const TeamTour& tour = planner_.plan(nodes_, need_, starts_, v.footprint.reach);

@@ -38,9 +38,12 @@ std::string training_provenance(const std::string& db, const std::string& ckpt) 
       "(SELECT value FROM run_params p WHERE p.run_id = r.run_id AND p.key = 'task'), "
       "(SELECT value FROM run_params p WHERE p.run_id = r.run_id AND p.key = 'algo'), "
       "c.value, "
-      "coalesce((SELECT value FROM run_params p WHERE p.run_id = r.run_id AND p.key = 'slots'), ''), "
-      "coalesce((SELECT value FROM run_params p WHERE p.run_id = r.run_id AND p.key = 'envs'), '1'), "
-      "coalesce((SELECT value FROM run_params p WHERE p.run_id = r.run_id AND p.key = 'rollout_steps'), '0') "
+      "coalesce((SELECT value FROM run_params p WHERE p.run_id = r.run_id AND p.key = 'slots'), "
+      "''), "
+      "coalesce((SELECT value FROM run_params p WHERE p.run_id = r.run_id AND p.key = 'envs'), "
+      "'1'), "
+      "coalesce((SELECT value FROM run_params p WHERE p.run_id = r.run_id AND p.key = "
+      "'rollout_steps'), '0') "
       "FROM runs r JOIN run_params c ON c.run_id = r.run_id AND c.key = 'checkpoint' "
       "WHERE r.kind = 'train' AND r.status = 'done' ORDER BY r.run_id DESC");
   for (const auto& row : q.rows) {
@@ -61,8 +64,8 @@ std::string training_provenance(const std::string& db, const std::string& ckpt) 
         "trained by: cosearch train {} {} --algo {} --episodes {} --seed {} --threads {}{}\n"
         "training revision: {}\nfinished: {}\nrecorded as run {} of {}\n",
         text_of(row.at(8)), text_of(row.at(1)), text_of(row.at(9)), text_of(row.at(4)),
-        text_of(row.at(3)), text_of(row.at(5)), overrides, text_of(row.at(6)),
-        text_of(row.at(7)), text_of(row.at(0)), std::filesystem::path(db).filename().string());
+        text_of(row.at(3)), text_of(row.at(5)), overrides, text_of(row.at(6)), text_of(row.at(7)),
+        text_of(row.at(0)), std::filesystem::path(db).filename().string());
   }
   throw InputError(db, "checkpoint", ckpt, "no finished training run wrote this checkpoint");
 }
@@ -82,8 +85,8 @@ int cmd_export(const std::vector<std::string>& args) {
   desc.add_options()("help,h", "show this help")("out", po::value(&out), "the policy file")(
       "half", po::bool_switch(&half), "store the weights as binary16 (half the bytes)")(
       "db", po::value(&db), "results database of the training run")(
-      "note", po::value(&note), "free text to record")(
-      "show", po::bool_switch(&show), "print the provenance of a policy file");
+      "note", po::value(&note), "free text to record")("show", po::bool_switch(&show),
+                                                       "print the provenance of a policy file");
   ParsedCommand cmd = parse_command(args, desc, {"checkpoint"}, /*allow_overrides=*/false);
   if (cmd.vm.count("help")) {
     std::cout << desc << "\n";
@@ -100,13 +103,16 @@ int cmd_export(const std::vector<std::string>& args) {
     return 0;
   }
   if (out.empty()) throw InputError("", "--out", "", "name the policy file to write");
-  std::string provenance = fmt::format("source: {}\n", std::filesystem::path(ckpt).filename().string());
+  std::string provenance =
+      fmt::format("source: {}\n", std::filesystem::path(ckpt).filename().string());
   if (!db.empty()) provenance += training_provenance(db, ckpt);
   if (!note.empty()) provenance += "note: " + note + "\n";
   provenance += fmt::format("exported by: cosearch {}\n", git_revision());
   if (half) provenance += "weights: binary16\n";
   learning::export_policy(ckpt, out, provenance, half);
-  const auto bytes = [](const std::string& p) { return static_cast<double>(std::filesystem::file_size(p)); };
+  const auto bytes = [](const std::string& p) {
+    return static_cast<double>(std::filesystem::file_size(p));
+  };
   fmt::print(stderr, "exported {} ({:.1f} MB) to {} ({:.1f} MB)\n", ckpt, bytes(ckpt) / 1e6, out,
              bytes(out) / 1e6);
   return 0;

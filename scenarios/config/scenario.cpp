@@ -411,9 +411,10 @@ void add_learning_keys(std::vector<KeyDef>& t) {
                             "unresolved cell (0: none)"));
   t.push_back(COSEARCH_BOOL("learning.share_parameters", learning.share_parameters,
                             "PPO: one actor and critic for all agents, with an agent one-hot"));
-  t.push_back(COSEARCH_INT("learning.imitation_episodes", learning.imitation_episodes,
-                           "MAPPO/IPPO, search: first episodes imitate learning.imitation_teacher (DAgger), then "
-                           "PPO (0: pure PPO)"));
+  t.push_back(COSEARCH_INT(
+      "learning.imitation_episodes", learning.imitation_episodes,
+      "MAPPO/IPPO, search: first episodes imitate learning.imitation_teacher (DAgger), then "
+      "PPO (0: pure PPO)"));
   t.push_back(KeyDef{"learning.imitation_teacher", "text",
                      "search policy that learning.imitation_episodes imitates: greedy or tour",
                      [](Scenario& s, std::string_view v) {

@@ -28,8 +28,12 @@ TEST(ExportPolicy, PlaysAsTheCheckpointWithItsProvenanceInASixthOfTheBytes) {
   // kept, and the file holds the actor alone: 4,676 of the checkpoint's 27,471 floats.
   const std::string ckpt = temp_path("bandit.ckpt");
   const std::string policy = temp_path("bandit.policy.ckpt");
-  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 10 * 128, .num_envs = 16,
-                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ckpt};
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo,
+                    .episodes = 10 * 128,
+                    .num_envs = 16,
+                    .rollout_steps = 8,
+                    .seed = 3,
+                    .checkpoint_path = ckpt};
   train([](int) { return std::make_unique<testing::BanditTask>(); }, cfg);
   export_policy(ckpt, policy, "trained by: a test\n");
   const auto a = Policy::load(ckpt);
@@ -76,8 +80,12 @@ TEST(ExportPolicy, HalfPrecisionRoundsEachWeightToBinary16) {
   const std::string ckpt = temp_path("half.ckpt");
   const std::string full = temp_path("full.policy");
   const std::string half = temp_path("half.policy");
-  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 10 * 128, .num_envs = 16,
-                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ckpt};
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo,
+                    .episodes = 10 * 128,
+                    .num_envs = 16,
+                    .rollout_steps = 8,
+                    .seed = 3,
+                    .checkpoint_path = ckpt};
   train([](int) { return std::make_unique<testing::BanditTask>(); }, cfg);
   export_policy(ckpt, full, "");
   export_policy(ckpt, half, "", /*half=*/true);
@@ -96,8 +104,12 @@ TEST(ExportPolicy, HalfPrecisionRoundsEachWeightToBinary16) {
 
 TEST(ExportPolicy, RefusesQmixCheckpoints) {
   const std::string ckpt = temp_path("qmix.ckpt");
-  TrainerConfig cfg{.algorithm = Algorithm::kQmix, .episodes = 20, .num_envs = 1,
-                    .rollout_steps = 0, .seed = 3, .checkpoint_path = ckpt};
+  TrainerConfig cfg{.algorithm = Algorithm::kQmix,
+                    .episodes = 20,
+                    .num_envs = 1,
+                    .rollout_steps = 0,
+                    .seed = 3,
+                    .checkpoint_path = ckpt};
   train([](int) { return std::make_unique<testing::MatrixGameTask>(); }, cfg);
   EXPECT_THROW(export_policy(ckpt, temp_path("qmix.policy"), ""), Error);
   std::remove(ckpt.c_str());

@@ -50,9 +50,13 @@ class TaughtBanditTask final : public Task {
     bandit_.observation(0, obs);
     context_ = obs[0] > 0 ? 0 : obs[1] > 0 ? 1 : 2;
   }
-  StepOutcome step(std::span<const int> a, std::span<float> r) override { return bandit_.step(a, r); }
+  StepOutcome step(std::span<const int> a, std::span<float> r) override {
+    return bandit_.step(a, r);
+  }
   void observation(int i, std::span<float> out) const override { bandit_.observation(i, out); }
-  void action_mask(int i, std::span<std::uint8_t> out) const override { bandit_.action_mask(i, out); }
+  void action_mask(int i, std::span<std::uint8_t> out) const override {
+    bandit_.action_mask(i, out);
+  }
   void state(std::span<float> out) const override { bandit_.state(out); }
   bool reference_actions(std::span<int> out) override {
     out[0] = (context_ + 2) % 3;

@@ -83,8 +83,12 @@ TEST(Trainer, ImitationCopiesTheTeacherEvenWhereItEarnsNothing) {
   // Every episode imitates: the policy plays the teacher's (c + 2) % 3, which pays 0, and not
   // the rewarded (c + 1) % 3 that PPO finds (MappoSolvesTheContextualBandit).
   const std::string ckpt = temp_path("taught.ckpt");
-  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 20 * 128, .num_envs = 16,
-                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ckpt};
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo,
+                    .episodes = 20 * 128,
+                    .num_envs = 16,
+                    .rollout_steps = 8,
+                    .seed = 3,
+                    .checkpoint_path = ckpt};
   cfg.imitation_episodes = cfg.episodes;
   int imitated = 0;
   double late_reward = 0;
@@ -102,8 +106,12 @@ TEST(Trainer, ImitationCopiesTheTeacherEvenWhereItEarnsNothing) {
 TEST(Trainer, PpoAfterImitationLearnsFromTheReward) {
   // 5 updates of imitation, then 60 of PPO: the reward wins over the teacher.
   const std::string ckpt = temp_path("taught_then_ppo.ckpt");
-  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 65 * 128, .num_envs = 16,
-                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ckpt};
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo,
+                    .episodes = 65 * 128,
+                    .num_envs = 16,
+                    .rollout_steps = 8,
+                    .seed = 3,
+                    .checkpoint_path = ckpt};
   cfg.imitation_episodes = 5 * 128;
   int imitated = 0;
   const TrainResult res = train(factory_of<testing::TaughtBanditTask>(), cfg,
@@ -115,8 +123,12 @@ TEST(Trainer, PpoAfterImitationLearnsFromTheReward) {
 }
 
 TEST(Trainer, ImitationNeedsATeacherAndPpo) {
-  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 16, .num_envs = 2,
-                    .rollout_steps = 8, .seed = 3, .checkpoint_path = ""};
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo,
+                    .episodes = 16,
+                    .num_envs = 2,
+                    .rollout_steps = 8,
+                    .seed = 3,
+                    .checkpoint_path = ""};
   cfg.imitation_episodes = 8;
   EXPECT_THROW(train(factory_of<BanditTask>(), cfg), Error);  // no reference policy
   cfg.algorithm = Algorithm::kQmix;
@@ -133,8 +145,12 @@ TEST(Trainer, ReplayingAnImitationRunImitatesTheSameRollouts) {
   const std::string stored = temp_path("imitation_stored.ckpt");
   const std::string replayed = temp_path("imitation_replayed.ckpt");
   const std::string wrong = temp_path("imitation_wrong.ckpt");
-  TrainerConfig cfg{.algorithm = Algorithm::kMappo, .episodes = 6 * 128, .num_envs = 16,
-                    .rollout_steps = 8, .seed = 4, .checkpoint_path = stored};
+  TrainerConfig cfg{.algorithm = Algorithm::kMappo,
+                    .episodes = 6 * 128,
+                    .num_envs = 16,
+                    .rollout_steps = 8,
+                    .seed = 4,
+                    .checkpoint_path = stored};
   cfg.imitation_episodes = 3 * 128;
   MemoryTraceStore store;
   train(factory_of<testing::TaughtBanditTask>(), cfg, {}, &store);

@@ -136,7 +136,8 @@ int brute_force_makespan(std::span<const Cell> nodes, std::span<const int> need,
     }
     best = std::min(best, worst);
     int j = 0;  // next assignment (base-u counter)
-    while (j < n && ++owner[static_cast<std::size_t>(j)] == u) owner[static_cast<std::size_t>(j++)] = 0;
+    while (j < n && ++owner[static_cast<std::size_t>(j)] == u)
+      owner[static_cast<std::size_t>(j++)] = 0;
     if (j == n) break;
   }
   return best;
@@ -154,7 +155,8 @@ TEST(TeamTourPlanner, RoutesAchieveTheExactMakespanOfBruteForce) {
     std::vector<Cell> nodes, starts;
     std::vector<int> need;
     for (int j = 0; j < n; ++j) {
-      nodes.push_back({static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
+      nodes.push_back(
+          {static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
       need.push_back(1 + static_cast<int>(rng.uniform_int(3)));
     }
     for (int k = 0; k < uavs; ++k) starts.push_back({static_cast<int>(rng.uniform_int(25)), 0});
