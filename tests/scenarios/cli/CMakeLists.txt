@@ -11,6 +11,9 @@ foreach(script cli_run_views cli_determinism cli_bad_input cli_killed_run cli_sw
 endforeach()
 # Training a few episodes of each task and algorithm takes ~20 s: slow.
 set_tests_properties(cli_train PROPERTIES LABELS "cli;slow")
+# The shipped policies' playbacks (220 episodes, 20 of them of the paper-scenario search
+# policy) and an export of a 20-episode training: about 8 s.
+set_tests_properties(cli_policies PROPERTIES LABELS "cli;slow")
 # 30 training episodes with the view, then the playback to compare: about 7 s.
 set_tests_properties(cli_train_view PROPERTIES LABELS "cli;slow")
 # The learned-search regression: 1000 training episodes on the small search scenario, about

@@ -2,8 +2,9 @@
 # The shipped policies (scenarios/policies/README.md) load and play as documented: the
 # spectrum policy at 0.99 of the genie or more over 5 episodes of seed 1000 (documented:
 # 0.9999), the small-scenario search policy finishing all 100 held-out layouts in at most
-# 17.0 cycles on average (documented: 15.76; lawnmower takes 17.7); both are policy files of
-# `cosearch export` that name their training run, and an export plays as its checkpoint.
+# 17.0 cycles on average (documented: 15.76; lawnmower takes 17.7), the paper-scenario search
+# policy as below; all are policy files of `cosearch export` that name their training run,
+# and an export plays as its checkpoint.
 set -euo pipefail
 bin=$1 src=$2
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -20,8 +21,19 @@ read -r cycles finished < <(sqlite3 -separator ' ' p.db \
 echo "spectrum-mappo.ckpt: $genie of the genie; small-search-mappo.ckpt: $cycles cycles, finished $finished"
 awk -v g="$genie" -v c="$cycles" -v f="$finished" 'BEGIN { exit !(g >= 0.99 && f == 1 && c <= 17.0) }' ||
   { echo "FAIL: want >= 0.99 of the genie and all layouts finished in <= 17.0 cycles" >&2; exit 1; }
+# The paper-scenario search policy (MAPPO with imitation of tour, binary16 weights) finishes
+# the first 20 held-out layouts in at most 55 cycles on average (documented: 52.15 there,
+# 53.3 over all 100; greedy takes 50.3 on these 20).
+"$bin" run "$src/scenarios/paper.ini" \
+  --search "$src/scenarios/policies/paper-search-mappo-imitation.ckpt" --spectrum perfect \
+  --episodes 20 --seed 1000 --trace summary --db p.db --quiet > /dev/null
+read -r pcycles pfinished < <(sqlite3 -separator ' ' p.db \
+  "SELECT avg(cycles), avg(completed) FROM episodes WHERE run_id = 3")
+echo "paper-search-mappo-imitation.ckpt: $pcycles cycles, finished $pfinished"
+awk -v c="$pcycles" -v f="$pfinished" 'BEGIN { exit !(f == 1 && c <= 55.0) }' ||
+  { echo "FAIL: want all 20 layouts finished in <= 55.0 cycles" >&2; exit 1; }
 # Each shipped file is a policy file that names the training run behind it.
-for f in spectrum-mappo.ckpt small-search-mappo.ckpt; do
+for f in spectrum-mappo.ckpt small-search-mappo.ckpt paper-search-mappo-imitation.ckpt; do
   "$bin" export "$src/scenarios/policies/$f" --show > show.txt
   grep -q '^trained by: cosearch train ' show.txt ||
     { echo "FAIL: $f names no training command:" >&2; cat show.txt >&2; exit 1; }
