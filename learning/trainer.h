@@ -32,7 +32,8 @@ struct TrainerConfig {
   /// Gordon and Bagnell 2011) with a linear mix, each step executing the teacher's actions with
   /// probability beta = 1 - episodes ended / imitation_episodes and the learner's sampled ones
   /// otherwise, every step labelled with the teacher's, and Ppo::imitate as the update. PPO
-  /// then goes on from the imitating networks. 0: pure PPO.
+  /// then goes on from the imitating networks. 0: pure PPO. An imitation rollout's `action`
+  /// (and so its trace) holds the teacher's labels, not the mixed actions executed.
   int imitation_episodes = 0;
   PpoConfig ppo{};
   QmixConfig qmix{};
