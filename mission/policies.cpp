@@ -317,8 +317,8 @@ class SpiralPolicy final : public WaypointPolicy {
 // CompletionBounds::tour's model, each to be watched for the detections a target there would
 // need; the exact minimum-makespan tour (ties: the least total) assigns them to UAVs in order,
 // re-planned from where the UAVs are whenever the set of centres changes. A UAV decides as
-// greedy does on the 3 x 3 block of its next centre only, steering for the centre when its
-// next footprint would see nothing of that block. A UAV with no centre left decides as greedy
+// greedy does on the cells within the footprint's reach of its next centre only (its blob),
+// steering for the centre when its next footprint would see none of them. A UAV with no centre left decides as greedy
 // does, away from every planned centre; so does every UAV while the map has more centres than
 // the planner takes.
 class TourPolicy final : public SearchPolicy {
