@@ -145,7 +145,7 @@ void CheckpointReader::tag(std::string_view name) {
   if (got != name) fail("expected section '" + std::string(name) + "', found '" + got + "'");
 }
 
-void CheckpointReader::matrix_into(MatrixF& m, const std::string& what) {
+void CheckpointReader::expect_shape(const MatrixF& m, const std::string& what) {
   const std::int64_t rows = i64();
   const std::int64_t cols = i64();
   if (rows != m.rows() || cols != m.cols()) {
@@ -154,18 +154,15 @@ void CheckpointReader::matrix_into(MatrixF& m, const std::string& what) {
        << m.cols();
     fail(os.str());
   }
+}
+
+void CheckpointReader::matrix_into(MatrixF& m, const std::string& what) {
+  expect_shape(m, what);
   raw(m.data(), sizeof(float) * static_cast<std::size_t>(m.size()));
 }
 
 void CheckpointReader::matrix_half_into(MatrixF& m, const std::string& what) {
-  const std::int64_t rows = i64();
-  const std::int64_t cols = i64();
-  if (rows != m.rows() || cols != m.cols()) {
-    std::ostringstream os;
-    os << what << " has shape " << rows << "x" << cols << ", expected " << m.rows() << "x"
-       << m.cols();
-    fail(os.str());
-  }
+  expect_shape(m, what);
   for (Eigen::Index k = 0; k < m.size(); ++k) {
     std::uint16_t bits = 0;
     raw(&bits, sizeof bits);

@@ -70,6 +70,7 @@ class CheckpointReader {
 
  private:
   void raw(void* p, std::size_t n);
+  void expect_shape(const MatrixF& m, const std::string& what);  // the stored rows x cols
   std::string buf_;
   std::string origin_;
   std::size_t pos_ = 0;

@@ -165,7 +165,8 @@ SearchTask::SearchTask(const Scenario& scenario)
       time_cost_{scenario.learning.search_time_cost},
       shaping_{scenario.learning.search_shaping},
       reward_scale_{1.0},
-      kernel_{1024} {
+      kernel_{1024},
+      teacher_{mission::make_search_policy(scenario.learning.imitation_teacher)} {
   mission_ = std::make_unique<mission::SearchMission>(kernel_, scenario_.mission, link_, policy_);
   // A UAV's footprint holds |footprint| cells, each worth at most 1 of uncertainty: scale the
   // team's drop so one full footprint of fresh information is worth about 1.
@@ -212,8 +213,8 @@ learning::TaskSpec SearchTask::spec() const {
 }
 
 void SearchTask::reset(std::uint64_t seed) {
-  ++episodes_;
   mission_->start_episode(des::SeedTree(seed));
+  teacher_->begin_episode(mission_->view());  // as the mission does for its own policy
   mission_->run_cycle();  // cycle 0 sensed: the first decision's view
   potential_ = potential();
 }
@@ -263,11 +264,6 @@ learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<f
 }
 
 bool SearchTask::reference_actions(std::span<int> out) {
-  if (!teacher_) teacher_ = mission::make_search_policy(scenario_.learning.imitation_teacher);
-  if (teacher_episode_ != episodes_) {  // the teacher's first decision of this episode
-    teacher_->begin_episode(mission_->view());
-    teacher_episode_ = episodes_;
-  }
   teacher_actions_.resize(actions_.size());
   teacher_->choose(mission_->view(), teacher_actions_);
   for (std::size_t i = 0; i < teacher_actions_.size(); ++i) {

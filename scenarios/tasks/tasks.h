@@ -146,9 +146,8 @@ class SearchTask final : public learning::Task {
   mission::ExternalSearchPolicy policy_;
   std::unique_ptr<mission::SearchMission> mission_;
   std::vector<mission::Action> actions_;
-  std::unique_ptr<mission::SearchPolicy> teacher_;  // made on first use
+  std::unique_ptr<mission::SearchPolicy> teacher_;  // learning.imitation_teacher
   std::vector<mission::Action> teacher_actions_;
-  std::uint64_t episodes_ = 0, teacher_episode_ = 0;  // resets so far; the teacher's episode
 };
 
 }  // namespace cosearch::scenarios

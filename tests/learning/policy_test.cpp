@@ -22,12 +22,8 @@ std::string temp_path(const std::string& name) {
       .string();
 }
 
-TEST(ExportPolicy, PlaysAsTheCheckpointWithItsProvenanceInASixthOfTheBytes) {
-  // A MAPPO bandit checkpoint (actor 3-64-64-4 and critic 3-64-64-1, each with two Adam
-  // moments) and its policy file: the same greedy action in every context, the provenance
-  // kept, and the file holds the actor alone: 4,676 of the checkpoint's 27,471 floats.
-  const std::string ckpt = temp_path("bandit.ckpt");
-  const std::string policy = temp_path("bandit.policy.ckpt");
+// Trains the MAPPO contextual bandit of MappoSolvesTheContextualBandit into `ckpt`.
+void train_bandit(const std::string& ckpt) {
   TrainerConfig cfg{.algorithm = Algorithm::kMappo,
                     .episodes = 10 * 128,
                     .num_envs = 16,
@@ -35,6 +31,27 @@ TEST(ExportPolicy, PlaysAsTheCheckpointWithItsProvenanceInASixthOfTheBytes) {
                     .seed = 3,
                     .checkpoint_path = ckpt};
   train([](int) { return std::make_unique<testing::BanditTask>(); }, cfg);
+}
+
+// A bandit policy's greedy action in each of the three contexts.
+std::vector<int> bandit_choices(Policy& p) {
+  const std::vector<std::uint8_t> mask{1, 1, 1, 0};
+  std::vector<int> out;
+  for (int c = 0; c < 3; ++c) {
+    std::vector<float> obs(3, 0.0f);
+    obs[static_cast<std::size_t>(c)] = 1.0f;
+    out.push_back(p.act(0, obs, mask));
+  }
+  return out;
+}
+
+TEST(ExportPolicy, PlaysAsTheCheckpointWithItsProvenanceInASixthOfTheBytes) {
+  // A MAPPO bandit checkpoint (actor 3-64-64-4 and critic 3-64-64-1, each with two Adam
+  // moments) and its policy file: the same greedy action in every context, the provenance
+  // kept, and the file holds the actor alone: 4,676 of the checkpoint's 27,471 floats.
+  const std::string ckpt = temp_path("bandit.ckpt");
+  const std::string policy = temp_path("bandit.policy.ckpt");
+  train_bandit(ckpt);
   export_policy(ckpt, policy, "trained by: a test\n");
   const auto a = Policy::load(ckpt);
   const auto b = Policy::load(policy);
@@ -42,13 +59,8 @@ TEST(ExportPolicy, PlaysAsTheCheckpointWithItsProvenanceInASixthOfTheBytes) {
   EXPECT_EQ(b->provenance(), "trained by: a test\n");
   EXPECT_EQ(b->algorithm(), Algorithm::kMappo);
   EXPECT_EQ(b->spec(), a->spec());
-  const std::vector<std::uint8_t> mask{1, 1, 1, 0};
-  for (int c = 0; c < 3; ++c) {
-    std::vector<float> obs(3, 0.0f);
-    obs[static_cast<std::size_t>(c)] = 1.0f;
-    EXPECT_EQ(b->act(0, obs, mask), a->act(0, obs, mask)) << "context " << c;
-    EXPECT_EQ(b->act(0, obs, mask), (c + 1) % 3) << "context " << c;
-  }
+  EXPECT_EQ(bandit_choices(*b), bandit_choices(*a));
+  EXPECT_EQ(bandit_choices(*b), (std::vector<int>{1, 2, 0}));  // (c + 1) % 3
   const double ratio = static_cast<double>(std::filesystem::file_size(policy)) /
                        static_cast<double>(std::filesystem::file_size(ckpt));
   EXPECT_LT(ratio, 0.25);
@@ -80,22 +92,11 @@ TEST(ExportPolicy, HalfPrecisionRoundsEachWeightToBinary16) {
   const std::string ckpt = temp_path("half.ckpt");
   const std::string full = temp_path("full.policy");
   const std::string half = temp_path("half.policy");
-  TrainerConfig cfg{.algorithm = Algorithm::kMappo,
-                    .episodes = 10 * 128,
-                    .num_envs = 16,
-                    .rollout_steps = 8,
-                    .seed = 3,
-                    .checkpoint_path = ckpt};
-  train([](int) { return std::make_unique<testing::BanditTask>(); }, cfg);
+  train_bandit(ckpt);
   export_policy(ckpt, full, "");
   export_policy(ckpt, half, "", /*half=*/true);
   const auto p = Policy::load(half);
-  const std::vector<std::uint8_t> mask{1, 1, 1, 0};
-  for (int c = 0; c < 3; ++c) {
-    std::vector<float> obs(3, 0.0f);
-    obs[static_cast<std::size_t>(c)] = 1.0f;
-    EXPECT_EQ(p->act(0, obs, mask), (c + 1) % 3) << "context " << c;
-  }
+  EXPECT_EQ(bandit_choices(*p), (std::vector<int>{1, 2, 0}));
   EXPECT_LT(std::filesystem::file_size(half), std::filesystem::file_size(full) * 6 / 10);
   std::remove(ckpt.c_str());
   std::remove(full.c_str());
