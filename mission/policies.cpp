@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -312,6 +313,29 @@ class SpiralPolicy final : public WaypointPolicy {
   }
 };
 
+// The unresolved cells of the GTPM whose p is a local maximum among the unresolved cells (no
+// unresolved neighbour higher, none equal at a lower index), ascending index, written to
+// `out`. Once a blob's centre resolves, the rest of the blob shows up as centres of its own.
+void blob_centres(const SearchView& v, std::vector<int>& out) {
+  out.clear();
+  for (int idx : v.unresolved) {
+    const Cell c = v.grid.cell(idx);
+    const double q = v.gtpm.q[static_cast<std::size_t>(idx)];  // lower q: higher p
+    bool peak = true;
+    for (int dy = -1; dy <= 1 && peak; ++dy) {
+      for (int dx = -1; dx <= 1 && peak; ++dx) {
+        const Cell o{c.x + dx, c.y + dy};
+        if ((dx == 0 && dy == 0) || !v.grid.contains(o)) continue;
+        const int oi = v.grid.index(o);
+        const double oq = v.gtpm.q[static_cast<std::size_t>(oi)];
+        if (is_resolved(oq, v.model)) continue;  // a confirmed target leaves its rim a centre
+        if (oq < q || (oq == q && oi < idx)) peak = false;
+      }
+    }
+    if (peak) out.push_back(idx);
+  }
+}
+
 // The receding-horizon team tour (MODEL §5.5): the blob centres of the fused map (its
 // unresolved cells whose p is a local maximum among the unresolved) are the nodes of
 // CompletionBounds::tour's model, each to be watched for the detections a target there would
@@ -350,28 +374,7 @@ class TourPolicy final : public SearchPolicy {
   }
 
  private:
-  // The unresolved cells of the GTPM whose p is a local maximum among the unresolved cells
-  // (no unresolved neighbour higher, none equal at a lower index), ascending index. Once a
-  // blob's centre resolves, the rest of the blob shows up as centres of its own.
-  void find_centres(const SearchView& v) {
-    centres_.clear();
-    for (int idx : v.unresolved) {
-      const Cell c = v.grid.cell(idx);
-      const double q = v.gtpm.q[static_cast<std::size_t>(idx)];  // lower q: higher p
-      bool peak = true;
-      for (int dy = -1; dy <= 1 && peak; ++dy) {
-        for (int dx = -1; dx <= 1 && peak; ++dx) {
-          const Cell o{c.x + dx, c.y + dy};
-          if ((dx == 0 && dy == 0) || !v.grid.contains(o)) continue;
-          const int oi = v.grid.index(o);
-          const double oq = v.gtpm.q[static_cast<std::size_t>(oi)];
-          if (is_resolved(oq, v.model)) continue;  // a confirmed target leaves its rim a centre
-          if (oq < q || (oq == q && oi < idx)) peak = false;
-        }
-      }
-      if (peak) centres_.push_back(idx);
-    }
-  }
+  void find_centres(const SearchView& v) { blob_centres(v, centres_); }
 
   void replan(const SearchView& v) {
     nodes_.clear();
@@ -400,7 +403,202 @@ class TourPolicy final : public SearchPolicy {
   Claims claims_;
 };
 
-constexpr std::array<std::string_view, 4> kNames = {"lawnmower", "spiral", "greedy", "tour"};
+// A 64-bit mix of (a, b): splitmix64's finaliser over a ^ golden-ratio-scaled b. The rollout's
+// counter-based draws: one value per (sample, cycle, cell, UAV), the same for every candidate.
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a ^ (b + 0x9e3779b97f4a7c15ULL + (a << 6) + (a >> 2));
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+double unit(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
+
+// Multiagent rollout of greedy (MODEL §5.5; Bertsekas, "Multiagent reinforcement learning:
+// rollout and policy iteration", IEEE/CAA J. Autom. Sinica 8(2), 2021). The UAVs decide one
+// after another: UAV i tries each allowed action, the UAVs before it keeping what they chose
+// and the UAVs after it deciding as greedy does, and then every UAV plays greedy until the map
+// is resolved. A candidate's score is the mean number of cycles to the end over `samples`
+// simulations of the sensor: the targets stand at the centres of the episode's initial map
+// (the default prior is centred on them), each reading is drawn from P_d or P_f, and every
+// map update follows the mission's (sense, fuse, freeze). Every candidate sees the same
+// reading draws (common random numbers, a hash of sample, cycle, cell and UAV), and greedy's
+// own action is kept unless another one is better on average by more than `margin` cycles.
+// The draws are seeded from the decision's state, so the policy is a deterministic function
+// of what it sees.
+class RolloutPolicy final : public SearchPolicy {
+ public:
+  explicit RolloutPolicy(const RolloutSettings& s)
+      : samples_{s.samples}, horizon_{s.horizon}, margin_{s.margin} {}
+
+  void begin_episode(const SearchView& v) override {
+    blob_centres(v, peaks_);
+    peak_.assign(static_cast<std::size_t>(v.grid.cells()), 0);
+    for (int idx : peaks_) peak_[static_cast<std::size_t>(idx)] = 1;
+  }
+
+  void choose(const SearchView& v, std::span<Action> out) override {
+    const std::size_t n = v.uavs.size();
+    if (peak_.size() != static_cast<std::size_t>(v.grid.cells())) begin_episode(v);
+    prepare(v);
+    std::uint64_t seed = mix(0x726f6c6c6f7574ULL, v.cycle);
+    for (int idx : v.unresolved) {
+      seed = mix(seed, std::bit_cast<std::uint64_t>(v.gtpm.q[static_cast<std::size_t>(idx)]));
+    }
+    for (const UavState& u : v.uavs) {
+      seed = mix(seed, static_cast<std::uint64_t>(v.grid.index(u.cell) * 8 + u.last_heading));
+    }
+    fixed_.clear();
+    base_.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      // Greedy's own choice for UAV i after the UAVs before it chose.
+      claims_.begin(v.grid);
+      replay_prefix(v, i);
+      const Action base = greedy_decision(v, i, claims_);
+      base_.push_back(base);
+      Action best = base;
+      double best_cost = mean_cost(v, i, base, seed);
+      for (int d = 0; d < kActionCount; ++d) {
+        const auto a = static_cast<Action>(d);
+        if (a == base || !v.masks[i].allows(a)) continue;
+        const double c = mean_cost(v, i, a, seed);
+        if (c < best_cost - margin_) {
+          best = a;
+          best_cost = c;
+        }
+      }
+      fixed_.push_back(best);
+      out[i] = best;
+    }
+  }
+
+ private:
+  void claim(const SearchView& v, std::size_t j, Action a) {
+    claims_.take_footprint(v, a == kHover ? v.uavs[j].cell : step(v.uavs[j].cell, a));
+  }
+
+  // The claims of the UAVs before i as they decided: a UAV that kept greedy's action claims
+  // what greedy claims (its footprint and the cell it steers for), another its footprint.
+  void replay_prefix(const SearchView& v, std::size_t i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (fixed_[j] == base_[j]) {
+        greedy_decision(v, j, claims_);
+      } else {
+        claim(v, j, fixed_[j]);
+      }
+    }
+  }
+
+  // Sizes the scratch maps once per grid and recovers P_d, P_f from the log-odds steps:
+  // e^hit = P_f / P_d and e^miss = (1 - P_f) / (1 - P_d).
+  void prepare(const SearchView& v) {
+    const auto cells = static_cast<std::size_t>(v.grid.cells());
+    if (sim_.q.size() != cells) {
+      sim_.grid = v.grid;
+      sim_.q.assign(cells, 0.0);
+      u_.assign(cells, 0.0);
+      target_.assign(cells, 0);
+      inc_.assign(cells, 0.0);
+      touched_.reserve(cells);
+      unresolved_.reserve(cells);
+    }
+    const double r1 = std::exp(v.model.hit_step), r0 = std::exp(v.model.miss_step);
+    p_d_ = (r0 - 1.0) / (r0 - r1);
+    p_f_ = r1 * p_d_;
+    uavs_.assign(v.uavs.begin(), v.uavs.end());
+    masks_.assign(v.masks.begin(), v.masks.end());
+    acts_.assign(v.uavs.size(), kHover);
+  }
+
+  double mean_cost(const SearchView& v, std::size_t i, Action first, std::uint64_t seed) {
+    double total = 0.0;
+    for (int m = 0; m < samples_; ++m) total += simulate(v, i, first, mix(seed, m));
+    return total / samples_;
+  }
+
+  // Cycles until the simulated map is resolved (at most `horizon_`; unresolved cells left at
+  // the horizon count one cycle each).
+  double simulate(const SearchView& v, std::size_t i, Action first, std::uint64_t seed) {
+    const std::size_t n = v.uavs.size();
+    std::copy(v.gtpm.q.begin(), v.gtpm.q.end(), sim_.q.begin());
+    std::copy(v.uncertainty.begin(), v.uncertainty.end(), u_.begin());
+    unresolved_.assign(v.unresolved.begin(), v.unresolved.end());
+    for (int idx : unresolved_) {
+      const auto c = static_cast<std::size_t>(idx);
+      target_[c] = peak_[c];
+    }
+    std::copy(v.uavs.begin(), v.uavs.end(), uavs_.begin());
+    std::copy(v.masks.begin(), v.masks.end(), masks_.begin());
+    for (int t = 0; t < horizon_; ++t) {
+      const SearchView sv{v.grid, v.footprint, v.model, v.cycle + static_cast<std::uint64_t>(t),
+                          uavs_,  masks_,      {},      sim_,
+                          u_,     unresolved_};
+      claims_.begin(v.grid);
+      std::size_t j0 = 0;
+      if (t == 0) {
+        replay_prefix(v, i);
+        for (std::size_t j = 0; j < i; ++j) acts_[j] = fixed_[j];
+        if (first == base_[i]) {
+          greedy_decision(v, i, claims_);
+        } else {
+          claim(v, i, first);
+        }
+        acts_[i] = first;
+        j0 = i + 1;
+      }
+      for (std::size_t j = j0; j < n; ++j) acts_[j] = greedy_decision(sv, j, claims_);
+      // Move, then sense: each UAV reads every in-grid cell of its footprint that is still
+      // unresolved; the increments of one cycle add up and are fused at once.
+      const std::uint64_t cycle_seed = mix(seed, static_cast<std::uint64_t>(t) + 1000003ULL);
+      for (std::size_t j = 0; j < n; ++j) {
+        uavs_[j] = apply_action(uavs_[j], acts_[j]);
+        for (Cell o : v.footprint.offsets) {
+          const Cell c{uavs_[j].cell.x + o.x, uavs_[j].cell.y + o.y};
+          if (!v.grid.contains(c)) continue;
+          const auto idx = static_cast<std::size_t>(v.grid.index(c));
+          if (is_resolved(sim_.q[idx], v.model)) continue;
+          const double draw = unit(mix(cycle_seed, idx * 16 + j));
+          const bool hit = draw < (target_[idx] != 0 ? p_d_ : p_f_);
+          if (inc_[idx] == 0.0) touched_.push_back(static_cast<int>(idx));
+          inc_[idx] += hit ? v.model.hit_step : v.model.miss_step;
+        }
+      }
+      bool resolved_any = false;
+      for (int idx : touched_) {
+        const auto c = static_cast<std::size_t>(idx);
+        sim_.q[c] = clamp_log_odds(sim_.q[c] + inc_[c], v.model);
+        inc_[c] = 0.0;
+        u_[c] = uncertainty(sim_.q[c], v.model);
+        resolved_any = resolved_any || is_resolved(sim_.q[c], v.model);
+      }
+      touched_.clear();
+      if (resolved_any) {
+        std::erase_if(unresolved_, [&](int c) {
+          return is_resolved(sim_.q[static_cast<std::size_t>(c)], v.model);
+        });
+        if (unresolved_.empty()) return t + 1;
+      }
+      for (std::size_t j = 0; j < n; ++j) masks_[j] = action_mask(uavs_[j], v.grid);
+    }
+    return horizon_ + static_cast<double>(unresolved_.size());
+  }
+
+  int samples_;
+  int horizon_;
+  double margin_;
+  double p_d_ = 0.9, p_f_ = 0.1;
+  Tpm sim_;
+  std::vector<double> u_, inc_;
+  std::vector<std::uint8_t> target_, peak_;
+  std::vector<int> peaks_;
+  std::vector<int> touched_, unresolved_;
+  std::vector<UavState> uavs_;
+  std::vector<ActionMask> masks_;
+  std::vector<Action> acts_, fixed_, base_;
+  Claims claims_;
+};
+
+constexpr std::array<std::string_view, 5> kNames = {"lawnmower", "spiral", "greedy", "tour",
+                                                    "rollout"};
 
 }  // namespace
 
@@ -422,8 +620,16 @@ std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name) {
   if (name == "lawnmower") return std::make_unique<LawnmowerPolicy>();
   if (name == "spiral") return std::make_unique<SpiralPolicy>();
   if (name == "tour") return std::make_unique<TourPolicy>();
+  if (name == "rollout") return make_rollout_policy(RolloutSettings{});
   throw InputError("", "search.policy", std::string(name),
-                   "unknown search policy: expected lawnmower, spiral, greedy or tour");
+                   "unknown search policy: expected lawnmower, spiral, greedy, tour or rollout");
+}
+
+std::unique_ptr<SearchPolicy> make_rollout_policy(const RolloutSettings& settings) {
+  if (settings.samples < 1 || settings.horizon < 1 || !(settings.margin >= 0.0)) {
+    throw std::invalid_argument("make_rollout_policy: samples and horizon >= 1, margin >= 0");
+  }
+  return std::make_unique<RolloutPolicy>(settings);
 }
 
 std::span<const std::string_view> search_policy_names() { return kNames; }

@@ -415,16 +415,17 @@ void add_learning_keys(std::vector<KeyDef>& t) {
       "learning.imitation_episodes", learning.imitation_episodes,
       "MAPPO/IPPO, search: first episodes imitate learning.imitation_teacher (DAgger), then "
       "PPO (0: pure PPO)"));
-  t.push_back(KeyDef{"learning.imitation_teacher", "text",
-                     "search policy that learning.imitation_episodes imitates: greedy or tour",
-                     [](Scenario& s, std::string_view v) {
-                       const std::string name(trim(v));
-                       if (name != "greedy" && name != "tour") {
-                         throw BadValue{"expected greedy or tour"};
-                       }
-                       s.learning.imitation_teacher = name;
-                     },
-                     [](const Scenario& s) { return s.learning.imitation_teacher; }});
+  t.push_back(
+      KeyDef{"learning.imitation_teacher", "text",
+             "search policy that learning.imitation_episodes imitates: greedy, tour or rollout",
+             [](Scenario& s, std::string_view v) {
+               const std::string name(trim(v));
+               if (name != "greedy" && name != "tour" && name != "rollout") {
+                 throw BadValue{"expected greedy, tour or rollout"};
+               }
+               s.learning.imitation_teacher = name;
+             },
+             [](const Scenario& s) { return s.learning.imitation_teacher; }});
   t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "",
                             "Adam learning rate"));
   t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "",

@@ -55,7 +55,7 @@ struct LearningConfig {
   /// heuristic (DAgger with a linear mix, learning::TrainerConfig::imitation_episodes), then
   /// PPO. 0: pure PPO (the paper's MAPPO).
   int imitation_episodes = 0;
-  /// The search policy imitated: "greedy" or "tour" (mission::make_search_policy names).
+  /// The search policy imitated: "greedy", "tour" or "rollout" (mission::make_search_policy names).
   std::string imitation_teacher = "greedy";
   /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots
   /// (each window opened by the sensing slot when radio.sensing_slot), one window per search

@@ -53,7 +53,7 @@ one() {  # NAME SEED [OVERRIDE ...]
 export -f one done_already
 export COSEARCH DB CKPT_DIR EPISODES SCENARIO EVAL
 
-for ref in greedy lawnmower spiral tour; do
+for ref in greedy lawnmower spiral tour rollout; do
   done_already "$ref" || "$COSEARCH" run "$SCENARIO" --search "$ref" $EVAL > /dev/null
 done
 

@@ -60,7 +60,8 @@ TEST_P(NoAllocation, SearchCyclesAllocateNothingAfterTheFirstFew) {
   EXPECT_GE(cycles, 20);
 }
 
-INSTANTIATE_TEST_SUITE_P(Classical, NoAllocation, ::testing::Values("greedy", "lawnmower"));
+INSTANTIATE_TEST_SUITE_P(Classical, NoAllocation,
+                         ::testing::Values("greedy", "lawnmower", "rollout"));
 
 }  // namespace
 }  // namespace cosearch::mission

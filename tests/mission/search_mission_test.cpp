@@ -242,7 +242,44 @@ INSTANTIATE_TEST_SUITE_P(Classical, PolicyCompletes,
 
 TEST(SearchPolicyFactory, UnknownNameIsAnInputError) {
   EXPECT_THROW(make_search_policy("random-walk"), InputError);
-  EXPECT_EQ(search_policy_names().size(), 4u);
+  EXPECT_EQ(search_policy_names().size(), 5u);
+  EXPECT_THROW(make_rollout_policy(RolloutSettings{.samples = 0}), std::invalid_argument);
+  EXPECT_THROW(make_rollout_policy(RolloutSettings{.margin = -1.0}), std::invalid_argument);
+}
+
+// One episode's cycles and final map under `policy`, paper scenario, perfect collaboration.
+std::pair<std::uint64_t, std::vector<double>> play(SearchPolicy& policy, std::uint64_t seed) {
+  des::Kernel kernel;
+  PerfectUploadLink link;
+  SearchMission m(kernel, MissionConfig{}, link, policy);
+  m.start_episode(des::SeedTree{seed}.child("episode", seed));
+  const EpisodeSummary s = m.run_episode();
+  return {s.cycles, m.gtpm().q};
+}
+
+TEST(Rollout, WithAMarginNoActionCanBeatItPlaysGreedy) {
+  // Greedy's own action is replaced only by one that saves more than `margin` cycles, and no
+  // action saves 10^9: every decision, hence the whole episode and its readings, is greedy's.
+  for (std::uint64_t seed : {1, 2}) {
+    auto greedy = make_search_policy("greedy");
+    auto rollout = make_rollout_policy(RolloutSettings{.samples = 2, .margin = 1e9});
+    EXPECT_EQ(play(*rollout, seed), play(*greedy, seed)) << "seed " << seed;
+  }
+}
+
+TEST(Rollout, FinishesSoonerThanGreedyOnTheSameLayouts) {
+  // Episodes 1-6 of the paper scenario, the same layouts for both: greedy takes 324 cycles in
+  // all, the rollout with 16 samples per action 277, 14 % fewer (on the 100 held-out layouts
+  // of MODEL §5.5, with the default 64 samples, 43.9 cycles against greedy's 50.7).
+  auto greedy = make_search_policy("greedy");
+  auto rollout = make_rollout_policy(RolloutSettings{.samples = 16});
+  std::uint64_t g = 0, r = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    g += play(*greedy, seed).first;
+    r += play(*rollout, seed).first;
+  }
+  EXPECT_EQ(g, 324u);
+  EXPECT_EQ(r, 277u);
 }
 
 }  // namespace
@@ -307,7 +344,9 @@ TEST(SearchMission, ClassicalPoliciesCopeWithOtherScenarios) {
     for (std::string_view name : search_policy_names()) {
       des::Kernel kernel;
       PerfectUploadLink link;
-      auto policy = make_search_policy(name);
+      // The rollout with few samples: the checks are the same, its simulations are the cost.
+      auto policy = name == "rollout" ? make_rollout_policy(RolloutSettings{.samples = 2})
+                                      : make_search_policy(name);
       SearchMission m(kernel, var.cfg, link, *policy);
       for (std::uint64_t seed = 1; seed <= 2; ++seed) {
         m.start_episode(des::SeedTree{seed});
