@@ -22,6 +22,7 @@ namespace {
 
 struct Measured {
   double episodes_per_s = 0, cycles_per_s = 0, store_share = 0, events_per_cycle = 0;
+  double sim_s_per_episode = 0;  // the episodes without the commit into SQLite
 };
 
 Measured run_level(const std::string& dir, const char* level, bool fast_forward, int episodes) {
@@ -46,6 +47,7 @@ Measured run_level(const std::string& dir, const char* level, bool fast_forward,
   m.episodes_per_s = episodes / all_s;
   m.cycles_per_s = double(cycles) / all_s;
   m.store_share = (all_s - sim_s) / all_s;
+  m.sim_s_per_episode = sim_s / episodes;
   m.events_per_cycle = cycles ? double(world.kernel().events_processed()) / double(cycles) : 0;
   return m;
 }
@@ -60,12 +62,14 @@ int bench_cosim(const BenchOptions& options) {
           .string();
   std::filesystem::create_directories(dir);
   double rate[2][3] = {{0, 0, 0}, {0, 0, 0}};
+  double sim[2][3] = {{0, 0, 0}, {0, 0, 0}};
   const char* levels[3] = {"summary", "cycles", "full"};
   const char* modes[2] = {"hop", "ff"};
   for (int l = 0; l < 3; ++l) {
     for (int f = 0; f < 2; ++f) {
       const Measured m = run_level(dir, levels[l], f == 1, episodes);
       rate[f][l] = m.episodes_per_s;
+      sim[f][l] = m.sim_s_per_episode;
       const std::string name = fmt::format("paper/{}/{}", levels[l], modes[f]);
       report.add(name, "episodes_per_s", m.episodes_per_s, "1/s");
       report.add(name, "cycles_per_s", m.cycles_per_s, "1/s");
@@ -73,6 +77,11 @@ int bench_cosim(const BenchOptions& options) {
       report.add(name, "events_per_cycle", m.events_per_cycle, "");
     }
     report.add(fmt::format("paper/{}", levels[l]), "ff_speedup", rate[1][l] / rate[0][l], "x");
+    // What the speed-up would be if the commit cost nothing. Where the stored rows do not
+    // depend on the hops (summary, cycles: both modes commit the same rows), no store can give
+    // more: (S_hop + W) / (S_ff + W) <= S_hop / S_ff for any commit time W >= 0.
+    report.add(fmt::format("paper/{}", levels[l]), "ff_speedup_free_commit", sim[0][l] / sim[1][l],
+               "x");
   }
   for (int f = 0; f < 2; ++f) {
     report.add(fmt::format("full_vs_cycles/{}", modes[f]), "slowdown", rate[f][1] / rate[f][2],
