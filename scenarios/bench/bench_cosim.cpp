@@ -57,6 +57,7 @@ Measured run_level(const std::string& dir, const char* level, bool fast_forward,
 int bench_cosim(const BenchOptions& options) {
   BenchReport report("cosim", options.json);
   const int episodes = options.quick ? 3 : 40;
+  const int reps = options.quick ? 1 : 7;
   const std::string dir =
       (std::filesystem::temp_directory_path() / fmt::format("cosearch-bench-{}", ::getpid()))
           .string();
@@ -65,9 +66,20 @@ int bench_cosim(const BenchOptions& options) {
   double sim[2][3] = {{0, 0, 0}, {0, 0, 0}};
   const char* levels[3] = {"summary", "cycles", "full"};
   const char* modes[2] = {"hop", "ff"};
+  // Each level and mode runs `reps` times, the modes interleaved, and the fastest repetition
+  // counts: on a loaded machine the best of several is the closest to the code's own cost.
+  Measured best[2][3];
+  for (int r = 0; r < reps; ++r) {
+    for (int l = 0; l < 3; ++l) {
+      for (int f = 0; f < 2; ++f) {
+        const Measured m = run_level(dir, levels[l], f == 1, episodes);
+        if (m.episodes_per_s > best[f][l].episodes_per_s) best[f][l] = m;
+      }
+    }
+  }
   for (int l = 0; l < 3; ++l) {
     for (int f = 0; f < 2; ++f) {
-      const Measured m = run_level(dir, levels[l], f == 1, episodes);
+      const Measured& m = best[f][l];
       rate[f][l] = m.episodes_per_s;
       sim[f][l] = m.sim_s_per_episode;
       const std::string name = fmt::format("paper/{}/{}", levels[l], modes[f]);
@@ -88,10 +100,11 @@ int bench_cosim(const BenchOptions& options) {
                "x");
   }
   report.note(
-      fmt::format("1 thread; {} episodes per level and mode (sweep-predict + greedy, "
-                  "~50 cycles, 10 slots each), commit into a fresh SQLite file included; "
-                  "hop = jammer.fast_forward = false (every hop an event), ff = true",
-                  episodes));
+      fmt::format("1 thread; {} episodes per level and mode, the fastest of {} interleaved "
+                  "repetitions (sweep-predict + greedy, ~50 cycles, 10 slots each), commit into "
+                  "a fresh SQLite file included; hop = jammer.fast_forward = false (every hop "
+                  "an event), ff = true",
+                  episodes, reps));
   std::filesystem::remove_all(dir);
   return 0;
 }
