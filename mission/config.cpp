@@ -176,6 +176,10 @@ ConfigProblems validate(const MissionConfig& cfg, double upload_window_s) {
   validate_tpm(cfg.tpm, grid, p);
   validate_timing(cfg.timing, upload_window_s, p);
   if (cfg.max_cycles < 1) p.add("run.max_cycles", cfg.max_cycles, "must be >= 1");
+  if (cfg.rollout.samples < 1 || cfg.rollout.samples > 100000) {
+    p.add("run.rollout_samples", cfg.rollout.samples, "must be in [1, 100000]");
+  }
+  if (!(cfg.rollout.margin >= 0.0)) p.add("run.rollout_margin", cfg.rollout.margin, "must be >= 0");
   return p.list;
 }
 

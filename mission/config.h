@@ -74,6 +74,13 @@ struct TimingConfig {
 };
 
 /// Everything the mission layer needs. `max_cycles` is the assembly's [run] cycle limit.
+/// The `rollout` search policy's parameters (MODEL §5.5; keys run.rollout_*).
+struct RolloutSettings {
+  int samples = 64;     ///< simulations of the readings per candidate action
+  int horizon = 200;    ///< cycles simulated at most; cells left then count a cycle each
+  double margin = 0.5;  ///< cycles another action must save on average to replace greedy's
+};
+
 struct MissionConfig {
   AreaConfig area;
   UavConfig uav;
@@ -81,6 +88,7 @@ struct MissionConfig {
   TpmConfig tpm;
   TimingConfig timing;
   int max_cycles = 500;
+  RolloutSettings rollout;
 };
 
 /// Every problem of `cfg`, each naming its scenario key ("sensor.p_d"), value and the allowed

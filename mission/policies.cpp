@@ -615,12 +615,13 @@ void ExternalSearchPolicy::choose(const SearchView& view, std::span<Action> out)
   fresh_ = false;
 }
 
-std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name) {
+std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name,
+                                                 const RolloutSettings& rollout) {
   if (name == "greedy") return std::make_unique<GreedyPolicy>();
   if (name == "lawnmower") return std::make_unique<LawnmowerPolicy>();
   if (name == "spiral") return std::make_unique<SpiralPolicy>();
   if (name == "tour") return std::make_unique<TourPolicy>();
-  if (name == "rollout") return make_rollout_policy(RolloutSettings{});
+  if (name == "rollout") return make_rollout_policy(rollout);
   throw InputError("", "search.policy", std::string(name),
                    "unknown search policy: expected lawnmower, spiral, greedy, tour or rollout");
 }

@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mission/config.h"
 #include "mission/grid.h"
 #include "mission/sensor.h"
 #include "mission/tpm.h"
@@ -54,17 +55,13 @@ class ExternalSearchPolicy final : public SearchPolicy {
 };
 
 /// The classical policies by name: "lawnmower", "spiral", "greedy", "tour" or "rollout" (MODEL
-/// §5.5 references; "rollout" with the default RolloutSettings). Throws InputError (key
+/// §5.5 references; "rollout" with `rollout`'s settings). Throws InputError (key
 /// "search.policy") for any other name.
-std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name);
+std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name,
+                                                 const RolloutSettings& rollout = {});
 
 /// The multiagent rollout of greedy (MODEL §5.5): each UAV in turn takes the action whose
 /// simulated continuation under greedy ends the search soonest on average.
-struct RolloutSettings {
-  int samples = 64;     ///< simulations of the readings per candidate action
-  int horizon = 200;    ///< cycles simulated at most; cells left then count a cycle each
-  double margin = 0.5;  ///< cycles another action must save on average to replace greedy's
-};
 /// Throws std::invalid_argument unless samples, horizon >= 1 and margin >= 0.
 std::unique_ptr<SearchPolicy> make_rollout_policy(const RolloutSettings& settings);
 

@@ -482,6 +482,11 @@ void add_run_keys(std::vector<KeyDef>& t) {
   t.push_back(KeyDef{"run.search", "text", "search policy name or checkpoint file",
                      [](Scenario& s, std::string_view v) { s.run.search = std::string(trim(v)); },
                      [](const Scenario& s) { return s.run.search; }});
+  t.push_back(COSEARCH_INT("run.rollout_samples", mission.rollout.samples,
+                           "rollout search policy: simulations per candidate action"));
+  t.push_back(COSEARCH_REAL("run.rollout_margin", mission.rollout.margin, "cycles",
+                            "rollout search policy: cycles an action must save on average to "
+                            "replace greedy's"));
 }
 
 // One table per section ([area], [uav], ...); `cosearch keys` and the resolved scenario text

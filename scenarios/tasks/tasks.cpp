@@ -166,7 +166,8 @@ SearchTask::SearchTask(const Scenario& scenario)
       shaping_{scenario.learning.search_shaping},
       reward_scale_{1.0},
       kernel_{1024},
-      teacher_{mission::make_search_policy(scenario.learning.imitation_teacher)} {
+      teacher_{mission::make_search_policy(scenario.learning.imitation_teacher,
+                                           scenario.mission.rollout)} {
   mission_ = std::make_unique<mission::SearchMission>(kernel_, scenario_.mission, link_, policy_);
   // A UAV's footprint holds |footprint| cells, each worth at most 1 of uncertainty: scale the
   // team's drop so one full footprint of fresh information is worth about 1.

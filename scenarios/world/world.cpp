@@ -242,7 +242,7 @@ World::World(const Scenario& scenario, std::string spectrum, std::string search)
         std::make_unique<LearnedSearchPolicy>(search, mc.uav.count, mission::make_grid(mc.area));
   } else {
     try {
-      search_policy_ = mission::make_search_policy(search);
+      search_policy_ = mission::make_search_policy(search, mc.rollout);
     } catch (const InputError&) {
       std::string names;
       for (auto nm : mission::search_policy_names()) {

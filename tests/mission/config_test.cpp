@@ -74,3 +74,19 @@ TEST(MissionConfig, GridAndThresholdChecks) {
 
 }  // namespace
 }  // namespace cosearch::mission
+
+namespace cosearch::mission {
+namespace {
+
+TEST(MissionConfig, RolloutSettingsNameTheirKeys) {
+  MissionConfig cfg;
+  cfg.rollout.samples = 0;
+  cfg.rollout.margin = -0.5;
+  const auto ps = validate(cfg);
+  EXPECT_TRUE(has(ps, "run.rollout_samples", "[1, 100000]"));
+  EXPECT_TRUE(has(ps, "run.rollout_margin", ">= 0"));
+  EXPECT_EQ(ps.size(), 2u);
+}
+
+}  // namespace
+}  // namespace cosearch::mission
