@@ -445,7 +445,8 @@ class RolloutPolicy final : public SearchPolicy {
       seed = mix(seed, std::bit_cast<std::uint64_t>(v.gtpm.q[static_cast<std::size_t>(idx)]));
     }
     for (const UavState& u : v.uavs) {
-      seed = mix(seed, static_cast<std::uint64_t>(v.grid.index(u.cell) * 8 + u.last_heading));
+      seed = mix(seed, static_cast<std::uint64_t>(v.grid.index(u.cell)) * 8 +
+                           static_cast<std::uint64_t>(u.last_heading));
     }
     fixed_.clear();
     base_.clear();

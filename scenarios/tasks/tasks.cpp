@@ -42,7 +42,7 @@ SpectrumTask::SpectrumTask(const Scenario& scenario, int slots)
       n_{scenario.mission.uav.count},
       m_{scenario.radio.channels},
       slots_{slots} {
-  rssi_.assign(static_cast<std::size_t>(n_ * m_), 0.0f);
+  rssi_.assign(static_cast<std::size_t>(n_) * static_cast<std::size_t>(m_), 0.0f);
   reset(scenario_.run.seed);
 }
 
@@ -137,7 +137,7 @@ learning::StepOutcome SpectrumTask::step(std::span<const int> actions, std::span
 }
 
 void SpectrumTask::observation(int agent, std::span<float> out) const {
-  const auto row = rssi_.begin() + static_cast<std::ptrdiff_t>(agent * m_);
+  const auto row = rssi_.begin() + static_cast<std::ptrdiff_t>(agent) * m_;
   std::copy(row, row + m_, out.begin());
 }
 
@@ -318,7 +318,7 @@ std::size_t write_pose(const mission::Grid& grid, const mission::UavState& uav, 
 // window cell (cx + floor(dx / 2), cy + floor(dy / 2)), the block that holds the teammate.
 void write_teammates(const mission::Grid& grid, std::span<const mission::UavState> uavs, int agent,
                      int channels, int c0, std::span<float> out) {
-  const auto n = static_cast<std::size_t>(grid.nx * grid.ny);
+  const auto n = static_cast<std::size_t>(grid.nx) * static_cast<std::size_t>(grid.ny);
   const auto ch = static_cast<std::size_t>(channels);
   for (std::size_t k = 0; k < n; ++k) out[k * ch + static_cast<std::size_t>(c0)] = out[k * ch + static_cast<std::size_t>(c0) + 1] = 0.0f;
   const mission::Cell me = uavs[static_cast<std::size_t>(agent)].cell;

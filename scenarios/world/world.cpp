@@ -1,13 +1,14 @@
 #include "scenarios/world/world.h"
 
+#include <cmath>
+#include <filesystem>
+
 #include <fmt/format.h>
 
 #include "analysis/event_recorder.h"
 #include "des/error.h"
-#include "scenarios/world/learned_policies.h"
 #include "scenarios/tasks/tasks.h"
-
-#include <filesystem>
+#include "scenarios/world/learned_policies.h"
 
 namespace cosearch::scenarios {
 
@@ -207,7 +208,7 @@ void require_checkpoint(const char* key, const std::string& path) {
 
 }  // namespace
 
-World::World(const Scenario& scenario, std::string spectrum, std::string search)
+World::World(const Scenario& scenario, const std::string& spectrum, const std::string& search)
     : scenario_{scenario}, perfect_{spectrum == "perfect"}, kernel_{4096} {
   const des::SeedTree seeds(scenario_.run.seed);
   const mission::MissionConfig& mc = scenario_.mission;
@@ -337,8 +338,8 @@ analysis::RunInfo make_run_info(const Scenario& s, const std::string& kind,
   info.uavs = s.mission.uav.count;
   info.channels = s.radio.channels;
   info.jammers = s.radio.jammer.count;
-  info.grid_x = static_cast<std::int64_t>(s.mission.area.width_m / s.mission.area.cell_m + 0.5);
-  info.grid_y = static_cast<std::int64_t>(s.mission.area.height_m / s.mission.area.cell_m + 0.5);
+  info.grid_x = std::llround(s.mission.area.width_m / s.mission.area.cell_m);
+  info.grid_y = std::llround(s.mission.area.height_m / s.mission.area.cell_m);
   info.slots_per_cycle = s.radio.upload_slots;
   info.cycle_limit = s.mission.max_cycles;
   return info;

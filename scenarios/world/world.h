@@ -73,7 +73,7 @@ class World {
  public:
   /// `spectrum` and `search` name the policies ("perfect" for spectrum: every upload succeeds
   /// and no radio slot runs). Throws InputError for unknown names.
-  World(const Scenario& scenario, std::string spectrum, std::string search);
+  World(const Scenario& scenario, const std::string& spectrum, const std::string& search);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
