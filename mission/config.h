@@ -73,7 +73,6 @@ struct TimingConfig {
   double decide_offset_s = 3.0;     ///< heading decision and the move of one cell
 };
 
-/// Everything the mission layer needs. `max_cycles` is the assembly's [run] cycle limit.
 /// The `rollout` search policy's parameters (MODEL §5.5; keys run.rollout_*).
 struct RolloutSettings {
   int samples = 64;     ///< simulations of the readings per candidate action
@@ -81,6 +80,7 @@ struct RolloutSettings {
   double margin = 0.5;  ///< cycles another action must save on average to replace greedy's
 };
 
+/// Everything the mission layer needs. `max_cycles` is the assembly's [run] cycle limit.
 struct MissionConfig {
   AreaConfig area;
   UavConfig uav;

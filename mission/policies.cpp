@@ -489,8 +489,7 @@ class RolloutPolicy final : public SearchPolicy {
     }
   }
 
-  // Sizes the scratch maps once per grid and recovers P_d, P_f from the log-odds steps:
-  // e^hit = P_f / P_d and e^miss = (1 - P_f) / (1 - P_d).
+  // Sizes the scratch maps once per grid.
   void prepare(const SearchView& v) {
     const auto cells = static_cast<std::size_t>(v.grid.cells());
     if (sim_.q.size() != cells) {
@@ -502,9 +501,6 @@ class RolloutPolicy final : public SearchPolicy {
       touched_.reserve(cells);
       unresolved_.reserve(cells);
     }
-    const double r1 = std::exp(v.model.hit_step), r0 = std::exp(v.model.miss_step);
-    p_d_ = (r0 - 1.0) / (r0 - r1);
-    p_f_ = r1 * p_d_;
     uavs_.assign(v.uavs.begin(), v.uavs.end());
     masks_.assign(v.masks.begin(), v.masks.end());
     acts_.assign(v.uavs.size(), kHover);
@@ -558,9 +554,9 @@ class RolloutPolicy final : public SearchPolicy {
           const auto idx = static_cast<std::size_t>(v.grid.index(c));
           if (is_resolved(sim_.q[idx], v.model)) continue;
           const double draw = unit(mix(cycle_seed, idx * 16 + j));
-          const bool hit = draw < (target_[idx] != 0 ? p_d_ : p_f_);
+          const std::uint8_t reading = draw < (target_[idx] != 0 ? v.model.p_d : v.model.p_f);
           if (inc_[idx] == 0.0) touched_.push_back(static_cast<int>(idx));
-          inc_[idx] += hit ? v.model.hit_step : v.model.miss_step;
+          inc_[idx] += log_odds_increment(reading, v.model);
         }
       }
       bool resolved_any = false;
@@ -586,7 +582,6 @@ class RolloutPolicy final : public SearchPolicy {
   int samples_;
   int horizon_;
   double margin_;
-  double p_d_ = 0.9, p_f_ = 0.1;
   Tpm sim_;
   std::vector<double> u_, inc_;
   std::vector<std::uint8_t> target_, peak_;
