@@ -175,6 +175,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   const int steps = cfg.rollout_steps > 0 ? cfg.rollout_steps : spec.max_steps;
   if (steps <= 0) throw Error("trainer: rollout_steps is 0 and the task has no max_steps");
   Ppo ppo(spec, ppo_config(cfg), cfg.seed);
+  ppo.set_imitation_memory(cfg.imitation_memory);
   Rollout r, back;
   r.resize(steps, envs.count(), spec);
   const auto ei = static_cast<std::size_t>(envs.count()) * n;
@@ -374,6 +375,7 @@ TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
   if (config.num_envs < 1) throw Error("trainer: num_envs must be >= 1");
   if (config.episodes < 1) throw Error("trainer: episodes must be >= 1");
   if (config.imitation_episodes < 0) throw Error("trainer: imitation_episodes must be >= 0");
+  if (config.imitation_memory < 0) throw Error("trainer: imitation_memory must be >= 0");
   if (config.imitation_episodes > 0 && !is_ppo(config.algorithm)) {
     throw Error("trainer: imitation_episodes needs MAPPO or IPPO");
   }
@@ -387,6 +389,7 @@ void replay_updates(const TaskSpec& task, const TrainerConfig& config, const Tra
   if (!is_ppo(config.algorithm)) throw Error("replay: only MAPPO and IPPO updates replay");
   set_num_threads(config.threads);
   Ppo ppo(task, ppo_config(config), config.seed);
+  ppo.set_imitation_memory(config.imitation_memory);
   Rollout r;
   std::int64_t ended = 0;
   for (std::int64_t id = 0; id < store.rollout_count(); ++id) {

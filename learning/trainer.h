@@ -35,6 +35,10 @@ struct TrainerConfig {
   /// then goes on from the imitating networks. 0: pure PPO. An imitation rollout's `action`
   /// (and so its trace) holds the teacher's labels, not the mixed actions executed.
   int imitation_episodes = 0;
+  /// Imitation only: DAgger's aggregate dataset, the last this many labelled samples per
+  /// network, which every imitation update draws its minibatches from (Ppo::set_imitation_memory).
+  /// 0: each imitation update learns from its own rollout.
+  int imitation_memory = 0;
   PpoConfig ppo{};
   QmixConfig qmix{};
   /// Asked after every update (PPO) or episode (QMIX/IQL): true ends training early, with

@@ -259,7 +259,7 @@ void Ppo::update_actor(int k, const Batch& b, ActorWork& w, PpoStats& st) {
   MatrixF& dlogits = w.dlogits;
   MaskMatrix& mb = w.mb;
   Net<float>::Cache& ac = w.cache;
-  const bool whole = cfg_.minibatches == 1;
+  const bool whole = b.whole;
   for (int epoch = 0; epoch < cfg_.epochs; ++epoch) {
     for (int mbi = 0; mbi < cfg_.minibatches; ++mbi) {
       const std::vector<Eigen::Index> idx =
@@ -322,7 +322,7 @@ void Ppo::update_critic(int k, const Batch& b, CriticWork& w, PpoStats& st) {
   MatrixF& cxb = w.cxb;
   MatrixF& dv = w.dv;
   Net<float>::Cache& cc = w.cache;
-  const bool whole = cfg_.minibatches == 1;
+  const bool whole = b.whole;
   std::vector<float>& gb = w.returns;
   for (int epoch = 0; epoch < cfg_.epochs; ++epoch) {
     for (int mbi = 0; mbi < cfg_.minibatches; ++mbi) {
@@ -373,10 +373,55 @@ PpoStats Ppo::update(const Rollout& r) {
   // 500-step rollout take hundreds of MB, and a thread updates its networks one at a time.
   actor_work_.resize(static_cast<std::size_t>(num_threads()));
   critic_work_.resize(static_cast<std::size_t>(num_threads()));
-  for (int k = 0; k < nets; ++k) fill_batch(k, r, adv, ret);
+  const bool aggregate = imitating_ && memory_capacity_ > 0;
+  if (!imitating_ && !memory_.empty()) {
+    memory_.clear();  // imitation is over: PPO learns from its own rollouts
+    memory_.shrink_to_fit();
+  }
+  if (aggregate) memory_.resize(static_cast<std::size_t>(nets));
+  for (int k = 0; k < nets; ++k) {
+    fill_batch(k, r, adv, ret);
+    if (aggregate) remember(k);
+  }
   const PpoStats stats = update_networks();
   ++updates_;
   return stats;
+}
+
+void Ppo::set_imitation_memory(int samples) {
+  if (samples < 0) throw Error("ppo: imitation memory must be >= 0 samples");
+  memory_capacity_ = samples;
+  memory_.clear();
+}
+
+void Ppo::remember(int k) {
+  const Batch& b = batches_[static_cast<std::size_t>(k)];
+  Memory& mem = memory_[static_cast<std::size_t>(k)];
+  Batch& d = mem.data;
+  const Eigen::Index cap = memory_capacity_;
+  if (d.x.rows() != cap || d.x.cols() != b.x.cols()) {  // first use: allocate it all once
+    d.x.resize(cap, b.x.cols());
+    d.m.resize(cap, b.m.cols());
+    d.act.resize(cap);
+    d.old_logp.resize(cap);
+    d.whole = false;
+    mem.size = mem.next = 0;
+  }
+  const Eigen::Index rows = b.x.rows();
+  for (Eigen::Index j = 0; j < rows; ++j) {
+    d.x.row(mem.next) = b.x.row(j);
+    d.m.row(mem.next) = b.m.row(j);
+    d.act(mem.next) = b.act(j);
+    d.old_logp(mem.next) = b.old_logp(j);
+    mem.next = (mem.next + 1) % cap;
+    mem.size = std::min(mem.size + 1, cap);
+  }
+  d.perm.resize(static_cast<std::size_t>(cfg_.epochs));
+  const auto size = static_cast<std::size_t>(mem.size);
+  for (auto& p : d.perm) {
+    p.resize(static_cast<std::size_t>(rows));
+    for (Eigen::Index& i : p) i = static_cast<Eigen::Index>(update_rng_.uniform_int(size));
+  }
 }
 
 PpoStats Ppo::imitate(const Rollout& r) {
@@ -448,6 +493,7 @@ void Ppo::fill_batch(int k, const Rollout& r, const std::vector<float>& adv,
     const double var = (ad.array() - mean).square().mean();
     b.adv = ((ad.array() - mean) / (std::sqrt(var) + 1e-5)).cast<float>();
   }
+  b.whole = cfg_.minibatches == 1;
   b.perm.resize(static_cast<std::size_t>(cfg_.epochs));
   std::vector<Eigen::Index> perm(static_cast<std::size_t>(samples));
   std::iota(perm.begin(), perm.end(), Eigen::Index{0});
@@ -470,7 +516,8 @@ PpoStats Ppo::update_networks() {
     const auto k = static_cast<std::size_t>(task / 2);
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
     if (task % 2 == 0) {
-      update_actor(task / 2, batches_[k], actor_work_[me], part[static_cast<std::size_t>(task)]);
+      const Batch& b = memory_.empty() ? batches_[k] : memory_[k].data;
+      update_actor(task / 2, b, actor_work_[me], part[static_cast<std::size_t>(task)]);
     } else {
       update_critic(task / 2, batches_[k], critic_work_[me], part[static_cast<std::size_t>(task)]);
     }

@@ -99,6 +99,15 @@ class Ppo {
   /// of the labels (the entropy bonus kept), and the critics trained as in update() on the
   /// returns of the actions that were executed. PpoStats::policy_loss is the cross-entropy.
   PpoStats imitate(const Rollout& rollout);
+  /// DAgger's aggregate dataset for imitate() (Ross, Gordon and Bagnell 2011): each network
+  /// keeps its last `samples` labelled samples (the oldest overwritten), and each of
+  /// imitate()'s epochs draws as many samples as the rollout holds from them, uniformly with
+  /// replacement, for its minibatches; so the actors learn from every state visited so far,
+  /// not from the latest rollout alone (the critics still learn from the rollout). 0, the
+  /// default: each imitate() learns from its own rollout. A training setting, like
+  /// TrainerConfig::imitation_episodes, not part of the checkpoint; update() releases it.
+  /// Memory: samples x (actor input + actions) x 4 bytes per network.
+  void set_imitation_memory(int samples);
 
   /// Writes everything (spec, config, weights, Adam moments, value normalisers, counters,
   /// random streams).
@@ -150,6 +159,7 @@ class Ppo {
   // One network's update data, and the workspaces of its actor and critic sides (kept
   // between updates, so that an update allocates nothing once the sizes are known).
   struct Batch {
+    bool whole = true;  // one minibatch of every sample in order (no index copy)
     MatrixF x, cx;
     MaskMatrix m;
     Eigen::VectorXi act;
@@ -178,6 +188,15 @@ class Ppo {
                   const std::vector<float>& ret);
   PpoStats update_networks();
   std::vector<Batch> batches_;
+  // set_imitation_memory(): per network, the actor's side of a Batch with capacity rows, of
+  // which `size` are filled and `next` is overwritten next; its perm holds the epochs' draws.
+  struct Memory {
+    Batch data;
+    Eigen::Index size = 0, next = 0;
+  };
+  void remember(int k);  // batches_[k] into memory_[k], and the epochs' draws from it
+  std::vector<Memory> memory_;
+  int memory_capacity_ = 0;
   std::vector<ActorWork> actor_work_;
   std::vector<CriticWork> critic_work_;
 

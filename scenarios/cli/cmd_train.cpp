@@ -140,6 +140,7 @@ learning::TrainerConfig trainer_config(const TrainOptions& o, const LearningConf
   }
   cfg.ppo.share_parameters = lc.share_parameters;
   cfg.imitation_episodes = lc.imitation_episodes;
+  cfg.imitation_memory = lc.imitation_memory;
   cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
   cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
   cfg.qmix.agent = cfg.ppo.actor;

@@ -55,6 +55,10 @@ struct LearningConfig {
   /// heuristic (DAgger with a linear mix, learning::TrainerConfig::imitation_episodes), then
   /// PPO. 0: pure PPO (the paper's MAPPO).
   int imitation_episodes = 0;
+  /// Imitation: DAgger's aggregate dataset, the last this many labelled samples per network,
+  /// which every imitation update draws from (learning::TrainerConfig::imitation_memory). 0:
+  /// each update learns from its own rollout.
+  int imitation_memory = 0;
   /// The search policy imitated: "greedy", "tour" or "rollout" (mission::make_search_policy names).
   std::string imitation_teacher = "greedy";
   /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots

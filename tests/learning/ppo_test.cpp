@@ -1,8 +1,11 @@
 #include "learning/algo/ppo.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "learning/error.h"
+#include "learning/nn/categorical.h"
 #include "tests/learning/test_tasks.h"
 
 namespace cosearch::learning {
@@ -63,6 +66,54 @@ TEST(Ppo, NeverActsOnAMaskedAction) {
   Ppo ppo(BanditTask().spec(), PpoConfig{}, 3);
   const Rollout r = collect(ppo, 2000, 1);
   for (std::int32_t a : r.action) EXPECT_NE(a, 3);
+}
+
+// The actor's probability of each allowed action in context c (BanditTask: actions 0-2).
+std::vector<double> action_probs(Ppo& ppo, int c) {
+  MatrixF x = MatrixF::Zero(1, 3);
+  x(0, c) = 1;
+  Net<float>::Cache cache;
+  ppo.actor(0).forward(x, cache);
+  MaskMatrix m(1, 4);
+  m << 1, 1, 1, 0;
+  MatrixF logp;
+  masked_log_softmax<float>(cache.out, m, logp);
+  return {std::exp(logp(0, 0)), std::exp(logp(0, 1)), std::exp(logp(0, 2))};
+}
+
+TEST(Ppo, ImitationMemoryLearnsFromEveryRolloutItHolds) {
+  // Two rollouts of the same 64 contexts, labelled 0 and then 1. Imitating the second alone
+  // learns "1" everywhere; with a memory of both (128 samples) the last update's draws hold
+  // each context once under each label, so the cross-entropy's minimiser is p = 1/2 for both;
+  // a memory of 64 has overwritten the first rollout, and learns "1" again.
+  PpoConfig cfg;
+  cfg.epochs = 400;
+  cfg.actor_lr = 1e-2;
+  cfg.entropy_coef = 0;
+  Ppo probe(BanditTask().spec(), cfg, 5);
+  Rollout a = collect(probe, 64, 1);
+  Rollout b = a;
+  std::fill(a.action.begin(), a.action.end(), 0);
+  std::fill(b.action.begin(), b.action.end(), 1);
+  for (int memory : {0, 64, 128}) {
+    SCOPED_TRACE(memory);
+    Ppo ppo(BanditTask().spec(), cfg, 5);
+    ppo.set_imitation_memory(memory);
+    ppo.imitate(a);
+    ppo.imitate(b);
+    for (int c = 0; c < 3; ++c) {
+      const std::vector<double> p = action_probs(ppo, c);
+      if (memory == 128) {
+        EXPECT_NEAR(p[0], 0.5, 0.1);
+        EXPECT_NEAR(p[1], 0.5, 0.1);
+      } else {
+        EXPECT_GT(p[1], 0.95);
+      }
+      EXPECT_LT(p[2], 0.02);
+    }
+  }
+  Ppo ppo(BanditTask().spec(), cfg, 5);
+  EXPECT_THROW(ppo.set_imitation_memory(-1), Error);
 }
 
 TEST(Ppo, SaveLoadRoundTripResumesWithIdenticalResults) {
