@@ -180,7 +180,17 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   r.resize(steps, envs.count(), spec);
   const auto ei = static_cast<std::size_t>(envs.count()) * n;
   std::vector<float> cur_values(ei), rewards(static_cast<std::size_t>(n));
-  ppo.values(envs.batch(), cur_values);
+  // Pure imitation (every episode imitates, TrainerConfig::imitation_episodes): nothing reads
+  // the critics, so they are neither evaluated nor trained; the actors come out the same.
+  const bool critics = cfg.imitation_episodes < cfg.episodes;
+  auto evaluate = [&](std::span<float> out) {
+    if (critics) {
+      ppo.values(envs.batch(), out);
+    } else {
+      std::fill(out.begin(), out.end(), 0.0f);
+    }
+  };
+  evaluate(cur_values);
   TrainResult res;
   std::int64_t next_save = cfg.save_every;
   std::vector<int> ended;
@@ -226,7 +236,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
         ++res.env_steps;
       }
       // The critic on the inputs after the step (final ones for ended episodes).
-      ppo.values(envs.batch(), std::span<float>(r.next_value.data() + base, ei));
+      evaluate(std::span<float>(r.next_value.data() + base, ei));
       std::copy_n(r.next_value.begin() + static_cast<std::ptrdiff_t>(base), ei, cur_values.begin());
       if (t + 1 == steps) {
         for (int e = 0; e < envs.count(); ++e) record_inputs(r, envs, -1, e);
@@ -239,14 +249,14 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
         if (res.episodes < cfg.episodes && on_episode) on_episode(rep);
         ++res.episodes;
       }
-      if (!ended.empty()) ppo.values(envs.batch(), cur_values);
+      if (!ended.empty()) evaluate(cur_values);
     }
     if (store != nullptr) {
       const std::int64_t id = store->write_rollout(r);
       store->read_rollout(id, back);
-      last = imitating ? ppo.imitate(back) : ppo.update(back);
+      last = imitating ? ppo.imitate(back, critics) : ppo.update(back);
     } else {
-      last = imitating ? ppo.imitate(r) : ppo.update(r);
+      last = imitating ? ppo.imitate(r, critics) : ppo.update(r);
     }
     ++res.updates;
     if (cfg.save_every > 0 && !cfg.checkpoint_path.empty() && res.episodes >= next_save) {
@@ -395,7 +405,7 @@ void replay_updates(const TaskSpec& task, const TrainerConfig& config, const Tra
   for (std::int64_t id = 0; id < store.rollout_count(); ++id) {
     store.read_rollout(id, r);
     if (ended < config.imitation_episodes) {
-      ppo.imitate(r);
+      ppo.imitate(r, config.imitation_episodes < config.episodes);
     } else {
       ppo.update(r);
     }

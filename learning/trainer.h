@@ -34,6 +34,8 @@ struct TrainerConfig {
   /// otherwise, every step labelled with the teacher's, and Ppo::imitate as the update. PPO
   /// then goes on from the imitating networks. 0: pure PPO. An imitation rollout's `action`
   /// (and so its trace) holds the teacher's labels, not the mixed actions executed.
+  /// imitation_episodes >= episodes is pure imitation: nothing reads the critics, so they are
+  /// neither evaluated nor trained (the checkpoint's critics are as initialised).
   int imitation_episodes = 0;
   /// Imitation only: DAgger's aggregate dataset, the last this many labelled samples per
   /// network, which every imitation update draws its minibatches from (Ppo::set_imitation_memory).

@@ -424,14 +424,15 @@ void Ppo::remember(int k) {
   }
 }
 
-PpoStats Ppo::imitate(const Rollout& r) {
+PpoStats Ppo::imitate(const Rollout& r, bool train_critics) {
   imitating_ = true;
+  critics_frozen_ = !train_critics;
   try {
     const PpoStats stats = update(r);
-    imitating_ = false;
+    imitating_ = critics_frozen_ = false;
     return stats;
   } catch (...) {
-    imitating_ = false;
+    imitating_ = critics_frozen_ = false;
     throw;
   }
 }
@@ -518,7 +519,7 @@ PpoStats Ppo::update_networks() {
     if (task % 2 == 0) {
       const Batch& b = memory_.empty() ? batches_[k] : memory_[k].data;
       update_actor(task / 2, b, actor_work_[me], part[static_cast<std::size_t>(task)]);
-    } else {
+    } else if (!critics_frozen_) {
       update_critic(task / 2, batches_[k], critic_work_[me], part[static_cast<std::size_t>(task)]);
     }
   }

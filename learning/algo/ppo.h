@@ -98,7 +98,9 @@ class Ppo {
   /// update() with the actors' clipped surrogate replaced by the cross-entropy -log pi(a|o)
   /// of the labels (the entropy bonus kept), and the critics trained as in update() on the
   /// returns of the actions that were executed. PpoStats::policy_loss is the cross-entropy.
-  PpoStats imitate(const Rollout& rollout);
+  /// `train_critics` false leaves the critics as they are (pure imitation, where nothing reads
+  /// them); the actors' update is the same either way.
+  PpoStats imitate(const Rollout& rollout, bool train_critics = true);
   /// DAgger's aggregate dataset for imitate() (Ross, Gordon and Bagnell 2011): each network
   /// keeps its last `samples` labelled samples (the oldest overwritten), and each of
   /// imitate()'s epochs draws as many samples as the rollout holds from them, uniformly with
@@ -153,6 +155,7 @@ class Ppo {
   Rng update_rng_;
   std::int64_t updates_ = 0;
   bool imitating_ = false;  // the actors' loss of the update in progress (imitate())
+  bool critics_frozen_ = false;  // the update in progress leaves the critics (imitate())
 
   // Forward passes of all actors and critics (side by side on several threads).
   void forward_all(const StepBatch& in, bool with_actors, bool with_critics);

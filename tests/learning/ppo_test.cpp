@@ -116,6 +116,29 @@ TEST(Ppo, ImitationMemoryLearnsFromEveryRolloutItHolds) {
   EXPECT_THROW(ppo.set_imitation_memory(-1), Error);
 }
 
+TEST(Ppo, ImitationWithoutCriticsLearnsTheSameActors) {
+  // The actors' cross-entropy reads nothing of the critics: imitate(r, false) gives the same
+  // actor weights as imitate(r, true), bit for bit, and leaves the critic as constructed.
+  Ppo probe(BanditTask().spec(), PpoConfig{}, 5);
+  const Rollout r = collect(probe, 64, 1);
+  Ppo with(BanditTask().spec(), PpoConfig{}, 5), without(BanditTask().spec(), PpoConfig{}, 5);
+  auto weights = [](Net<float>& net) {
+    std::vector<float> w;
+    for (const Param<float>* q : net.params()) {
+      w.insert(w.end(), q->value.data(), q->value.data() + q->value.size());
+    }
+    return w;
+  };
+  const std::vector<float> critic0 = weights(without.critic(0));
+  for (int u = 0; u < 3; ++u) {
+    with.imitate(r, true);
+    without.imitate(r, false);
+  }
+  EXPECT_EQ(weights(with.actor(0)), weights(without.actor(0)));
+  EXPECT_EQ(weights(without.critic(0)), critic0);
+  EXPECT_NE(weights(with.critic(0)), critic0);
+}
+
 TEST(Ppo, SaveLoadRoundTripResumesWithIdenticalResults) {
   const TaskSpec spec = BanditTask().spec();
   const PpoConfig cfg{.epochs = 4, .minibatches = 2};  // minibatches: the update rng matters
