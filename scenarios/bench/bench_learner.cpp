@@ -7,6 +7,9 @@
 // memory-bound (every step streams the first-layer weights of six networks), so its floor is
 // the bytes of all weights over that bandwidth. Products: the search networks' widest layer
 // in our kernels (learning/nn/gemm.h) against Eigen's products, in the same run.
+// Train: `cosearch train search` end to end on the paper scenario (the real task, teacher and
+// update), env steps per second for the paper's MAPPO and for the imitation recipe of
+// docs/STUDIES.md, in the same run.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,7 +25,10 @@
 #include "learning/algo/ppo.h"
 #include "learning/nn/gemm.h"
 #include "learning/parallel.h"
+#include "learning/trainer.h"
 #include "scenarios/bench/bench.h"
+#include "scenarios/config/scenario.h"
+#include "scenarios/tasks/tasks.h"
 
 namespace cosearch::scenarios {
 namespace {
@@ -159,6 +165,41 @@ void bench_products(BenchReport& report, int trials, bool quick) {
   }
 }
 
+// Env steps per second of `rollouts` whole rollouts (500 steps: the cycle limit) of
+// `cosearch train search` on the paper scenario with `overrides`, on `threads` threads.
+double train_steps_per_s(const std::vector<Override>& overrides, int rollouts, int threads) {
+  const Scenario sc = Scenario::defaults(overrides);
+  // Long enough that the run ends by stop_requested, after `rollouts` updates.
+  const int episodes = 1'000'000;
+  learning::TrainerConfig cfg =
+      trainer_config(sc.learning, "search", learning::Algorithm::kMappo, episodes);
+  cfg.threads = threads;
+  cfg.seed = 11;
+  int updates = 0;
+  cfg.stop_requested = [&] { return ++updates >= rollouts; };
+  const learning::TrainResult res = learning::train(
+      [&](int) -> std::unique_ptr<learning::Task> { return std::make_unique<SearchTask>(sc); },
+      cfg);
+  return static_cast<double>(res.env_steps) / res.wall_s;
+}
+
+// The paper's MAPPO (every key at its default: conv 8, 8, 15 epochs, critics on the global
+// state) against the recipe of docs/STUDIES.md ("Learned search"): every episode imitates
+// tour, with the teammates' channels and 5 epochs, so no critic is evaluated or trained.
+void bench_train(BenchReport& report, bool quick, int threads) {
+  const int rollouts = quick ? 1 : 2;
+  const std::string suffix = fmt::format("/{}t", threads);
+  const double paper = train_steps_per_s({}, rollouts, threads);
+  const double recipe = train_steps_per_s({{"learning.imitation_episodes", "1000000"},
+                                           {"learning.imitation_teacher", "tour"},
+                                           {"learning.search_teammates", "true"},
+                                           {"learning.ppo_epochs", "5"}},
+                                          rollouts, threads);
+  report.add("search/train/paper_mappo" + suffix, "env_steps_per_s", paper, "steps/s");
+  report.add("search/train/recipe" + suffix, "env_steps_per_s", recipe, "steps/s");
+  report.add("search/train/recipe" + suffix, "speedup", recipe / paper, "x");
+}
+
 }  // namespace
 
 int bench_learner(const BenchOptions& options) {
@@ -274,6 +315,12 @@ int bench_learner(const BenchOptions& options) {
       }
     }
   }
+  for (int t : {1, 2}) {
+    if (wanted(fmt::format("search/train/paper_mappo/{}t", t)) ||
+        wanted(fmt::format("search/train/recipe/{}t", t))) {
+      bench_train(report, options.quick, t);
+    }
+  }
   learning::set_num_threads(1);
   if (wanted("products")) bench_products(report, trials, options.quick);
   report.add("machine/load", "load1_end", load1(), "runnable");
@@ -282,7 +329,9 @@ int bench_learner(const BenchOptions& options) {
       "search update batch = " +
       std::to_string(shapes(options.quick)[1].update_steps) +
       " steps x 3 agents; best of several trials, wall clock (cpu_*: per CPU second, "
-      "1 thread)");
+      "1 thread); search/train = learning::train on the paper scenario for " +
+      std::to_string(options.quick ? 1 : 2) +
+      " rollouts of 500 steps (seed 11), one pass, wall clock");
   return 0;
 }
 

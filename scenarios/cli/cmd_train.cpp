@@ -104,9 +104,9 @@ void check_train_options(const TrainOptions& o) {
 }
 
 learning::TrainerConfig trainer_config(const TrainOptions& o, const LearningConfig& lc) {
-  learning::TrainerConfig cfg;
+  learning::Algorithm algorithm{};
   try {
-    cfg.algorithm = learning::parse_algorithm(o.algo);
+    algorithm = learning::parse_algorithm(o.algo);
   } catch (const learning::Error&) {
     throw InputError("", "--algo", o.algo, "expected mappo, ippo, qmix or iql");
   }
@@ -116,59 +116,17 @@ learning::TrainerConfig trainer_config(const TrainOptions& o, const LearningConf
       throw InputError("", "learning.imitation_episodes", v,
                        "only the search task has a reference policy (greedy) to imitate");
     }
-    if (!learning::is_ppo(cfg.algorithm)) {
+    if (!learning::is_ppo(algorithm)) {
       throw InputError("", "learning.imitation_episodes", v, "needs --algo mappo or ippo");
     }
   }
-  cfg.episodes = o.episodes;
+  learning::TrainerConfig cfg = scenarios::trainer_config(lc, o.task, algorithm, o.episodes);
   cfg.num_envs = o.envs;
   cfg.rollout_steps = o.rollout_steps;
   cfg.seed = o.seed;
   cfg.threads = o.threads;
   cfg.checkpoint_path = o.out;
   cfg.save_every = o.save_every;
-  // MODEL §1/§5 learning rates and the paper's network shapes, from [learning].
-  if (o.task == "spectrum") {
-    cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = lc.spectrum_hidden;
-    cfg.ppo.actor_lr = lc.spectrum_actor_lr;
-    cfg.ppo.critic_lr = lc.spectrum_critic_lr;
-  } else {
-    cfg.ppo.actor.conv_channels = cfg.ppo.critic.conv_channels = lc.search_conv;
-    cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = lc.search_hidden;
-    cfg.ppo.actor_lr = lc.search_actor_lr;
-    cfg.ppo.critic_lr = lc.search_critic_lr;
-  }
-  cfg.ppo.share_parameters = lc.share_parameters;
-  cfg.imitation_episodes = lc.imitation_episodes;
-  cfg.imitation_memory = lc.imitation_memory;
-  cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
-  cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
-  cfg.qmix.agent = cfg.ppo.actor;
-  // The learners' hyperparameters, from [learning] (validated with the scenario).
-  cfg.ppo.gamma = cfg.qmix.gamma = lc.gamma;
-  cfg.ppo.adam_eps = cfg.qmix.adam_eps = lc.adam_eps;
-  cfg.ppo.gae_lambda = lc.ppo_gae_lambda;
-  cfg.ppo.clip = lc.ppo_clip;
-  cfg.ppo.epochs = lc.ppo_epochs;
-  cfg.ppo.minibatches = lc.ppo_minibatches;
-  cfg.ppo.entropy_coef = lc.ppo_entropy_coef;
-  cfg.ppo.value_loss_coef = lc.ppo_value_loss_coef;
-  cfg.ppo.max_grad_norm = lc.ppo_max_grad_norm;
-  cfg.qmix.lr = lc.q_lr;
-  cfg.qmix.buffer_steps = lc.q_buffer_steps;
-  cfg.qmix.batch_size = lc.q_batch_size;
-  cfg.qmix.update_every = lc.q_update_every;
-  cfg.qmix.minibatches = lc.q_minibatches;
-  cfg.qmix.learning_starts = lc.q_learning_starts;
-  cfg.qmix.target_update_steps = lc.q_target_update_steps;
-  cfg.qmix.epsilon_start = lc.q_epsilon_start;
-  cfg.qmix.epsilon_finish = lc.q_epsilon_finish;
-  cfg.qmix.epsilon_anneal_episodes =
-      static_cast<int>(std::lround(lc.q_epsilon_anneal * static_cast<double>(o.episodes)));
-  cfg.qmix.double_q = lc.q_double;
-  cfg.qmix.max_grad_norm = lc.q_max_grad_norm;
-  cfg.qmix.mixer_embed = lc.q_mixer_embed;
-  cfg.qmix.hypernet_embed = lc.q_hypernet_embed;
   return cfg;
 }
 

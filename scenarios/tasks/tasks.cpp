@@ -398,4 +398,54 @@ void SearchTask::episode_metrics(std::vector<learning::Metric>& out) const {
          {"wrongly_cleared", double(s.targets_wrongly_cleared)}});
 }
 
+learning::TrainerConfig trainer_config(const LearningConfig& lc, std::string_view task,
+                                       learning::Algorithm algorithm, int episodes) {
+  learning::TrainerConfig cfg;
+  cfg.algorithm = algorithm;
+  cfg.episodes = episodes;
+  // MODEL §1/§5 learning rates and the paper's network shapes, from [learning].
+  if (task == "spectrum") {
+    cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = lc.spectrum_hidden;
+    cfg.ppo.actor_lr = lc.spectrum_actor_lr;
+    cfg.ppo.critic_lr = lc.spectrum_critic_lr;
+  } else {
+    cfg.ppo.actor.conv_channels = cfg.ppo.critic.conv_channels = lc.search_conv;
+    cfg.ppo.actor.hidden = cfg.ppo.critic.hidden = lc.search_hidden;
+    cfg.ppo.actor_lr = lc.search_actor_lr;
+    cfg.ppo.critic_lr = lc.search_critic_lr;
+  }
+  cfg.ppo.share_parameters = lc.share_parameters;
+  cfg.imitation_episodes = lc.imitation_episodes;
+  cfg.imitation_memory = lc.imitation_memory;
+  cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
+  cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
+  cfg.qmix.agent = cfg.ppo.actor;
+  // The learners' hyperparameters, from [learning] (validated with the scenario).
+  cfg.ppo.gamma = cfg.qmix.gamma = lc.gamma;
+  cfg.ppo.adam_eps = cfg.qmix.adam_eps = lc.adam_eps;
+  cfg.ppo.gae_lambda = lc.ppo_gae_lambda;
+  cfg.ppo.clip = lc.ppo_clip;
+  cfg.ppo.epochs = lc.ppo_epochs;
+  cfg.ppo.minibatches = lc.ppo_minibatches;
+  cfg.ppo.entropy_coef = lc.ppo_entropy_coef;
+  cfg.ppo.value_loss_coef = lc.ppo_value_loss_coef;
+  cfg.ppo.max_grad_norm = lc.ppo_max_grad_norm;
+  cfg.qmix.lr = lc.q_lr;
+  cfg.qmix.buffer_steps = lc.q_buffer_steps;
+  cfg.qmix.batch_size = lc.q_batch_size;
+  cfg.qmix.update_every = lc.q_update_every;
+  cfg.qmix.minibatches = lc.q_minibatches;
+  cfg.qmix.learning_starts = lc.q_learning_starts;
+  cfg.qmix.target_update_steps = lc.q_target_update_steps;
+  cfg.qmix.epsilon_start = lc.q_epsilon_start;
+  cfg.qmix.epsilon_finish = lc.q_epsilon_finish;
+  cfg.qmix.epsilon_anneal_episodes =
+      static_cast<int>(std::lround(lc.q_epsilon_anneal * static_cast<double>(episodes)));
+  cfg.qmix.double_q = lc.q_double;
+  cfg.qmix.max_grad_norm = lc.q_max_grad_norm;
+  cfg.qmix.mixer_embed = lc.q_mixer_embed;
+  cfg.qmix.hypernet_embed = lc.q_hypernet_embed;
+  return cfg;
+}
+
 }  // namespace cosearch::scenarios

@@ -4,10 +4,12 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "des/kernel.h"
 #include "learning/task.h"
+#include "learning/trainer.h"
 #include "mission/policy.h"
 #include "mission/search_mission.h"
 #include "mission/upload_link.h"
@@ -149,5 +151,14 @@ class SearchTask final : public learning::Task {
   std::unique_ptr<mission::SearchPolicy> teacher_;  // learning.imitation_teacher
   std::vector<mission::Action> teacher_actions_;
 };
+
+/// The learner's configuration for `task` ("spectrum" or "search") under `algorithm`, from a
+/// scenario's [learning] keys: the network shapes and learning rates of MODEL §1 and §5 and
+/// every hyperparameter key (docs/QMIX.md); `episodes` is the run's length, which also sets
+/// the epsilon anneal. The caller sets what the command line owns (environments, rollout
+/// length, seed, threads, checkpoint). What `cosearch train` trains and `cosearch bench
+/// learner` times.
+learning::TrainerConfig trainer_config(const LearningConfig& lc, std::string_view task,
+                                       learning::Algorithm algorithm, int episodes);
 
 }  // namespace cosearch::scenarios
