@@ -270,10 +270,10 @@ void Ppo::update_actor(int k, const Batch& b, ActorWork& w, PpoStats& st) {
         xb = b.x(idx, Eigen::all);
         mb = b.m(idx, Eigen::all);
       }
-      const MatrixF& X = whole ? b.x : xb;
-      const MaskMatrix& M = whole ? b.m : mb;
-      actor.forward(X, ac);
-      masked_log_softmax<float>(ac.out, M, logp);
+      const MatrixF& xin = whole ? b.x : xb;
+      const MaskMatrix& mask_in = whole ? b.m : mb;
+      actor.forward(xin, ac);
+      masked_log_softmax<float>(ac.out, mask_in, logp);
       const double inv = 1.0 / static_cast<double>(bsz);
       Eigen::VectorXf& c_logp = w.c_logp;
       c_logp.resize(bsz);
@@ -298,10 +298,10 @@ void Ppo::update_actor(int k, const Batch& b, ActorWork& w, PpoStats& st) {
         kl += static_cast<double>(b.old_logp(s)) - lp;
         clipped += std::abs(std::exp(lp - static_cast<double>(b.old_logp(s))) - 1) > cfg_.clip ? 1 : 0;
       }
-      masked_entropy<float>(logp, M, h);
+      masked_entropy<float>(logp, mask_in, h);
       ent = static_cast<double>(h.sum());
-      masked_categorical_backward<float>(logp, M, ab, c_logp, c_ent, dlogits);
-      actor.backward(X, ac, dlogits);
+      masked_categorical_backward<float>(logp, mask_in, ab, c_logp, c_ent, dlogits);
+      actor.backward(xin, ac, dlogits);
       const double anorm = grad_norm(ap);
       st.actor_grad_norm += anorm;
       actor_opt_[static_cast<std::size_t>(k)].step(ap, clip_scale<float>(anorm, cfg_.max_grad_norm));
@@ -331,8 +331,8 @@ void Ppo::update_critic(int k, const Batch& b, CriticWork& w, PpoStats& st) {
       const auto bsz = static_cast<Eigen::Index>(idx.size());
       if (bsz == 0) continue;
       if (!whole) cxb = b.cx(idx, Eigen::all);
-      const MatrixF& CX = whole ? b.cx : cxb;
-      critic.forward(CX, cc);
+      const MatrixF& cxin = whole ? b.cx : cxb;
+      critic.forward(cxin, cc);
       if (cfg_.value_norm) {
         gb.resize(static_cast<std::size_t>(bsz));
         for (Eigen::Index j = 0; j < bsz; ++j) {
@@ -351,7 +351,7 @@ void Ppo::update_critic(int k, const Batch& b, CriticWork& w, PpoStats& st) {
                                  cfg_.clip_value_loss, &grad);
         dv(j, 0) = static_cast<float>(cfg_.value_loss_coef * grad * inv);
       }
-      critic.backward(CX, cc, dv);
+      critic.backward(cxin, cc, dv);
       const double cnorm = grad_norm(cp);
       st.critic_grad_norm += cnorm;
       critic_opt_[static_cast<std::size_t>(k)].step(cp, clip_scale<float>(cnorm, cfg_.max_grad_norm));
