@@ -165,6 +165,10 @@ void record_inputs(Rollout& r, const Envs& envs, int t, int e) {
   }
 }
 
+// Pure imitation (every episode imitates, TrainerConfig::imitation_episodes): nothing reads the
+// critics, so they are neither evaluated nor trained; the actors come out the same.
+bool trains_critics(const TrainerConfig& cfg) { return cfg.imitation_episodes < cfg.episodes; }
+
 TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
                       const EpisodeCallback& on_episode, TraceStore* store) {
   const auto start = Clock::now();
@@ -180,9 +184,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   r.resize(steps, envs.count(), spec);
   const auto ei = static_cast<std::size_t>(envs.count()) * n;
   std::vector<float> cur_values(ei), rewards(static_cast<std::size_t>(n));
-  // Pure imitation (every episode imitates, TrainerConfig::imitation_episodes): nothing reads
-  // the critics, so they are neither evaluated nor trained; the actors come out the same.
-  const bool critics = cfg.imitation_episodes < cfg.episodes;
+  const bool critics = trains_critics(cfg);
   auto evaluate = [&](std::span<float> out) {
     if (critics) {
       ppo.values(envs.batch(), out);
@@ -405,7 +407,7 @@ void replay_updates(const TaskSpec& task, const TrainerConfig& config, const Tra
   for (std::int64_t id = 0; id < store.rollout_count(); ++id) {
     store.read_rollout(id, r);
     if (ended < config.imitation_episodes) {
-      ppo.imitate(r, config.imitation_episodes < config.episodes);
+      ppo.imitate(r, trains_critics(config));
     } else {
       ppo.update(r);
     }
