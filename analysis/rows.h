@@ -78,6 +78,17 @@ struct EpisodeRow {
   double wall_s = -1;                   ///< optional wall time of the episode, s (< 0: NULL)
 };
 
+/// Lower bounds on an episode's cycles to completion (`episode_bounds`, any trace level; runs
+/// that ask for them: `cosearch run --bounds`). MODEL §6; mission::CompletionBounds.
+struct EpisodeBoundRow {
+  std::int64_t episode = 0;
+  std::int64_t look_count = 0;       ///< readings needed / readings per cycle
+  std::int64_t confirmation = 0;     ///< target looks / (UAVs x targets per footprint)
+  std::int64_t reach = 0;            ///< the latest cell's earliest sighting + its looks
+  std::optional<std::int64_t> tour;  ///< exact minimum-makespan team tour (unset: > 16 targets)
+  std::int64_t best = 0;             ///< the largest of them
+};
+
 /// One search cycle's team state (trace level cycles and up).
 struct CycleRow {
   std::int64_t episode = 0;

@@ -97,6 +97,7 @@ void RunWriter::add_episode(const EpisodeRow& row) {
   episodes_.push_back(row);
   if (observer_ != nullptr) observer_->on_episode(row);
 }
+void RunWriter::add_episode_bounds(const EpisodeBoundRow& row) { bounds_.push_back(row); }
 void RunWriter::add_train_episode(TrainEpisodeRow row) { train_.push_back(std::move(row)); }
 
 void RunWriter::add_cycle(const CycleRow& row) {
@@ -169,8 +170,9 @@ void RunWriter::reserve(std::size_t slots, std::size_t events) {
 }
 
 std::size_t RunWriter::row_count() const {
-  return params_.size() + episodes_.size() + train_.size() + cycles_.size() + uav_cycles_.size() +
-         targets_.size() + tpm_.size() + tpm_changes_.size() + slots_.size() + jammer_slots_.size() + events_.size() +
+  return params_.size() + episodes_.size() + bounds_.size() + train_.size() + cycles_.size() +
+         uav_cycles_.size() + targets_.size() + tpm_.size() + tpm_changes_.size() + slots_.size() +
+         jammer_slots_.size() + events_.size() +
          static_cast<std::size_t>(std::count_if(event_type_names_.begin(), event_type_names_.end(),
                                                 [](const std::string& s) { return !s.empty(); }));
 }
@@ -185,6 +187,7 @@ void RunWriter::finish_times() {
 void RunWriter::clear() {
   params_ = {};
   episodes_ = {};
+  bounds_ = {};
   train_ = {};
   cycles_ = {};
   uav_cycles_ = {};
@@ -252,6 +255,7 @@ std::int64_t RunWriter::commit(Store& store, RunStatus status, std::string_view 
     for (const auto& [k, v] : params_) params.push_back({k, v});
     insert_table(c, tables::kRunParams, id, params, pc);
     insert_table(c, tables::kEpisodes, id, episodes_, pc);
+    insert_table(c, tables::kEpisodeBounds, id, bounds_, pc);
     insert_table(c, tables::kTrainEpisodes, id, train_, pc);
     insert_table(c, tables::kCycles, id, cycles_, pc);
     insert_table(c, tables::kUavCycles, id, uav_cycles_, pc);

@@ -34,6 +34,8 @@ class RunWriter {
   /// A sweep-grid assignment or any other key = value worth querying ("jammer.count", "3").
   void add_param(std::string key, std::string value);
   void add_episode(const EpisodeRow& row);
+  /// An episode's lower bounds (kept at every trace level).
+  void add_episode_bounds(const EpisodeBoundRow& row);
   void add_train_episode(TrainEpisodeRow row);
   // trace level cycles and up
   void add_cycle(const CycleRow& row);
@@ -87,6 +89,7 @@ class RunWriter {
   std::chrono::steady_clock::time_point t0_;
   std::vector<std::pair<std::string, std::string>> params_;
   std::vector<EpisodeRow> episodes_;
+  std::vector<EpisodeBoundRow> bounds_;
   std::vector<TrainEpisodeRow> train_;
   std::vector<CycleRow> cycles_;
   std::vector<UavCycleRow> uav_cycles_;

@@ -249,6 +249,7 @@ const std::string& tables_sql() {
     add(tables::kEvents);
     add(tables::kEventTypes);
     add(tables::kTrainEpisodes);
+    add(tables::kEpisodeBounds);
     t += kTablesTail.substr(1);  // the raw literal's leading newline
     return t;
   }();

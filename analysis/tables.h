@@ -169,6 +169,17 @@ inline constexpr Column<EpisodeRow> kEpisodesColumns[] = {
 inline constexpr Table<EpisodeRow> kEpisodes{"episodes", kEpisodesColumns,
                                              "PRIMARY KEY (run_id, episode)"};
 
+inline constexpr Column<EpisodeBoundRow> kEpisodeBoundsColumns[] = {
+    {"episode", "INTEGER NOT NULL", field<&EpisodeBoundRow::episode>},
+    {"look_count", "INTEGER NOT NULL", field<&EpisodeBoundRow::look_count>},
+    {"confirmation", "INTEGER NOT NULL", field<&EpisodeBoundRow::confirmation>},
+    {"reach", "INTEGER NOT NULL", field<&EpisodeBoundRow::reach>},
+    {"tour", "INTEGER", field<&EpisodeBoundRow::tour>},
+    {"best", "INTEGER NOT NULL", field<&EpisodeBoundRow::best>},
+};
+inline constexpr Table<EpisodeBoundRow> kEpisodeBounds{"episode_bounds", kEpisodeBoundsColumns,
+                                                       "PRIMARY KEY (run_id, episode)"};
+
 inline constexpr Column<CycleRow> kCyclesColumns[] = {
     {"episode", "INTEGER NOT NULL", field<&CycleRow::episode>},
     {"cycle", "INTEGER NOT NULL", field<&CycleRow::cycle>},

@@ -28,10 +28,17 @@ namespace po = boost::program_options;
 namespace cosearch::scenarios {
 namespace {
 
-analysis::ResultTable summary_table(const std::vector<EpisodeStats>& eps, bool perfect) {
+// The per-episode rows and their mean; with `bounds`, each episode's exact team-tour bound and
+// its cycles over that bound (MODEL §6) as two more columns.
+analysis::ResultTable summary_table(const std::vector<EpisodeStats>& eps, bool perfect,
+                                    bool bounds) {
   analysis::ResultTable t;
   t.columns = {"episode", "cycles", "completed", "coverage", "found", "wrongly_cleared",
                "throughput_mbps", "genie_fraction", "upload_success"};
+  if (bounds) {
+    t.columns.emplace_back("tour_bound");
+    t.columns.emplace_back("cycles_over_tour");
+  }
   auto add = [&](analysis::Value label, const EpisodeStats& e, double cycles, double completed) {
     std::vector<analysis::Value> row;
     row.push_back(std::move(label));
@@ -50,12 +57,29 @@ analysis::ResultTable summary_table(const std::vector<EpisodeStats>& eps, bool p
     row.push_back(e.upload_success());
     t.rows.push_back(std::move(row));
   };
+  auto ratio_or_null = [](double num, double den) -> analysis::Value {
+    if (den > 0) return num / den;
+    return std::monostate{};
+  };
   EpisodeStats mean;
   double cycles = 0, completed = 0, found = 0, wrong = 0, cov = 0;
+  double tours = 0, tour_cycles = 0;  // over the episodes with a tour bound
+  int toured = 0;
   for (std::size_t k = 0; k < eps.size(); ++k) {
     const EpisodeStats& e = eps[k];
     add(static_cast<std::int64_t>(k), e, double(e.search.cycles),
         e.search.cycles_to_completion ? 1.0 : 0.0);
+    if (bounds) {
+      const bool has = e.bounds && e.bounds->tour;
+      const double tour = has ? double(*e.bounds->tour) : 0.0;
+      t.rows.back().push_back(has ? analysis::Value(tour) : analysis::Value(std::monostate{}));
+      t.rows.back().push_back(ratio_or_null(double(e.search.cycles), tour));
+      if (has) {
+        tours += tour;
+        tour_cycles += double(e.search.cycles);
+        ++toured;
+      }
+    }
     cycles += double(e.search.cycles);
     completed += e.search.cycles_to_completion ? 1.0 : 0.0;
     found += e.search.targets_found;
@@ -74,6 +98,13 @@ analysis::ResultTable summary_table(const std::vector<EpisodeStats>& eps, bool p
     add(std::string("mean"), mean, cycles / n, completed / n);
     t.rows.back()[4] = found / n;
     t.rows.back()[5] = wrong / n;
+    if (bounds) {
+      // The mean bound, and the ratio of the means (total cycles / total bound) over the
+      // episodes that have one.
+      t.rows.back().push_back(toured > 0 ? analysis::Value(tours / toured)
+                                         : analysis::Value(std::monostate{}));
+      t.rows.back().push_back(ratio_or_null(tour_cycles, tours));
+    }
   }
   return t;
 }
@@ -84,7 +115,7 @@ int cmd_run(const std::vector<std::string>& args) {
   std::string scenario_path, spectrum, search, db = "results.db", trace;
   int episodes = 0;
   std::uint64_t seed = 0;
-  bool json = false, quiet = false, view_wait = false;
+  bool json = false, quiet = false, view_wait = false, bounds = false;
   int view_port = -1, view_pace_ms = 0;
   view::ViewOptions view_opt;
   po::options_description desc(
@@ -95,14 +126,18 @@ int cmd_run(const std::vector<std::string>& args) {
       "options");
   desc.add_options()("help,h", "show this help")(
       "spectrum", po::value(&spectrum),
-      "channel policy: perfect|genie|random|fixed|round-robin|sense-avoid|sense-avoid-sticky|sweep-predict "
-      "(default: run.spectrum)")(
-      "search", po::value(&search), "search policy: lawnmower|spiral|greedy (default: run.search)")(
+      "channel policy: "
+      "perfect|genie|random|fixed|round-robin|sense-avoid|sense-avoid-sticky|sweep-predict "
+      "(default: run.spectrum)")("search", po::value(&search),
+                                 "search policy: lawnmower|spiral|greedy (default: run.search)")(
       "episodes", po::value(&episodes), "episodes (default: run.episodes)")(
       "seed", po::value(&seed), "scenario seed (default: run.seed)")(
       "trace", po::value(&trace), "summary|cycles|full (default: run.trace)")(
       "db", po::value(&db)->default_value(db), "results database (SQLite)")(
       "json", po::bool_switch(&json), "one JSON object per summary row on stdout")(
+      "bounds", po::bool_switch(&bounds),
+      "also compute each episode's lower bounds on its cycles (docs/MODEL.md §6) into the "
+      "episode_bounds table, and print the exact team-tour bound beside the cycles")(
       "quiet,q", po::bool_switch(&quiet), "no progress on stderr")(
       "view", po::value(&view_port),
       "serve the run as it happens to a browser on this port (0: pick one; docs/VIEW.md); "
@@ -128,6 +163,7 @@ int cmd_run(const std::vector<std::string>& args) {
 
   // Everything that can fail on input fails before the database is touched.
   World world(sc, sc.run.spectrum, sc.run.search);
+  world.set_bounds(bounds);
   analysis::Store store(db);
   analysis::RunWriter writer(make_run_info(sc, "run", sc.run.spectrum, sc.run.search));
 
@@ -193,7 +229,7 @@ int cmd_run(const std::vector<std::string>& args) {
     }
   }
 
-  const analysis::ResultTable table = summary_table(eps, world.perfect_spectrum());
+  const analysis::ResultTable table = summary_table(eps, world.perfect_spectrum(), bounds);
   if (json) {
     std::fputs(analysis::format_result(table, analysis::OutputFormat::kJson).c_str(), stdout);
   } else {

@@ -292,6 +292,11 @@ bool World::run_episode(std::int64_t episode, analysis::RunWriter* writer, Episo
   }
   recorder_->begin(episode, writer, &out);
   mission_->start_episode(seeds);
+  if (bounds_) {
+    const mission::SearchMission& m = *mission_;
+    out.bounds = mission::completion_bounds(m.initial_map(), m.layout(), m.start_cells(),
+                                            m.footprint(), m.model());
+  }
   while (mission_->run_cycle()) {
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) return false;
   }
@@ -318,6 +323,17 @@ bool World::run_episode(std::int64_t episode, analysis::RunWriter* writer, Episo
     row.collided_uav_slots = static_cast<std::int64_t>(out.collided);
     row.total_reward = out.total_reward;
     writer->add_episode(row);
+    if (out.bounds) {
+      const mission::CompletionBounds& b = *out.bounds;
+      analysis::EpisodeBoundRow br;
+      br.episode = episode;
+      br.look_count = b.look_count;
+      br.confirmation = b.confirmation;
+      br.reach = b.reach;
+      if (b.tour) br.tour = *b.tour;
+      br.best = b.best();
+      writer->add_episode_bounds(br);
+    }
   }
   return true;
 }

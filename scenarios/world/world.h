@@ -12,6 +12,7 @@
 #include "analysis/run_writer.h"
 #include "des/kernel.h"
 #include "des/random.h"
+#include "mission/bounds.h"
 #include "mission/search_mission.h"
 #include "mission/upload_link.h"
 #include "radio/channel_policy.h"
@@ -58,6 +59,8 @@ struct EpisodeStats {
   std::uint64_t uav_cycles = 0, uploads_ok = 0;
   std::uint64_t switches = 0, jammed = 0, collided = 0;
   double total_reward = 0;
+  /// The episode's lower bounds on its cycles, when the world computes them (set_bounds).
+  std::optional<mission::CompletionBounds> bounds;
   double mean_sum_rate_bps() const { return slots ? sum_rate_bps_total / double(slots) : 0; }
   double genie_fraction() const {
     return genie_rate_bps_total > 0 ? sum_rate_bps_total / genie_rate_bps_total : 0;
@@ -83,6 +86,12 @@ class World {
   /// into `writer` when given. Returns false if `stop` was raised mid-way (nothing recorded).
   bool run_episode(std::int64_t episode, analysis::RunWriter* writer, EpisodeStats& out,
                    const std::atomic<bool>* stop = nullptr);
+
+  /// Also computes each episode's lower bounds (MODEL §6: look count, confirmation, reach and
+  /// the exact team tour) from its initial map, layout and start cells, into
+  /// EpisodeStats::bounds and the `episode_bounds` table. Off by default: the tour's dynamic
+  /// programme costs tens of ms for 15 targets, more than a greedy episode.
+  void set_bounds(bool on) { bounds_ = on; }
 
   des::Kernel& kernel() { return kernel_; }
   mission::SearchMission& mission() { return *mission_; }
@@ -110,6 +119,7 @@ class World {
   std::unique_ptr<mission::SearchMission> mission_;
   std::unique_ptr<Recorder> recorder_;
   std::uint64_t fingerprint_ = 0x6a09e667f3bcc908ULL;
+  bool bounds_ = false;
 };
 
 /// RunInfo for a run of `scenario` (policies, sizes, revision) before any episode.

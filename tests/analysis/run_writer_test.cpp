@@ -391,6 +391,32 @@ TEST(RunWriter, TrainingCurveKeepsNullableExtras) {
   EXPECT_TRUE(is_null(at(t, 0, "wall_s")));
 }
 
+TEST(RunWriter, EpisodeBoundsAreKeptAtEveryTraceLevelWithANullTour) {
+  // Bounds are per episode like the episodes rows, so even a summary run keeps them; a layout
+  // of more than 16 targets has no tour bound (NULL), and the ratio query of SCHEMA.md reads
+  // 20 + 30 cycles over tours of 16 and (none): 50 / 16 over the episodes that have one.
+  TempDir dir;
+  Store store(dir.file("a.db"));
+  RunWriter w(paper_info(TraceLevel::kSummary));
+  add_two_episodes(w);
+  w.add_episode_bounds(
+      {.episode = 0, .look_count = 7, .confirmation = 15, .reach = 12, .tour = 16, .best = 16});
+  w.add_episode_bounds(
+      {.episode = 1, .look_count = 9, .confirmation = 17, .reach = 14, .tour = {}, .best = 17});
+  const std::int64_t run = w.commit(store);
+  const ResultTable t = store.query(
+      fmt::format("SELECT * FROM episode_bounds WHERE run_id = {} ORDER BY episode", run));
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(integer(at(t, 0, "tour")), 16);
+  EXPECT_EQ(integer(at(t, 0, "confirmation")), 15);
+  EXPECT_TRUE(is_null(at(t, 1, "tour")));
+  EXPECT_EQ(integer(at(t, 1, "best")), 17);
+  const ResultTable r = store.query(
+      "SELECT sum(e.cycles) * 1.0 / sum(b.tour) AS ratio, sum(e.cycles) AS cycles FROM episodes e "
+      "JOIN episode_bounds b USING (run_id, episode) WHERE b.tour IS NOT NULL");
+  EXPECT_DOUBLE_EQ(real(at(r, 0, "ratio")), 20.0 / 16.0);
+}
+
 struct Ping {
   int left;
 };

@@ -36,3 +36,25 @@ PY
 # The same table, read back as a user without the sqlite3 shell would.
 "$bin" query a.db throughput > view.txt
 test "$(wc -l < view.txt)" -ge 7
+# --bounds: each episode's tour bound beside its cycles, the same numbers as episode_bounds,
+# and cycles_over_tour = cycles / tour (the mean row: total cycles over total bound).
+"$bin" run "$src/scenarios/paper.ini" --spectrum perfect --search greedy --episodes 3 \
+  --db c.db --quiet --json --bounds > bounds.json
+python3 - "$tmp" <<'PY'
+import json, sqlite3, sys
+tmp = sys.argv[1]
+rows = [json.loads(l) for l in open(f"{tmp}/bounds.json")]
+eps = [r for r in rows if r["episode"] != "mean"]
+mean = [r for r in rows if r["episode"] == "mean"][0]
+db = sqlite3.connect(f"{tmp}/c.db")
+b = db.execute("select episode, tour, best, confirmation from episode_bounds order by episode").fetchall()
+assert len(eps) == 3 and len(b) == 3, (eps, b)
+for r, (e, tour, best, confirmation) in zip(eps, b):
+    assert r["episode"] == e and r["tour_bound"] == tour, (r, tour)
+    assert abs(r["cycles_over_tour"] - r["cycles"] / tour) < 1e-12
+    assert confirmation == 15 and best >= tour >= 15, (tour, best)
+assert abs(mean["cycles_over_tour"] - sum(r["cycles"] for r in eps) / sum(x[1] for x in b)) < 1e-12
+print("bounds agree with episode_bounds:", [x[1] for x in b])
+PY
+# Without --bounds nothing is computed or stored.
+python3 -c "import sqlite3, sys; assert sqlite3.connect(sys.argv[1]).execute('select count(*) from episode_bounds').fetchone()[0] == 0" a.db

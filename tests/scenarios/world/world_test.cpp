@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "analysis/store.h"
+#include "mission/bounds.h"
+#include "mission/policy.h"
+#include "mission/upload_link.h"
 
 namespace cosearch::scenarios {
 namespace {
@@ -93,6 +96,50 @@ TEST(World, UploadWindowRunsNcSlotsPerCycle) {
   EXPECT_NEAR(st.genie_fraction(), 1.0, 1e-9);
   EXPECT_EQ(st.jammed, 0u);
   EXPECT_EQ(st.collided, 0u);
+}
+
+TEST(World, BoundsAreTheMissionsOwnAndLeaveTheEpisodeAlone) {
+  // set_bounds computes completion_bounds on the episode's initial map, layout and start
+  // cells (the same call on a mission started with the same seeds), and changes nothing the
+  // episode does: the same cycles and the same trace as without it.
+  const Scenario sc = small(4, "cycles");
+  World plain(sc, "perfect", "greedy"), bounded(sc, "perfect", "greedy");
+  bounded.set_bounds(true);
+  EpisodeStats a, b;
+  plain.run_episode(2, nullptr, a);
+  bounded.run_episode(2, nullptr, b);
+  EXPECT_FALSE(a.bounds.has_value());
+  ASSERT_TRUE(b.bounds.has_value());
+  EXPECT_EQ(a.search.cycles, b.search.cycles);
+  EXPECT_EQ(plain.fingerprint(), bounded.fingerprint());
+
+  des::Kernel kernel;
+  mission::PerfectUploadLink link;
+  auto policy = mission::make_search_policy("greedy");
+  mission::SearchMission m(kernel, mission::MissionConfig{}, link, *policy);
+  m.start_episode(plain.episode_seeds(2));
+  const mission::CompletionBounds ref = mission::completion_bounds(
+      m.initial_map(), m.layout(), m.start_cells(), m.footprint(), m.model());
+  ASSERT_TRUE(ref.tour.has_value());
+  EXPECT_EQ(b.bounds->tour, ref.tour);
+  EXPECT_EQ(b.bounds->confirmation, 15);  // 15 targets x 3 looks / (3 UAVs x 1 per footprint)
+  EXPECT_EQ(b.bounds->best(), ref.best());
+  // No episode without a wrong clearing finishes before the bound (ideal readings are the best
+  // case).
+  if (b.search.targets_wrongly_cleared == 0) {
+    EXPECT_GE(b.search.cycles, static_cast<std::uint64_t>(ref.best()));
+  }
+
+  analysis::Store store(::testing::TempDir() + "/world_bounds.db");
+  analysis::RunWriter writer(make_run_info(sc, "test", "perfect", "greedy"));
+  EpisodeStats c;
+  bounded.run_episode(2, &writer, c);
+  const std::int64_t run = writer.commit(store);
+  const auto t = store.query(
+      fmt::format("SELECT tour, best FROM episode_bounds WHERE run_id = {} AND episode = 2", run));
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(std::get<std::int64_t>(t.rows[0][0]), *ref.tour);
+  EXPECT_EQ(std::get<std::int64_t>(t.rows[0][1]), ref.best());
 }
 
 TEST(World, UnknownPolicyNamesAreInputErrors) {
