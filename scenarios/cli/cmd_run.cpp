@@ -41,20 +41,20 @@ analysis::ResultTable summary_table(const std::vector<EpisodeStats>& eps, bool p
   }
   auto add = [&](analysis::Value label, const EpisodeStats& e, double cycles, double completed) {
     std::vector<analysis::Value> row;
-    row.push_back(std::move(label));
-    row.push_back(cycles);
-    row.push_back(completed);
-    row.push_back(e.search.final_coverage);
-    row.push_back(double(e.search.targets_found));
-    row.push_back(double(e.search.targets_wrongly_cleared));
+    row.emplace_back(std::move(label));
+    row.emplace_back(cycles);
+    row.emplace_back(completed);
+    row.emplace_back(e.search.final_coverage);
+    row.emplace_back(double(e.search.targets_found));
+    row.emplace_back(double(e.search.targets_wrongly_cleared));
     if (perfect) {
-      row.push_back(std::monostate{});
-      row.push_back(std::monostate{});
+      row.emplace_back(std::monostate{});
+      row.emplace_back(std::monostate{});
     } else {
-      row.push_back(e.mean_sum_rate_bps() / 1e6);
-      row.push_back(e.genie_fraction());
+      row.emplace_back(e.mean_sum_rate_bps() / 1e6);
+      row.emplace_back(e.genie_fraction());
     }
-    row.push_back(e.upload_success());
+    row.emplace_back(e.upload_success());
     t.rows.push_back(std::move(row));
   };
   auto ratio_or_null = [](double num, double den) -> analysis::Value {
@@ -203,7 +203,7 @@ int cmd_run(const std::vector<std::string>& args) {
         if (!world.run_episode(e, &writer, st, &interrupt.flag())) break;
         eps.push_back(st);
         progress.update(
-            static_cast<std::uint64_t>(e + 1),
+            static_cast<std::uint64_t>(e) + 1,
             fmt::format("coverage {:.3f}, cycles {}", st.search.final_coverage, st.search.cycles));
         if (interrupt.requested()) break;
       }

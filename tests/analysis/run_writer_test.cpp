@@ -28,8 +28,8 @@ const Value& at(const ResultTable& t, std::size_t row, const std::string& name) 
     if (t.columns[c] == name) return t.rows.at(row).at(c);
   }
   ADD_FAILURE() << "no column " << name;
-  static const Value kNull;
-  return kNull;
+  static const Value null_value;
+  return null_value;
 }
 
 RunInfo paper_info(TraceLevel level = TraceLevel::kCycles) {
@@ -310,8 +310,11 @@ TEST(RunWriter, BatchedInsertsKeepEveryRowExactly) {
                 .channel = i % 16, .time_s = 0.1 * i, .sinr_db = -3.5 + i,
                 .rate_bps = 1000.0 * i + 0.25, .jammed = i % 2 == 0, .collided = i % 3 == 0,
                 .switched = i % 5 == 0});
-    w.add_event({.episode = 0, .seq = static_cast<std::uint64_t>(i), .time_ns = 7 * i,
-                 .type = i % 4, .priority = i % 16});
+    w.add_event({.episode = 0,
+                 .seq = static_cast<std::uint64_t>(i),
+                 .time_ns = std::int64_t{7} * i,
+                 .type = i % 4,
+                 .priority = i % 16});
   }
   w.commit(store);
   const ResultTable t = store.query(
@@ -349,7 +352,7 @@ TEST(RunWriter, SweepSummaryGroupsRunsOfOneCell) {
     RunWriter w(info);
     w.add_param("jammer.count", "3");
     w.add_episode({.episode = 0,
-                   .cycles = 10 * seed,
+                   .cycles = std::int64_t{10} * seed,
                    .completed = true,
                    .slots = 100,
                    .mean_sum_rate_bps = 2e6 * seed,

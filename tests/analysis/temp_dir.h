@@ -1,8 +1,8 @@
 #pragma once
 
 // A fresh directory under the system temp dir for one test, removed with everything in it.
+#include <cstdlib>  // mkdtemp (POSIX, declared by <stdlib.h>)
 #include <filesystem>
-#include <stdlib.h>
 #include <string>
 
 namespace cosearch::analysis::testing {
