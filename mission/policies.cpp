@@ -342,11 +342,17 @@ void blob_centres(const SearchView& v, std::vector<int>& out) {
 // need; the exact minimum-makespan tour (ties: the least total) assigns them to UAVs in order,
 // re-planned from where the UAVs are whenever the set of centres changes. A UAV decides as
 // greedy does on the cells within the footprint's reach of its next centre only (its blob),
-// steering for the centre when its next footprint would see none of them. A UAV with no centre left decides as greedy
-// does, away from every planned centre; so does every UAV while the map has more centres than
-// the planner takes.
+// steering for the centre when its next footprint would see none of them. A UAV with no centre left
+// decides as greedy does, away from every planned centre; so does every UAV while the map has more
+// centres than the planner takes.
+//
+// The oracle tour is the same policy with the true targets that are still unresolved as its
+// nodes instead of the blob centres: what the tour would do if it knew the layout (a reference
+// for how near the team-tour bound any policy can play with noisy readings, and a privileged
+// teacher for one fixed layout). Once every target is resolved it decides as greedy does.
 class TourPolicy final : public SearchPolicy {
  public:
+  explicit TourPolicy(bool oracle = false) : oracle_{oracle} {}
   void begin_episode(const SearchView& /*view*/) override { planned_.clear(); }
 
   void choose(const SearchView& v, std::span<Action> out) override {
@@ -374,7 +380,17 @@ class TourPolicy final : public SearchPolicy {
   }
 
  private:
-  void find_centres(const SearchView& v) { blob_centres(v, centres_); }
+  void find_centres(const SearchView& v) {
+    if (!oracle_) {
+      blob_centres(v, centres_);
+      return;
+    }
+    centres_.clear();
+    for (const Cell t : v.truth) {
+      const int idx = v.grid.index(t);
+      if (!is_resolved(v.gtpm.q[static_cast<std::size_t>(idx)], v.model)) centres_.push_back(idx);
+    }
+  }
 
   void replan(const SearchView& v) {
     nodes_.clear();
@@ -395,6 +411,7 @@ class TourPolicy final : public SearchPolicy {
     planned_ = centres_;
   }
 
+  bool oracle_;
   TeamTourPlanner planner_;
   std::vector<int> centres_, planned_;
   std::vector<Cell> nodes_, starts_;
@@ -528,7 +545,7 @@ class RolloutPolicy final : public SearchPolicy {
     for (int t = 0; t < horizon_; ++t) {
       const SearchView sv{v.grid, v.footprint, v.model, v.cycle + static_cast<std::uint64_t>(t),
                           uavs_,  masks_,      {},      sim_,
-                          u_,     unresolved_};
+                          u_,     unresolved_, v.truth};
       claims_.begin(v.grid);
       std::size_t j0 = 0;
       if (t == 0) {
@@ -593,8 +610,8 @@ class RolloutPolicy final : public SearchPolicy {
   Claims claims_;
 };
 
-constexpr std::array<std::string_view, 5> kNames = {"lawnmower", "spiral", "greedy", "tour",
-                                                    "rollout"};
+constexpr std::array<std::string_view, 6> kNames = {"lawnmower", "spiral",  "greedy",
+                                                    "tour",      "rollout", "oracle-tour"};
 
 }  // namespace
 
@@ -618,8 +635,10 @@ std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name,
   if (name == "spiral") return std::make_unique<SpiralPolicy>();
   if (name == "tour") return std::make_unique<TourPolicy>();
   if (name == "rollout") return make_rollout_policy(rollout);
-  throw InputError("", "search.policy", std::string(name),
-                   "unknown search policy: expected lawnmower, spiral, greedy, tour or rollout");
+  if (name == "oracle-tour") return std::make_unique<TourPolicy>(/*oracle=*/true);
+  throw InputError(
+      "", "search.policy", std::string(name),
+      "unknown search policy: expected lawnmower, spiral, greedy, tour, rollout or oracle-tour");
 }
 
 std::unique_ptr<SearchPolicy> make_rollout_policy(const RolloutSettings& settings) {

@@ -27,6 +27,9 @@ struct SearchView {
   const Tpm& gtpm;
   std::span<const double> uncertainty;  ///< u = exp(-k_q |Q|) of every GTPM cell, cached
   std::span<const int> unresolved;      ///< the GTPM's unresolved cells, ascending index
+  /// The true target cells. No UAV could know them: only the `oracle-tour` reference reads
+  /// them (MODEL §5.5), to measure how near the bound a policy that knew the layout would play.
+  std::span<const Cell> truth = {};
 };
 
 /// Chooses every UAV's next action once per search cycle, after the broadcast (MODEL §2, T4).
@@ -54,9 +57,9 @@ class ExternalSearchPolicy final : public SearchPolicy {
   bool fresh_ = false;
 };
 
-/// The classical policies by name: "lawnmower", "spiral", "greedy", "tour" or "rollout" (MODEL
-/// §5.5 references; "rollout" with `rollout`'s settings). Throws InputError (key
-/// "search.policy") for any other name.
+/// The classical policies by name: "lawnmower", "spiral", "greedy", "tour", "rollout" or
+/// "oracle-tour" (MODEL §5.5 references; "rollout" with `rollout`'s settings; "oracle-tour"
+/// reads SearchView::truth). Throws InputError (key "search.policy") for any other name.
 std::unique_ptr<SearchPolicy> make_search_policy(std::string_view name,
                                                  const RolloutSettings& rollout = {});
 

@@ -129,7 +129,8 @@ EpisodeSummary SearchMission::summary() const { return summary_; }
 
 SearchView SearchMission::view() const {
   const std::uint64_t cycle = next_cycle_ == 0 ? 0 : next_cycle_ - 1;
-  return SearchView{grid_, footprint_, model_, cycle, uavs_, masks_, ltpm_, gtpm_, u_, unresolved_};
+  return SearchView{grid_, footprint_, model_, cycle,       uavs_,          masks_,
+                    ltpm_, gtpm_,      u_,     unresolved_, layout_.targets};
 }
 
 void SearchMission::rebuild_unresolved() {

@@ -128,9 +128,11 @@ int cmd_run(const std::vector<std::string>& args) {
       "spectrum", po::value(&spectrum),
       "channel policy: "
       "perfect|genie|random|fixed|round-robin|sense-avoid|sense-avoid-sticky|sweep-predict "
-      "(default: run.spectrum)")("search", po::value(&search),
-                                 "search policy: lawnmower|spiral|greedy (default: run.search)")(
-      "episodes", po::value(&episodes), "episodes (default: run.episodes)")(
+      "(default: run.spectrum)")(
+      "search", po::value(&search),
+      "search policy: lawnmower|spiral|greedy|tour|rollout|oracle-tour or a checkpoint file "
+      "(default: run.search)")("episodes", po::value(&episodes),
+                               "episodes (default: run.episodes)")(
       "seed", po::value(&seed), "scenario seed (default: run.seed)")(
       "trace", po::value(&trace), "summary|cycles|full (default: run.trace)")(
       "db", po::value(&db)->default_value(db), "results database (SQLite)")(

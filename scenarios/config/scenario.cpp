@@ -419,17 +419,18 @@ void add_learning_keys(std::vector<KeyDef>& t) {
       "learning.imitation_memory", learning.imitation_memory,
       "imitation: DAgger's aggregate, the last N labelled samples per network that every "
       "imitation update draws from (0: its own rollout only)"));
-  t.push_back(
-      KeyDef{"learning.imitation_teacher", "text",
-             "search policy that learning.imitation_episodes imitates: greedy, tour or rollout",
-             [](Scenario& s, std::string_view v) {
-               const std::string name(trim(v));
-               if (name != "greedy" && name != "tour" && name != "rollout") {
-                 throw BadValue{"expected greedy, tour or rollout"};
-               }
-               s.learning.imitation_teacher = name;
-             },
-             [](const Scenario& s) { return s.learning.imitation_teacher; }});
+  t.push_back(KeyDef{
+      "learning.imitation_teacher", "text",
+      "search policy that learning.imitation_episodes imitates: greedy, tour, rollout or "
+      "oracle-tour (it knows the layout: a privileged teacher)",
+      [](Scenario& s, std::string_view v) {
+        const std::string name(trim(v));
+        if (name != "greedy" && name != "tour" && name != "rollout" && name != "oracle-tour") {
+          throw BadValue{"expected greedy, tour, rollout or oracle-tour"};
+        }
+        s.learning.imitation_teacher = name;
+      },
+      [](const Scenario& s) { return s.learning.imitation_teacher; }});
   t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "",
                             "Adam learning rate"));
   t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "",

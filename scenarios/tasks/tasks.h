@@ -112,8 +112,8 @@ class SearchTask final : public learning::Task {
   void action_mask(int agent, std::span<std::uint8_t> out) const override;
   void state(std::span<float> out) const override;
   void episode_metrics(std::vector<learning::Metric>& out) const override;
-  /// The headings of `learning.imitation_teacher` (greedy, tour or rollout) in the current decision
-  /// view: the imitation teacher of `learning.imitation_episodes` (MODEL §5.2).
+  /// The headings of `learning.imitation_teacher` (greedy, tour, rollout or oracle-tour) in the
+  /// current decision view: the imitation teacher of `learning.imitation_episodes` (MODEL §5.2).
   bool reference_actions(std::span<int> out) override;
 
   mission::SearchMission& mission() { return *mission_; }

@@ -1,11 +1,16 @@
 #include "mission/search_mission.h"
 
+#include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "mission/bounds.h"
+#include "mission/policy.h"
 
 namespace cosearch::mission {
 namespace {
@@ -238,11 +243,11 @@ TEST_P(PolicyCompletes, PaperScenarioReachesFullCoverageWithinTheLimit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Classical, PolicyCompletes,
-                         ::testing::Values("greedy", "lawnmower", "spiral", "tour"));
+                         ::testing::Values("greedy", "lawnmower", "spiral", "tour", "oracle-tour"));
 
 TEST(SearchPolicyFactory, UnknownNameIsAnInputError) {
   EXPECT_THROW(make_search_policy("random-walk"), InputError);
-  EXPECT_EQ(search_policy_names().size(), 5u);
+  EXPECT_EQ(search_policy_names().size(), 6u);
   EXPECT_THROW(make_rollout_policy(RolloutSettings{.samples = 0}), std::invalid_argument);
   EXPECT_THROW(make_rollout_policy(RolloutSettings{.margin = -1.0}), std::invalid_argument);
 }
@@ -407,6 +412,50 @@ TEST(SearchMission, FuseRunsAfterARadioSlotEndingAtTheSameInstant) {
   m.run_cycle();
   EXPECT_EQ(m.last_result().mu[0], 0);
   EXPECT_EQ(m.last_result().mu[1], 1);
+}
+
+// The oracle tour's first move: every UAV flies toward the first true target of its route in
+// the exact team tour over the true targets (TeamTourPlanner on the layout, each needing its
+// looks from the initial map), one Chebyshev cell closer, as all start beyond the footprint's
+// reach of every target. And the view carries the truth only for it: tour ignores it.
+TEST(OracleTour, FirstMoveHeadsForItsPlannedTrueTarget) {
+  des::Kernel kernel;
+  PerfectUploadLink link;
+  auto policy = make_search_policy("oracle-tour");
+  SearchMission m(kernel, MissionConfig{}, link, *policy);
+  m.start_episode(des::SeedTree{5}.child("episode", 5));
+  m.run_cycle();  // cycle 0 sensed and fused; the next decision is the one tested
+  const SearchView v = m.view();
+  ASSERT_EQ(v.truth.size(), 15u);
+  std::vector<Cell> nodes;
+  std::vector<int> need;
+  for (const Cell t : v.truth) {
+    const double q = v.gtpm.q[static_cast<std::size_t>(v.grid.index(t))];
+    ASSERT_FALSE(is_resolved(q, v.model));
+    nodes.push_back(t);
+    need.push_back(std::max(1, looks_needed(q, true, v.model)));
+  }
+  std::vector<Cell> starts;
+  for (const UavState& u : v.uavs) starts.push_back(u.cell);
+  TeamTourPlanner planner;
+  const TeamTour tour = planner.plan(nodes, need, starts, v.footprint.reach);
+  std::vector<Action> out(v.uavs.size());
+  policy->choose(v, out);
+  auto chebyshev = [](Cell a, Cell b) {
+    return std::max(std::abs(a.x - b.x), std::abs(a.y - b.y));
+  };
+  int routed = 0;
+  for (std::size_t i = 0; i < v.uavs.size(); ++i) {
+    if (tour.routes[i].empty()) continue;
+    ++routed;
+    const Cell goal = nodes[static_cast<std::size_t>(tour.routes[i].front())];
+    const Cell at = v.uavs[i].cell;
+    ASSERT_GT(chebyshev(at, goal), v.footprint.reach + 1) << "UAV " << i;
+    ASSERT_TRUE(v.masks[i].allows(out[i]));
+    EXPECT_EQ(chebyshev(apply_action(v.uavs[i], out[i]).cell, goal), chebyshev(at, goal) - 1)
+        << "UAV " << i;
+  }
+  EXPECT_EQ(routed, 3);
 }
 
 }  // namespace
