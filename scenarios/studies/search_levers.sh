@@ -63,6 +63,6 @@ while read -r name overrides; do
   [[ $# -gt 0 && "$want" != *" $name "* ]] && continue
   # (no trailing blank: xargs -L would join the next line)
   for seed in $SEEDS; do echo "$name $seed${overrides:+ $overrides}"; done
-done < "$GRID" | xargs -P "$JOBS" -L 1 bash -c 'one "$@"' one
+done < "$GRID" | xargs -r -P "$JOBS" -L 1 bash -c 'one "$@"' one
 
 sqlite3 -header -column "$DB" < "$here/search_levers.sql"

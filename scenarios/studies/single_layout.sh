@@ -72,6 +72,6 @@ for layout in $LAYOUTS; do
     [[ $# -gt 0 && "$want" != *" $name "* ]] && continue
     for seed in $SEEDS; do echo "$layout $name $seed${overrides:+ $overrides}"; done
   done < "$GRID"
-done | xargs -P "$JOBS" -L 1 bash -c 'one "$@"' one
+done | xargs -r -P "$JOBS" -L 1 bash -c 'one "$@"' one
 
 sqlite3 -header -column "$DB" < "$here/single_layout.sql"
