@@ -417,24 +417,29 @@ TEST(SearchMission, FuseRunsAfterARadioSlotEndingAtTheSameInstant) {
 // The oracle tour's first move: every UAV flies toward the first true target of its route in
 // the exact team tour over the true targets (TeamTourPlanner on the layout, each needing its
 // looks from the initial map), one Chebyshev cell closer, as all start beyond the footprint's
-// reach of every target. And the view carries the truth only for it: tour ignores it.
+// reach of every target. The prior's centres are displaced from the targets
+// (tpm.prior_error_sigma = 1 cell), so the map's blob centres are not the targets and tour,
+// which plans over those centres, moves differently in the same view.
 TEST(OracleTour, FirstMoveHeadsForItsPlannedTrueTarget) {
   des::Kernel kernel;
   PerfectUploadLink link;
   auto policy = make_search_policy("oracle-tour");
-  SearchMission m(kernel, MissionConfig{}, link, *policy);
+  MissionConfig cfg;
+  cfg.tpm.prior_error_sigma = 1.0;
+  SearchMission m(kernel, cfg, link, *policy);
   m.start_episode(des::SeedTree{5}.child("episode", 5));
   m.run_cycle();  // cycle 0 sensed and fused; the next decision is the one tested
   const SearchView v = m.view();
   ASSERT_EQ(v.truth.size(), 15u);
-  std::vector<Cell> nodes;
-  std::vector<int> need;
+  std::vector<Cell> nodes;  // the true targets the map has not resolved (a displaced prior
+  std::vector<int> need;    // clears some at once)
   for (const Cell t : v.truth) {
     const double q = v.gtpm.q[static_cast<std::size_t>(v.grid.index(t))];
-    ASSERT_FALSE(is_resolved(q, v.model));
+    if (is_resolved(q, v.model)) continue;
     nodes.push_back(t);
     need.push_back(std::max(1, looks_needed(q, true, v.model)));
   }
+  ASSERT_GE(nodes.size(), 3u);
   std::vector<Cell> starts;
   for (const UavState& u : v.uavs) starts.push_back(u.cell);
   TeamTourPlanner planner;
@@ -456,6 +461,9 @@ TEST(OracleTour, FirstMoveHeadsForItsPlannedTrueTarget) {
         << "UAV " << i;
   }
   EXPECT_EQ(routed, 3);
+  std::vector<Action> tour_out(v.uavs.size());
+  make_search_policy("tour")->choose(v, tour_out);
+  EXPECT_NE(tour_out, out);
 }
 
 }  // namespace
