@@ -406,6 +406,9 @@ void add_learning_keys(std::vector<KeyDef>& t) {
   t.push_back(COSEARCH_BOOL("learning.search_teammates", learning.search_teammates,
                             "search ego view: 2 more channels with the teammates' cells "
                             "(false: the paper's o_i)"));
+  t.push_back(COSEARCH_BOOL("learning.search_teammate_headings", learning.search_teammate_headings,
+                            "search ego view with teammates: 2 more channels with the cell each "
+                            "teammate reaches next on its last heading"));
   t.push_back(COSEARCH_REAL("learning.search_shaping", learning.search_shaping, "",
                             "search reward: potential-based shaping toward the nearest "
                             "unresolved cell (0: none)"));
@@ -676,6 +679,10 @@ void validate_all(Scenario& s, const std::string& name) {
   }
   if (s.learning.search_teammates && s.learning.search_obs != SearchObs::kEgo) {
     problems.push_back({"learning.search_teammates", "true", "needs learning.search_obs = ego"});
+  }
+  if (s.learning.search_teammate_headings && !s.learning.search_teammates) {
+    problems.push_back(
+        {"learning.search_teammate_headings", "true", "needs learning.search_teammates = true"});
   }
   if (!s.learning.spectrum_jammer_counts.empty() &&
       (!s.radio.jammer.positions_m.empty() || !s.radio.jammer.start_channels.empty())) {

@@ -44,6 +44,9 @@ struct LearningConfig {
   /// Ego view only: two more channels mark the teammates' cells as the station broadcasts
   /// them with the fused map (fine and coarse, like the map's). false: the paper's o_i.
   bool search_teammates = false;
+  /// Needs search_teammates: two more channels mark the cell each teammate reaches next if
+  /// it keeps its last heading (fine and coarse), so the view shows where they are going.
+  bool search_teammate_headings = false;
   /// Potential-based shaping of the search reward (Ng, Harada and Russell 1999): adds
   /// gamma * Phi(s') - Phi(s), Phi = -coef x the UAVs' mean Chebyshev distance (in cells,
   /// over the grid's side) to their nearest unresolved cell. 0: none (the paper's reward).

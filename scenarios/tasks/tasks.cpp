@@ -178,7 +178,10 @@ SearchTask::SearchTask(const Scenario& scenario)
 }
 
 learning::MapShape SearchTask::observation_map(const mission::Grid& grid, SearchObsLayout layout) {
-  const int channels = layout.kind == SearchObs::kMap ? 1 : layout.teammates ? 4 : 2;
+  const int channels = layout.kind == SearchObs::kMap ? 1
+                       : !layout.teammates            ? 2
+                       : layout.headings              ? 6
+                                                      : 4;
   return learning::MapShape{grid.ny, grid.nx, channels};
 }
 
@@ -187,6 +190,8 @@ std::optional<SearchObsLayout> SearchTask::layout_of(int channels) {
     case 1: return SearchObsLayout{SearchObs::kMap, false};
     case 2: return SearchObsLayout{SearchObs::kEgo, false};
     case 4: return SearchObsLayout{SearchObs::kEgo, true};
+    case 6:
+      return SearchObsLayout{SearchObs::kEgo, true, true};
     default: return std::nullopt;
   }
 }
@@ -312,12 +317,14 @@ std::size_t write_pose(const mission::Grid& grid, const mission::UavState& uav, 
   return o;
 }
 
-// Channels c0 (fine) and c0 + 1 (coarse) of an HWC map with `channels` channels: the cells of
-// `uavs` other than `agent` seen from uavs[agent], in the windows of write_ego_view. Fine:
-// 1 at window cell (cx + dx, cy + dy) for a teammate at offset (dx, dy); coarse: 1/4 at
-// window cell (cx + floor(dx / 2), cy + floor(dy / 2)), the block that holds the teammate.
+// Channels c0 (fine) and c0 + 1 (coarse) of an HWC map with `channels` channels: a cell of
+// each of `uavs` other than `agent`, seen from uavs[agent], in the windows of write_ego_view:
+// the teammate's own cell, or with `heading` the cell it reaches next on its last heading
+// (none when that is outside the area). Fine: 1 at window cell (cx + dx, cy + dy) for a cell
+// at offset (dx, dy); coarse: 1/4 at window cell (cx + floor(dx / 2), cy + floor(dy / 2)),
+// the block that holds it.
 void write_teammates(const mission::Grid& grid, std::span<const mission::UavState> uavs, int agent,
-                     int channels, int c0, std::span<float> out) {
+                     bool heading, int channels, int c0, std::span<float> out) {
   const auto n = static_cast<std::size_t>(grid.nx) * static_cast<std::size_t>(grid.ny);
   const auto ch = static_cast<std::size_t>(channels);
   for (std::size_t k = 0; k < n; ++k) out[k * ch + static_cast<std::size_t>(c0)] = out[k * ch + static_cast<std::size_t>(c0) + 1] = 0.0f;
@@ -326,7 +333,10 @@ void write_teammates(const mission::Grid& grid, std::span<const mission::UavStat
   const auto floor_half = [](int v) { return v >= 0 ? v / 2 : -((-v + 1) / 2); };
   for (std::size_t j = 0; j < uavs.size(); ++j) {
     if (static_cast<int>(j) == agent) continue;
-    const int dx = uavs[j].cell.x - me.x, dy = uavs[j].cell.y - me.y;
+    const mission::Cell at =
+        heading ? mission::step(uavs[j].cell, uavs[j].last_heading) : uavs[j].cell;
+    if (!grid.contains(at)) continue;
+    const int dx = at.x - me.x, dy = at.y - me.y;
     const int col = cx + dx, row = cy + dy;
     if (col >= 0 && col < grid.nx && row >= 0 && row < grid.ny) {
       out[static_cast<std::size_t>(row * grid.nx + col) * ch + static_cast<std::size_t>(c0)] = 1.0f;
@@ -352,7 +362,8 @@ void SearchTask::write_observation(const mission::Grid& grid, const mission::Tpm
     }
   } else {
     write_ego_view(grid, model, ltpm, uav.cell, map.channels, 0, out);
-    if (layout.teammates) write_teammates(grid, uavs, agent, map.channels, 2, out);
+    if (layout.teammates) write_teammates(grid, uavs, agent, false, map.channels, 2, out);
+    if (layout.headings) write_teammates(grid, uavs, agent, true, map.channels, 4, out);
   }
   write_pose(grid, uav, static_cast<std::size_t>(map.size()), out);
 }

@@ -84,7 +84,10 @@ class SpectrumTask final : public learning::Task {
 ///   offset, so the whole area is always in view; cells outside the area count 0 (MODEL §5.2);
 /// - ego with `learning.search_teammates`: two more channels (N_y x N_x x 4), channel 2 = 1 at
 ///   the offset of each teammate's cell, channel 3 = a quarter per teammate in the 2 x 2 block
-///   at twice the offset (the station broadcasts every UAV's cell with the fused map).
+///   at twice the offset (the station broadcasts every UAV's cell with the fused map);
+/// - with `learning.search_teammate_headings` as well: two more (N_y x N_x x 6), channels 4 and
+///   5 the same marks at the cell each teammate reaches next if it keeps its last heading
+///   (none where that cell is outside the area), so the view shows where the teammates go.
 /// State: the GTPM, then every UAV's cell and last heading. The GTPM follows the observation:
 /// - map: a map of p (N_y x N_x x 1), the paper's GTPM*;
 /// - ego: every UAV's ego view of it, stacked (N_y x N_x x 2N; channels 2i, 2i + 1 are UAV i's),
@@ -98,7 +101,10 @@ class SpectrumTask final : public learning::Task {
 struct SearchObsLayout {
   SearchObs kind = SearchObs::kEgo;
   bool teammates = false;  ///< ego only: channels 2, 3 mark the teammates' cells
-  static SearchObsLayout of(const LearningConfig& c) { return {c.search_obs, c.search_teammates}; }
+  bool headings = false;   ///< with teammates: channels 4, 5 mark the cells they head into
+  static SearchObsLayout of(const LearningConfig& c) {
+    return {c.search_obs, c.search_teammates, c.search_teammate_headings};
+  }
   bool operator==(const SearchObsLayout&) const = default;
 };
 
@@ -125,7 +131,8 @@ class SearchTask final : public learning::Task {
   static learning::MapShape observation_map(const mission::Grid& grid, SearchObsLayout layout);
   static int observation_size(const mission::Grid& grid, SearchObsLayout layout);
   static learning::MapShape state_map(const mission::Grid& grid, SearchObs obs, int uavs);
-  /// The layout a map of `channels` channels was made with (1 map, 2 ego, 4 ego + teammates);
+  /// The layout a map of `channels` channels was made with (1 map, 2 ego, 4 ego + teammates,
+  /// 6 ego + teammates and their headings);
   /// nullopt for any other count.
   static std::optional<SearchObsLayout> layout_of(int channels);
   /// The shaping potential of `learning.search_shaping` = coef: -coef x the mean over `uavs`

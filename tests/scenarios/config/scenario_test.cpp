@@ -193,6 +193,10 @@ TEST(Scenario, LearningNetworksAreKeys) {
   EXPECT_EQ(Scenario::defaults().learning.search_shaping, 0.0);
   EXPECT_EQ(error_of("[learning]\nsearch_obs = map\nsearch_teammates = true\n"),
             "t.ini:3: learning.search_teammates = \"true\": needs learning.search_obs = ego");
+  EXPECT_FALSE(Scenario::defaults().learning.search_teammate_headings);
+  EXPECT_EQ(error_of("[learning]\nsearch_teammate_headings = true\n"),
+            "t.ini:2: learning.search_teammate_headings = \"true\": needs "
+            "learning.search_teammates = true");
   EXPECT_EQ(error_of("[learning]\nsearch_shaping = -1\n"),
             "t.ini:2: learning.search_shaping = \"-1\": must be a finite number >= 0");
 }

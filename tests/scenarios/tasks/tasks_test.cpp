@@ -290,11 +290,49 @@ TEST(SearchTask, EgoViewWithTeammatesMarksTheirCells) {
     }
   }
   EXPECT_FLOAT_EQ(obs[100], 1.0f / 5.0f);  // the observer's own cell follows the map
-  // A checkpoint's map tells its layout back: 1 map, 2 ego, 4 ego with teammates.
+  // A checkpoint's map tells its layout back: 1 map, 2 ego, 4 ego with teammates, 6 with
+  // their headings too.
   EXPECT_EQ(SearchTask::layout_of(4), layout);
+  EXPECT_EQ(SearchTask::layout_of(6), (SearchObsLayout{SearchObs::kEgo, true, true}));
   EXPECT_EQ(SearchTask::layout_of(2), (SearchObsLayout{SearchObs::kEgo, false}));
   EXPECT_EQ(SearchTask::layout_of(1), (SearchObsLayout{SearchObs::kMap, false}));
   EXPECT_FALSE(SearchTask::layout_of(3));
+}
+
+TEST(SearchTask, EgoViewWithTeammateHeadingsMarksWhereTheyGoNext) {
+  // The grid and UAVs of EgoViewWithTeammatesMarksTheirCells, the observer at (1, 1). Teammate
+  // A at (3, 2) last flew SW (5): it reaches (2, 1) next, offset (+1, 0): fine window (row 2,
+  // col 3), coarse block (floor(1/2), 0) = (0, 0), window (row 2, col 2). Teammate B at (0, 4)
+  // last flew N (2): (0, 5) is outside the area, so it marks nothing. Channels 2 and 3 still
+  // mark the cells themselves.
+  const mission::Grid g{5, 5};
+  const mission::TpmModel model = mission::make_tpm_model({}, {});
+  mission::Tpm ltpm;
+  ltpm.q.assign(25, std::log(19.0));
+  std::vector<mission::UavState> uavs(3);
+  uavs[0].cell = {3, 2};
+  uavs[0].last_heading = 5;
+  uavs[1].cell = {1, 1};
+  uavs[1].last_heading = 0;  // the observer's own heading marks nothing here
+  uavs[2].cell = {0, 4};
+  uavs[2].last_heading = 2;
+  const SearchObsLayout layout{SearchObs::kEgo, true, true};
+  EXPECT_EQ(SearchTask::observation_map(g, layout), (learning::MapShape{5, 5, 6}));
+  ASSERT_EQ(SearchTask::observation_size(g, layout), 150 + 2 + 8);
+  std::vector<float> obs(160, -1.0f);
+  SearchTask::write_observation(g, model, ltpm, uavs, 1, layout, obs);
+  for (int row = 0; row < 5; ++row) {
+    for (int col = 0; col < 5; ++col) {
+      const auto k = static_cast<std::size_t>((row * 5 + col) * 6);
+      EXPECT_EQ(obs[k + 2], row == 3 && col == 4 ? 1.0f : 0.0f) << row << "," << col;
+      EXPECT_EQ(obs[k + 3], (row == 2 && col == 3) || (row == 3 && col == 1) ? 0.25f : 0.0f)
+          << row << "," << col;
+      EXPECT_EQ(obs[k + 4], row == 2 && col == 3 ? 1.0f : 0.0f) << row << "," << col;
+      EXPECT_EQ(obs[k + 5], row == 2 && col == 2 ? 0.25f : 0.0f) << row << "," << col;
+    }
+  }
+  EXPECT_FLOAT_EQ(obs[150], 1.0f / 5.0f);
+  EXPECT_EQ(obs[152], 1.0f);  // the observer's heading one-hot: east
 }
 
 TEST(SearchTask, ShapingPotentialIsTheMeanDistanceToTheWorkLeft) {
