@@ -244,7 +244,7 @@ TEST(SearchTask, EgoObservationCentresTwoWindowsOfTheWorkLeftOnTheUav) {
   };
   for (int row = 0; row < 5; ++row) {
     for (int col = 0; col < 5; ++col) {
-      const auto k = static_cast<std::size_t>((row * 5 + col) * 2);
+      const auto k = static_cast<std::size_t>(row * 5 + col) * 2;
       EXPECT_NEAR(obs[k], fine(row, col), 1e-6f) << row << "," << col;
       EXPECT_NEAR(obs[k + 1], coarse(row, col), 1e-6f) << row << "," << col;
     }
@@ -281,7 +281,7 @@ TEST(SearchTask, EgoViewWithTeammatesMarksTheirCells) {
   SearchTask::write_observation(g, model, ltpm, uavs, 1, layout, obs);
   for (int row = 0; row < 5; ++row) {
     for (int col = 0; col < 5; ++col) {
-      const auto k = static_cast<std::size_t>((row * 5 + col) * 4);
+      const auto k = static_cast<std::size_t>(row * 5 + col) * 4;
       EXPECT_EQ(obs[k], 0.0f);
       EXPECT_EQ(obs[k + 1], 0.0f);
       EXPECT_EQ(obs[k + 2], row == 3 && col == 4 ? 1.0f : 0.0f) << row << "," << col;
@@ -323,7 +323,7 @@ TEST(SearchTask, EgoViewWithTeammateHeadingsMarksWhereTheyGoNext) {
   SearchTask::write_observation(g, model, ltpm, uavs, 1, layout, obs);
   for (int row = 0; row < 5; ++row) {
     for (int col = 0; col < 5; ++col) {
-      const auto k = static_cast<std::size_t>((row * 5 + col) * 6);
+      const auto k = static_cast<std::size_t>(row * 5 + col) * 6;
       EXPECT_EQ(obs[k + 2], row == 3 && col == 4 ? 1.0f : 0.0f) << row << "," << col;
       EXPECT_EQ(obs[k + 3], (row == 2 && col == 3) || (row == 3 && col == 1) ? 0.25f : 0.0f)
           << row << "," << col;
