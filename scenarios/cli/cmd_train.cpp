@@ -68,8 +68,9 @@ po::options_description train_options(TrainOptions& o) {
       "PPO: steps per environment between updates (0: the task's episode limit)")(
       "db", po::value(&o.db)->default_value(o.db), "results database: the trace and the curve")(
       "trace-store", po::value(&o.trace_store)->default_value(o.trace_store),
-      "where rollouts go between collection and update: sqlite|memory|none")(
-      "out", po::value(&o.out), "checkpoint file (default: TASK-ALGO.ckpt)")(
+      "where rollouts go between collection and update: sqlite|memory|none (sqlite and memory "
+      "keep every rollout of the run, for --replay: memory holds about 2.7 MB a paper search "
+      "episode)")("out", po::value(&o.out), "checkpoint file (default: TASK-ALGO.ckpt)")(
       "save-every", po::value(&o.save_every)->default_value(o.save_every),
       "checkpoint every K episodes")("replay", po::value(&o.replay),
                                      "repeat the PPO updates of the latest trace in this database")(

@@ -44,8 +44,11 @@ one() {  # NAME SEED [OVERRIDE ...]
   if done_already "$ck"; then echo "skip $ck (in $DB)" >&2; return 0; fi
   local episodes=(--episodes "$EPISODES")
   [[ " $* " == *" --episodes "* ]] && episodes=()  # the row sets its own schedule
+  # No trace store: the memory store keeps every rollout (about 2.7 MB a paper search episode,
+  # 11 GB at 4000 episodes, which two jobs side by side do not have), and the update is the
+  # same bit for bit without it.
   nice -n 10 "$COSEARCH" train search "$SCENARIO" --algo mappo "${episodes[@]}" --threads 1 \
-    --seed "$seed" --trace-store memory --db "$DB" --out "$ck" "$@" 2> "$CKPT_DIR/$name@$seed.log"
+    --seed "$seed" --trace-store none --db "$DB" --out "$ck" "$@" 2> "$CKPT_DIR/$name@$seed.log"
   # shellcheck disable=SC2086
   nice -n 10 "$COSEARCH" run "$SCENARIO" --search "$ck" $EVAL > /dev/null
   echo "done $ck" >&2

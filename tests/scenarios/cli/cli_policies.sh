@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The shipped policies (scenarios/policies/README.md) load and play as documented: the
 # spectrum policy at 0.99 of the genie or more over 5 episodes of seed 1000 (documented:
-# 0.9999), the small-scenario search policy finishing all 100 held-out layouts in at most
+# 0.9999), the one trained on every jammer count as below, the small-scenario search policy finishing all 100 held-out layouts in at most
 # 17.0 cycles on average (documented: 15.76; lawnmower takes 17.7), the paper-scenario search
 # policy as below; all are policy files of `cosearch export` that name their training run,
 # and an export plays as its checkpoint.
@@ -32,8 +32,20 @@ read -r pcycles pfinished < <(sqlite3 -separator ' ' p.db \
 echo "paper-search-mappo-imitation.ckpt: $pcycles cycles, finished $pfinished"
 awk -v c="$pcycles" -v f="$pfinished" 'BEGIN { exit !(f == 1 && c <= 55.0) }' ||
   { echo "FAIL: want all 20 layouts finished in <= 55.0 cycles" >&2; exit 1; }
+# The channel policy trained on every jammer count 0-6 keeps at least 0.995 of the genie over
+# 5 episodes of seed 1000 at 6 jammers (documented: 0.9982; sweep-predict 0.9966 and
+# spectrum-mappo.ckpt, trained at 3 only, 0.9800 on the same episodes).
+"$bin" run "$src/scenarios/paper.ini" \
+  --spectrum "$src/scenarios/policies/spectrum-mappo-jammers0-6.ckpt" --jammer.count=6 \
+  --search greedy --episodes 5 --seed 1000 --trace summary --db p.db --quiet > /dev/null
+read -r genie6 < <(sqlite3 p.db \
+  "SELECT sum(mean_sum_rate_bps * slots) / sum(genie_sum_rate_bps * slots) FROM episodes WHERE run_id = 4")
+echo "spectrum-mappo-jammers0-6.ckpt at 6 jammers: $genie6 of the genie"
+awk -v g="$genie6" 'BEGIN { exit !(g >= 0.995) }' ||
+  { echo "FAIL: want >= 0.995 of the genie at 6 jammers" >&2; exit 1; }
 # Each shipped file is a policy file that names the training run behind it.
-for f in spectrum-mappo.ckpt small-search-mappo.ckpt paper-search-mappo-imitation.ckpt; do
+for f in spectrum-mappo.ckpt spectrum-mappo-jammers0-6.ckpt small-search-mappo.ckpt \
+  paper-search-mappo-imitation.ckpt; do
   "$bin" export "$src/scenarios/policies/$f" --show > show.txt
   grep -q '^trained by: cosearch train ' show.txt ||
     { echo "FAIL: $f names no training command:" >&2; cat show.txt >&2; exit 1; }
