@@ -14,14 +14,14 @@ EVAL_SEEDS=${EVAL_SEEDS:-10}
 scenario=$here/../paper.ini
 for seed in $SEEDS; do
   [ -f "mix@$seed.ckpt" ] || "$COSEARCH" train spectrum "$scenario" --algo mappo --episodes 1000 \
-    --seed "$seed" --trace-store memory --db train.db --out "mix@$seed.ckpt" --quiet \
+    --seed "$seed" --trace-store none --db train.db --out "mix@$seed.ckpt" --quiet \
     --learning.spectrum_jammer_counts=0,1,2,3,4,5,6
   [ -f "three@$seed.ckpt" ] || "$COSEARCH" train spectrum "$scenario" --algo mappo --episodes 1000 \
-    --seed "$seed" --trace-store memory --db train.db --out "three@$seed.ckpt" --quiet
+    --seed "$seed" --trace-store none --db train.db --out "three@$seed.ckpt" --quiet
   # The mix again with 2 and 4 times the episodes: one change at a time against mix@SEED.
   for episodes in 2000 4000; do
     [ -f "mix$episodes@$seed.ckpt" ] || "$COSEARCH" train spectrum "$scenario" --algo mappo \
-      --episodes "$episodes" --seed "$seed" --trace-store memory --db train.db \
+      --episodes "$episodes" --seed "$seed" --trace-store none --db train.db \
       --out "mix$episodes@$seed.ckpt" --quiet --learning.spectrum_jammer_counts=0,1,2,3,4,5,6
   done
 done
