@@ -22,8 +22,8 @@ echo "spectrum-mappo.ckpt: $genie of the genie; small-search-mappo.ckpt: $cycles
 awk -v g="$genie" -v c="$cycles" -v f="$finished" 'BEGIN { exit !(g >= 0.99 && f == 1 && c <= 17.0) }' ||
   { echo "FAIL: want >= 0.99 of the genie and all layouts finished in <= 17.0 cycles" >&2; exit 1; }
 # The paper-scenario search policy (MAPPO with imitation of tour, binary16 weights) finishes
-# the first 20 held-out layouts in at most 55 cycles on average (documented: 50.3 there,
-# 51.22 over all 100; greedy takes 50.3 on these 20).
+# the first 20 held-out layouts in at most 55 cycles on average (documented: 50.1 there,
+# 50.01 over all 100; greedy takes 50.3 on these 20).
 "$bin" run "$src/scenarios/paper.ini" \
   --search "$src/scenarios/policies/paper-search-mappo-imitation.ckpt" --spectrum perfect \
   --episodes 20 --seed 1000 --trace summary --db p.db --quiet > /dev/null
