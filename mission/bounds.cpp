@@ -5,6 +5,7 @@
 #include <climits>
 #include <cstdint>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace cosearch::mission {
@@ -24,51 +25,69 @@ const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<con
   tour_.routes.assign(uavs, {});
   tour_.makespan = 0;
   if (n == 0 || uavs == 0) return tour_;
+  constexpr std::size_t kW = kMaxNodes;  // row width of the tables: one lane per node
   const std::uint32_t full = (1U << n) - 1;
   const std::size_t states = std::size_t{1} << n;
-  const std::size_t un = static_cast<std::size_t>(n);
-  f_.assign(uavs * states * un, INT_MAX);
-  parent_.assign(uavs * states * un, -1);
-  cost_.assign(uavs * states, INT_MAX);
-  share_.assign(uavs * states, 0);
+  // A route's makespan is additive: the first look at its first node (the only term that
+  // depends on the UAV's start), then per node its need - 1 and per flight between nodes
+  // hop = max(1, Chebyshev - 2 reach). So one table, independent of the start, serves every
+  // UAV: from_[S][j] = the least cycles from the first look at j to the end of the last watch
+  // over the orders of S that start at j (kFar for j outside S). Sums of two kFar stay in int.
+  hop_.assign(kW * kW, 0);
+  for (int j = 0; j < n; ++j) {
+    for (int k = 0; k < n; ++k) {
+      hop_[static_cast<std::size_t>(j) * kW + static_cast<std::size_t>(k)] = std::max(
+          1, chebyshev(nodes[static_cast<std::size_t>(j)], nodes[static_cast<std::size_t>(k)]) -
+                 2 * reach);
+    }
+  }
+  from_.assign(states * kW, kFar);
+  for (std::uint32_t s = 1; s <= full; ++s) {
+    int* row = from_.data() + std::size_t{s} * kW;
+    for (std::uint32_t js = s; js != 0; js &= js - 1) {  // j: the nodes of s, watched first
+      const int j = std::countr_zero(js);
+      const std::uint32_t rest = s ^ (1U << j);
+      int m = 0;
+      if (rest != 0) {
+        const int* after = from_.data() + std::size_t{rest} * kW;  // kFar outside rest
+        const int* h = hop_.data() + static_cast<std::size_t>(j) * kW;
+        m = kFar;
+        for (std::size_t k = 0; k < kW; ++k) m = std::min(m, h[k] + after[k]);
+      }
+      row[j] = need[static_cast<std::size_t>(j)] - 1 + m;
+    }
+  }
+  // cost_[u][S]: UAV u's makespan for S, the best first node of S from its start.
+  cost_.assign(uavs * states, 0);
+  first_.resize(kW);
   for (std::size_t u = 0; u < uavs; ++u) {
-    int* f = f_.data() + u * states * un;
-    std::int16_t* par = parent_.data() + u * states * un;
-    int* cost = cost_.data() + u * states;
+    std::fill(first_.begin(), first_.end(), 0);
     for (int j = 0; j < n; ++j) {
       // First look at cycle max(0, d - reach); `need` looks on consecutive cycles at best.
-      const int first =
+      first_[static_cast<std::size_t>(j)] =
           std::max(0, chebyshev(starts[u], nodes[static_cast<std::size_t>(j)]) - reach);
-      f[(std::size_t{1} << j) * un + static_cast<std::size_t>(j)] =
-          first + need[static_cast<std::size_t>(j)] - 1;
     }
+    int* cost = cost_.data() + u * states;
     for (std::uint32_t s = 1; s <= full; ++s) {
-      for (std::uint32_t js = s; js != 0; js &= js - 1) {  // j: the nodes of s
-        const int j = std::countr_zero(js);
-        const int e = f[std::size_t{s} * un + static_cast<std::size_t>(j)];
-        if (e == INT_MAX) continue;
-        cost[s] = std::min(cost[s], e + 1);
-        for (std::uint32_t ks = full & ~s; ks != 0; ks &= ks - 1) {  // k: the nodes not in s
-          const int k = std::countr_zero(ks);
-          // From within `reach` of j to within `reach` of k, and never two targets in one
-          // cycle (a footprint holds at most one target centre).
-          const int first = e + std::max(1, chebyshev(nodes[static_cast<std::size_t>(j)],
-                                                      nodes[static_cast<std::size_t>(k)]) -
-                                                2 * reach);
-          const std::size_t to = std::size_t{s | (1U << k)} * un + static_cast<std::size_t>(k);
-          if (first + need[static_cast<std::size_t>(k)] - 1 < f[to]) {
-            f[to] = first + need[static_cast<std::size_t>(k)] - 1;
-            par[to] = static_cast<std::int16_t>(j);
-          }
-        }
-      }
+      const int* row = from_.data() + std::size_t{s} * kW;
+      int m = kFar;
+      for (std::size_t k = 0; k < kW; ++k) m = std::min(m, first_[k] + row[k]);
+      cost[s] = m + 1;
     }
-    cost[0] = 0;
   }
   // best[S]: min over splits of S among the UAVs so far of the largest cost; share_ records
   // the part of S that UAV u takes in it.
-  // Among splits of equal makespan the smaller sum of the UAVs' costs wins (the tie-break
-  // that keeps UAVs off the critical path busy; the makespan, the bound, is unchanged).
+  // Among splits of equal makespan the smaller sum of the UAVs' costs wins, UAV by UAV (the
+  // tie-break that keeps UAVs off the critical path busy, though not always the least sum
+  // over all splits of that makespan; the makespan, the bound, is exact).
+  //
+  // The stage before the last UAV's needs best[S] only where the last UAV can take the rest,
+  // full \ S, within the optimum: a split of any other S has a larger makespan and loses. So
+  // with `bound` the makespan of a feasible split, at least the optimum, the S whose rest the
+  // last UAV cannot do within it are skipped (their best[S] stays out of reach). The result is
+  // the same split as without the skip, ties included: only strictly worse splits are left out.
+  const int bound = skip_ && uavs >= 3 ? feasible_makespan(n, uavs, states) : INT_MAX;
+  share_.assign(uavs * states, 0);
   best_.assign(cost_.begin(), cost_.begin() + static_cast<std::ptrdiff_t>(states));
   sum_.assign(best_.begin(), best_.end());
   next_.resize(states);
@@ -76,8 +95,14 @@ const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<con
   for (std::size_t u = 1; u < uavs; ++u) {
     const int* cost = cost_.data() + u * states;
     std::uint32_t* share = share_.data() + u * states;
+    const int* last = u + 2 == uavs ? cost_.data() + (u + 1) * states : nullptr;
     // The last UAV only needs the whole set's split.
     for (std::uint32_t s = u + 1 == uavs ? full : 0; s <= full; ++s) {
+      if (last != nullptr && last[full ^ s] > bound) {
+        next_[s] = INT_MAX;
+        next_sum_[s] = kFarSum;
+        continue;
+      }
       int b = best_[s];
       long bs = sum_[s];
       std::uint32_t mine = 0;
@@ -100,30 +125,110 @@ const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<con
     sum_.swap(next_sum_);
   }
   tour_.makespan = best_[full];
-  // The routes: peel each UAV's share off, last UAV first, then walk its parents back.
+  // The routes: peel each UAV's share off, last UAV first, and order it.
   std::uint32_t rest = full;
   for (std::size_t u = uavs; u-- > 0;) {
     const std::uint32_t mine = u == 0 ? rest : share_[u * states + rest];
     rest ^= mine;
-    if (mine == 0) continue;
-    const int* f = f_.data() + u * states * un;
-    const std::int16_t* par = parent_.data() + u * states * un;
-    int j = -1;
-    for (int k = 0; k < n; ++k) {
-      const int e = f[std::size_t{mine} * un + static_cast<std::size_t>(k)];
-      if (e != INT_MAX && (j < 0 || e < f[std::size_t{mine} * un + static_cast<std::size_t>(j)]))
-        j = k;
-    }
-    std::vector<int>& route = tour_.routes[u];
-    for (std::uint32_t s = mine; j >= 0;) {
-      route.push_back(j);
-      const int prev = par[std::size_t{s} * un + static_cast<std::size_t>(j)];
-      s ^= 1U << j;
-      j = prev;
-    }
-    std::reverse(route.begin(), route.end());
+    if (mine != 0) order_share(mine, nodes, need, starts[u], reach, tour_.routes[u]);
   }
   return tour_;
+}
+
+// The makespan of a feasible split, from cost_: each node to the UAV that starts nearest it
+// (by its cost alone), then single moves of a node to another UAV while they lower the
+// (makespan, sum of costs) pair. An upper bound on the optimum, cheap beside the split.
+int TeamTourPlanner::feasible_makespan(int n, std::size_t uavs, std::size_t states) {
+  share_.assign(uavs, 0);  // as scratch: UAV u's set
+  for (int j = 0; j < n; ++j) {
+    std::size_t at = 0;
+    for (std::size_t u = 1; u < uavs; ++u) {
+      if (cost_[u * states + (1U << j)] < cost_[at * states + (1U << j)]) at = u;
+    }
+    share_[at] |= 1U << j;
+  }
+  auto score = [&](std::size_t a, std::uint32_t sa, std::size_t b, std::uint32_t sb) {
+    int m = 0;
+    long sum = 0;
+    for (std::size_t u = 0; u < uavs; ++u) {
+      const std::uint32_t set = u == a ? sa : u == b ? sb : share_[u];
+      const int c = cost_[u * states + set];
+      m = std::max(m, c);
+      sum += c;
+    }
+    return std::pair{m, sum};
+  };
+  auto now = score(uavs, 0, uavs, 0);
+  for (bool moved = true; moved;) {
+    moved = false;
+    for (int j = 0; j < n; ++j) {
+      const std::uint32_t bit = 1U << j;
+      std::size_t from = 0;
+      while ((share_[from] & bit) == 0) ++from;
+      for (std::size_t to = 0; to < uavs; ++to) {
+        if (to == from) continue;
+        const auto next = score(from, share_[from] ^ bit, to, share_[to] | bit);
+        if (next < now) {
+          share_[from] ^= bit;
+          share_[to] |= bit;
+          now = next;
+          moved = true;
+          break;
+        }
+      }
+    }
+  }
+  return now.first;
+}
+
+// The order of one UAV's share: dynamic programming forward from the UAV's start over the
+// subsets of the share only (2^m m^2 for m nodes), f[S][j] = the earliest end of the last
+// watch of S at j. Ties keep the first predecessor and the first end node by node index.
+void TeamTourPlanner::order_share(std::uint32_t mine, std::span<const Cell> nodes,
+                                  std::span<const int> need, Cell start, int reach,
+                                  std::vector<int>& route) {
+  ids_.clear();
+  for (std::uint32_t js = mine; js != 0; js &= js - 1) ids_.push_back(std::countr_zero(js));
+  const std::size_t m = ids_.size();
+  const std::uint32_t all = (1U << m) - 1;
+  const std::size_t cells = (std::size_t{1} << m) * m;
+  f_.assign(cells, INT_MAX);
+  parent_.assign(cells, -1);
+  auto node = [&](std::size_t j) { return static_cast<std::size_t>(ids_[j]); };
+  for (std::size_t j = 0; j < m; ++j) {
+    f_[(std::size_t{1} << j) * m + j] =
+        std::max(0, chebyshev(start, nodes[node(j)]) - reach) + need[node(j)] - 1;
+  }
+  for (std::uint32_t s = 1; s <= all; ++s) {
+    for (std::uint32_t js = s; js != 0; js &= js - 1) {
+      const auto j = static_cast<std::size_t>(std::countr_zero(js));
+      const int e = f_[std::size_t{s} * m + j];
+      for (std::uint32_t ks = all & ~s; ks != 0; ks &= ks - 1) {
+        const auto k = static_cast<std::size_t>(std::countr_zero(ks));
+        // From within `reach` of j to within `reach` of k, and never two targets in one
+        // cycle (a footprint holds at most one target centre).
+        const int end = e + hop_[node(j) * kMaxNodes + node(k)] + need[node(k)] - 1;
+        const std::size_t to = std::size_t{s | (1U << k)} * m + k;
+        if (end < f_[to]) {
+          f_[to] = end;
+          parent_[to] = static_cast<std::int16_t>(j);
+        }
+      }
+    }
+  }
+  std::size_t j = 0;
+  for (std::size_t k = 1; k < m; ++k) {
+    if (f_[std::size_t{all} * m + k] < f_[std::size_t{all} * m + j]) j = k;
+  }
+  route.clear();
+  for (std::uint32_t s = all;;) {
+    route.push_back(ids_[j]);
+    const int prev = parent_[std::size_t{s} * m + j];
+    s ^= 1U << j;
+    if (prev < 0) break;
+    j = static_cast<std::size_t>(prev);
+  }
+  std::reverse(route.begin(), route.end());
 }
 
 int CompletionBounds::best() const {

@@ -41,24 +41,41 @@ struct TeamTour {
   std::vector<std::vector<int>> routes;  ///< per UAV, indices into the nodes
 };
 
-/// Plans the team tour exactly (dynamic programming over subsets of nodes, O(2^n n^2) per UAV
-/// plus O(3^n) per UAV for the split); at most 16 nodes. `work` keeps the tables between calls
-/// so that repeated planning allocates nothing once it has seen its largest instance.
+/// Plans the team tour exactly; at most 16 nodes. Dynamic programming over subsets of nodes:
+/// one table of the best orders from each node, which no UAV's start enters (O(2^n n^2)),
+/// each UAV's cost of every subset from it (O(2^n n) per UAV), the split among the UAVs
+/// (O(3^n) per UAV), and each UAV's order over its own share. The planner keeps its tables between
+/// calls, so that repeated planning allocates nothing once it has seen its largest instance.
 class TeamTourPlanner {
  public:
   static constexpr int kMaxNodes = 16;
+  /// `skip_ruled_out = false` searches every split of the stage before the last UAV's instead
+  /// of skipping those a feasible split's makespan rules out; the plan is the same either way
+  /// (the tests check it), only slower.
+  explicit TeamTourPlanner(bool skip_ruled_out = true) : skip_{skip_ruled_out} {}
   /// Throws std::invalid_argument for more than kMaxNodes nodes or need.size() != nodes.size().
   const TeamTour& plan(std::span<const Cell> nodes, std::span<const int> need,
                        std::span<const Cell> starts, int reach);
 
  private:
+  static constexpr int kFar = 1 << 28;       // no order: larger than any makespan, 2 kFar < INT_MAX
+  static constexpr long kFarSum = 1L << 50;  // a skipped split's sum of costs
+  int feasible_makespan(int n, std::size_t uavs, std::size_t states);
+  void order_share(std::uint32_t mine, std::span<const Cell> nodes, std::span<const int> need,
+                   Cell start, int reach, std::vector<int>& route);
+
+  bool skip_;
   TeamTour tour_;
-  std::vector<int> f_;                // [u][S][j]: earliest end of the last watch, at j
-  std::vector<std::int16_t> parent_;  // [u][S][j]: the node watched before j (-1: none)
+  std::vector<int> hop_;              // [j][k], kMaxNodes wide: cycles from watching j to k
+  std::vector<int> from_;             // [S][j], kMaxNodes wide: the best order of S from j
+  std::vector<int> first_;            // [j]: a UAV's first look at j
   std::vector<int> cost_;             // [u][S]: UAV u's makespan for S
   std::vector<int> best_, next_;      // [S]: the best split of S among UAVs 0..u
   std::vector<long> sum_, next_sum_;  // [S]: the sum of the UAVs' costs in that split
   std::vector<std::uint32_t> share_;  // [u][S]: UAV u's part of S in that split
+  std::vector<int> ids_;              // the nodes of the share being ordered
+  std::vector<int> f_;                // [S][j] over the share: earliest end of the last watch
+  std::vector<std::int16_t> parent_;  // [S][j] over the share: the node watched before j
 };
 
 /// The bounds for `initial` with ground truth `truth` and the team at `starts`.

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <climits>
+#include <numeric>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -88,12 +90,13 @@ TEST(CompletionBounds, PaperMapConfirmationFloorIs15) {
   }
 }
 
-// The makespan of `routes` under the tour model, walked step by step (the reference for the
-// planner's dynamic programme).
-int walk_makespan(std::span<const Cell> nodes, std::span<const int> need,
-                  std::span<const Cell> starts, int reach,
-                  const std::vector<std::vector<int>>& routes) {
-  int makespan = 0;
+// Each UAV's cycles until its last watch ends (0 with no nodes) when it walks its route of
+// `routes` under the tour model step by step (the reference for the planner's dynamic
+// programme).
+std::vector<int> walk_costs(std::span<const Cell> nodes, std::span<const int> need,
+                            std::span<const Cell> starts, int reach,
+                            const std::vector<std::vector<int>>& routes) {
+  std::vector<int> costs;
   for (std::size_t u = 0; u < routes.size(); ++u) {
     int end = -1;  // last watch cycle
     Cell at = starts[u];
@@ -106,21 +109,23 @@ int walk_makespan(std::span<const Cell> nodes, std::span<const int> need,
       at = c;
       first = false;
     }
-    makespan = std::max(makespan, end + 1);
+    costs.push_back(end + 1);
   }
-  return makespan;
+  return costs;
 }
 
-// The best makespan over every assignment of nodes to UAVs and every order (brute force).
-int brute_force_makespan(std::span<const Cell> nodes, std::span<const int> need,
-                         std::span<const Cell> starts, int reach) {
+// Over every assignment of nodes to UAVs and every order (brute force): the best makespan,
+// and among the assignments that reach it the least sum of the UAVs' cycles.
+std::pair<int, long> brute_force(std::span<const Cell> nodes, std::span<const int> need,
+                                 std::span<const Cell> starts, int reach) {
   const int n = static_cast<int>(nodes.size());
   const int u = static_cast<int>(starts.size());
-  int best = INT_MAX;
+  std::pair<int, long> best{INT_MAX, 0};
   std::vector<int> owner(static_cast<std::size_t>(n), 0);
   for (;;) {
     // Best order per UAV for this assignment: all permutations of its nodes.
     int worst = 0;
+    long sum = 0;
     for (int k = 0; k < u; ++k) {
       std::vector<int> mine;
       for (int j = 0; j < n; ++j) {
@@ -130,11 +135,12 @@ int brute_force_makespan(std::span<const Cell> nodes, std::span<const int> need,
       do {
         std::vector<std::vector<int>> one(starts.size());
         one[static_cast<std::size_t>(k)] = mine;
-        b = std::min(b, walk_makespan(nodes, need, starts, reach, one));
+        b = std::min(b, walk_costs(nodes, need, starts, reach, one)[static_cast<std::size_t>(k)]);
       } while (std::next_permutation(mine.begin(), mine.end()));
       worst = std::max(worst, b);
+      sum += b;
     }
-    best = std::min(best, worst);
+    best = std::min(best, std::pair<int, long>{worst, sum});
     int j = 0;  // next assignment (base-u counter)
     while (j < n && ++owner[static_cast<std::size_t>(j)] == u)
       owner[static_cast<std::size_t>(j++)] = 0;
@@ -144,14 +150,15 @@ int brute_force_makespan(std::span<const Cell> nodes, std::span<const int> need,
 }
 
 TEST(TeamTourPlanner, RoutesAchieveTheExactMakespanOfBruteForce) {
-  // Random instances of up to 6 nodes and 2 or 3 UAVs on the paper's grid: the planner's
+  // Random instances of up to 7 nodes and 2 to 4 UAVs on the paper's grid: the planner's
   // routes visit every node once, walk to its makespan, and no assignment and order does
-  // better.
+  // better; the tie-break among splits of that makespan, the smaller sum of the UAVs' cycles
+  // UAV by UAV, can leave a sum above the least one.
   des::Rng rng(17);
   TeamTourPlanner planner;
-  for (int trial = 0; trial < 40; ++trial) {
-    const int n = 1 + static_cast<int>(rng.uniform_int(6));
-    const int uavs = 2 + static_cast<int>(rng.uniform_int(2));
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 1 + static_cast<int>(rng.uniform_int(7));
+    const int uavs = 2 + static_cast<int>(rng.uniform_int(3));
     std::vector<Cell> nodes, starts;
     std::vector<int> need;
     for (int j = 0; j < n; ++j) {
@@ -167,8 +174,38 @@ TEST(TeamTourPlanner, RoutesAchieveTheExactMakespanOfBruteForce) {
       for (int j : r) ++seen[static_cast<std::size_t>(j)];
     }
     EXPECT_EQ(seen, std::vector<int>(static_cast<std::size_t>(n), 1)) << trial;
-    EXPECT_EQ(walk_makespan(nodes, need, starts, 1, t.routes), t.makespan) << trial;
-    EXPECT_EQ(t.makespan, brute_force_makespan(nodes, need, starts, 1)) << trial;
+    const std::vector<int> costs = walk_costs(nodes, need, starts, 1, t.routes);
+    EXPECT_EQ(*std::max_element(costs.begin(), costs.end()), t.makespan) << trial;
+    const auto [makespan, sum] = brute_force(nodes, need, starts, 1);
+    EXPECT_EQ(t.makespan, makespan) << trial;
+    EXPECT_GE(std::accumulate(costs.begin(), costs.end(), 0L), sum) << trial;
+  }
+}
+
+TEST(TeamTourPlanner, SkippingRuledOutSplitsPlansTheSameTours) {
+  // Random instances of up to 16 nodes (the largest the tour policy plans) and 3 or 4 UAVs:
+  // the split that skips what a feasible makespan rules out gives the same routes, tie-breaks
+  // included, as the split that searches everything.
+  des::Rng rng(29);
+  TeamTourPlanner fast, full(/*skip_ruled_out=*/false);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 1 + static_cast<int>(rng.uniform_int(TeamTourPlanner::kMaxNodes));
+    const int uavs = 3 + static_cast<int>(rng.uniform_int(2));
+    std::vector<Cell> nodes, starts;
+    std::vector<int> need;
+    for (int j = 0; j < n; ++j) {
+      nodes.push_back(
+          {static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
+      need.push_back(1 + static_cast<int>(rng.uniform_int(3)));
+    }
+    for (int k = 0; k < uavs; ++k) {
+      starts.push_back(
+          {static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
+    }
+    const TeamTour& a = fast.plan(nodes, need, starts, 1);
+    const TeamTour& b = full.plan(nodes, need, starts, 1);
+    EXPECT_EQ(a.makespan, b.makespan) << trial;
+    EXPECT_EQ(a.routes, b.routes) << trial;
   }
 }
 
