@@ -184,8 +184,9 @@ double train_steps_per_s(const std::vector<Override>& overrides, int rollouts, i
 }
 
 // The paper's MAPPO (every key at its default: conv 8, 8, 15 epochs, critics on the global
-// state) against the recipe of docs/STUDIES.md ("Learned search"): every episode imitates
-// tour, with the teammates' channels and 5 epochs, so no critic is evaluated or trained.
+// state) against the recipe of docs/STUDIES.md ("Learned search") that trained the shipped
+// paper-search-mappo-imitation.ckpt: every episode imitates tour, with the teammates' cells
+// and headings and 8 epochs, so no critic is evaluated or trained.
 void bench_train(BenchReport& report, bool quick, int threads) {
   const int rollouts = quick ? 1 : 2;
   const std::string suffix = fmt::format("/{}t", threads);
@@ -193,7 +194,8 @@ void bench_train(BenchReport& report, bool quick, int threads) {
   const double recipe = train_steps_per_s({{"learning.imitation_episodes", "1000000"},
                                            {"learning.imitation_teacher", "tour"},
                                            {"learning.search_teammates", "true"},
-                                           {"learning.ppo_epochs", "5"}},
+                                           {"learning.search_teammate_headings", "true"},
+                                           {"learning.ppo_epochs", "8"}},
                                           rollouts, threads);
   report.add("search/train/paper_mappo" + suffix, "env_steps_per_s", paper, "steps/s");
   report.add("search/train/recipe" + suffix, "env_steps_per_s", recipe, "steps/s");
