@@ -14,15 +14,15 @@
 namespace cosearch::mission {
 namespace {
 
-const TpmModel kModel = make_tpm_model(SensorConfig{}, TpmConfig{});
+const TpmModel default_model = make_tpm_model(SensorConfig{}, TpmConfig{});
 
 TEST(LooksNeeded, TargetCentreThreeDetectionsNeighbourOneMiss) {
   // Centre 1/(2 pi): Q = 1.665 -> -0.533 -> -2.730 -> -4.927: three detections.
-  EXPECT_EQ(looks_needed(log_odds_from_probability(0.159155), true, kModel), 3);
+  EXPECT_EQ(looks_needed(log_odds_from_probability(0.159155), true, default_model), 3);
   // Edge neighbour e^-0.5 / 2pi = 0.0965: Q = 2.236 + 2.197 = 4.434 >= 2.944: one miss.
-  EXPECT_EQ(looks_needed(log_odds_from_probability(0.0965), false, kModel), 1);
-  EXPECT_EQ(looks_needed(0.0, false, kModel), 2);
-  EXPECT_EQ(looks_needed(kModel.q_absent, false, kModel), 0);
+  EXPECT_EQ(looks_needed(log_odds_from_probability(0.0965), false, default_model), 1);
+  EXPECT_EQ(looks_needed(0.0, false, default_model), 2);
+  EXPECT_EQ(looks_needed(default_model.q_absent, false, default_model), 0);
 }
 
 TEST(CompletionBounds, OneTargetOneUavByHand) {
@@ -37,7 +37,7 @@ TEST(CompletionBounds, OneTargetOneUavByHand) {
   const Tpm map = initial_tpm(g, prior_centres(layout, TpmConfig{}, unused), TpmConfig{});
   const std::vector<Cell> starts = {{12, 0}};
   const CompletionBounds b =
-      completion_bounds(map, layout, starts, make_footprint(300, 200), kModel);
+      completion_bounds(map, layout, starts, make_footprint(300, 200), default_model);
   EXPECT_EQ(b.look_count, 2);
   EXPECT_EQ(b.confirmation, 3);
   EXPECT_EQ(b.reach, 14);
@@ -58,11 +58,11 @@ TEST(CompletionBounds, TwoTargetsInALineShareOneUavTour) {
   const Tpm map = initial_tpm(g, prior_centres(layout, TpmConfig{}, unused), TpmConfig{});
   const Footprint fp = make_footprint(300, 200);
   const std::vector<Cell> one = {{12, 0}};
-  EXPECT_EQ(*completion_bounds(map, layout, one, fp, kModel).tour, 13);
+  EXPECT_EQ(*completion_bounds(map, layout, one, fp, default_model).tour, 13);
   const std::vector<Cell> far = {{0, 24}};  // first look at (12,11): 12 - 1 = 11; then 6 - 2 = 4
   // (0,24) -> (12,11): Chebyshev 13, first look 12, watch 12..14; -> (12,5): first look
   // 14 + 4 = 18, watch 18..20: 21 cycles.
-  EXPECT_EQ(*completion_bounds(map, layout, far, fp, kModel).tour, 21);
+  EXPECT_EQ(*completion_bounds(map, layout, far, fp, default_model).tour, 21);
 }
 
 TEST(CompletionBounds, PaperMapConfirmationFloorIs15) {
