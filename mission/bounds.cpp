@@ -13,6 +13,12 @@ namespace {
 
 int ceil_div(long a, long b) { return static_cast<int>((a + b - 1) / b); }
 
+// The tour model's first look at `node` from `start`: at cycle max(0, d - reach), since the
+// footprint sees `reach` cells around the UAV; `need` looks follow on consecutive cycles at best.
+int first_look(Cell start, Cell node, int reach) {
+  return std::max(0, chebyshev(start, node) - reach);
+}
+
 }  // namespace
 
 const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<const int> need,
@@ -63,9 +69,8 @@ const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<con
   for (std::size_t u = 0; u < uavs; ++u) {
     std::fill(first_.begin(), first_.end(), 0);
     for (int j = 0; j < n; ++j) {
-      // First look at cycle max(0, d - reach); `need` looks on consecutive cycles at best.
       first_[static_cast<std::size_t>(j)] =
-          std::max(0, chebyshev(starts[u], nodes[static_cast<std::size_t>(j)]) - reach);
+          first_look(starts[u], nodes[static_cast<std::size_t>(j)], reach);
     }
     int* cost = cost_.data() + u * states;
     for (std::uint32_t s = 1; s <= full; ++s) {
@@ -139,19 +144,19 @@ const TeamTour& TeamTourPlanner::plan(std::span<const Cell> nodes, std::span<con
 // (by its cost alone), then single moves of a node to another UAV while they lower the
 // (makespan, sum of costs) pair. An upper bound on the optimum, cheap beside the split.
 int TeamTourPlanner::feasible_makespan(int n, std::size_t uavs, std::size_t states) {
-  share_.assign(uavs, 0);  // as scratch: UAV u's set
+  sets_.assign(uavs, 0);
   for (int j = 0; j < n; ++j) {
     std::size_t at = 0;
     for (std::size_t u = 1; u < uavs; ++u) {
       if (cost_[u * states + (1U << j)] < cost_[at * states + (1U << j)]) at = u;
     }
-    share_[at] |= 1U << j;
+    sets_[at] |= 1U << j;
   }
   auto score = [&](std::size_t a, std::uint32_t sa, std::size_t b, std::uint32_t sb) {
     int m = 0;
     long sum = 0;
     for (std::size_t u = 0; u < uavs; ++u) {
-      const std::uint32_t set = u == a ? sa : u == b ? sb : share_[u];
+      const std::uint32_t set = u == a ? sa : u == b ? sb : sets_[u];
       const int c = cost_[u * states + set];
       m = std::max(m, c);
       sum += c;
@@ -164,13 +169,13 @@ int TeamTourPlanner::feasible_makespan(int n, std::size_t uavs, std::size_t stat
     for (int j = 0; j < n; ++j) {
       const std::uint32_t bit = 1U << j;
       std::size_t from = 0;
-      while ((share_[from] & bit) == 0) ++from;
+      while ((sets_[from] & bit) == 0) ++from;
       for (std::size_t to = 0; to < uavs; ++to) {
         if (to == from) continue;
-        const auto next = score(from, share_[from] ^ bit, to, share_[to] | bit);
+        const auto next = score(from, sets_[from] ^ bit, to, sets_[to] | bit);
         if (next < now) {
-          share_[from] ^= bit;
-          share_[to] |= bit;
+          sets_[from] ^= bit;
+          sets_[to] |= bit;
           now = next;
           moved = true;
           break;
@@ -197,7 +202,7 @@ void TeamTourPlanner::order_share(std::uint32_t mine, std::span<const Cell> node
   auto node = [&](std::size_t j) { return static_cast<std::size_t>(ids_[j]); };
   for (std::size_t j = 0; j < m; ++j) {
     f_[(std::size_t{1} << j) * m + j] =
-        std::max(0, chebyshev(start, nodes[node(j)]) - reach) + need[node(j)] - 1;
+        first_look(start, nodes[node(j)], reach) + need[node(j)] - 1;
   }
   for (std::uint32_t s = 1; s <= all; ++s) {
     for (std::uint32_t js = s; js != 0; js &= js - 1) {

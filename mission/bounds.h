@@ -73,6 +73,7 @@ class TeamTourPlanner {
   std::vector<int> best_, next_;      // [S]: the best split of S among UAVs 0..u
   std::vector<long> sum_, next_sum_;  // [S]: the sum of the UAVs' costs in that split
   std::vector<std::uint32_t> share_;  // [u][S]: UAV u's part of S in that split
+  std::vector<std::uint32_t> sets_;   // [u]: UAV u's set in the feasible split
   std::vector<int> ids_;              // the nodes of the share being ordered
   std::vector<int> f_;                // [S][j] over the share: earliest end of the last watch
   std::vector<std::int16_t> parent_;  // [S][j] over the share: the node watched before j

@@ -149,6 +149,26 @@ std::pair<int, long> brute_force(std::span<const Cell> nodes, std::span<const in
   return best;
 }
 
+// A random instance on the paper's grid: n nodes with needs of 1-3 looks and `uavs` starts,
+// on row 0 or, with `starts_anywhere`, on any cell.
+struct Instance {
+  std::vector<Cell> nodes, starts;
+  std::vector<int> need;
+};
+Instance random_instance(des::Rng& rng, int n, int uavs, bool starts_anywhere) {
+  Instance in;
+  for (int j = 0; j < n; ++j) {
+    in.nodes.push_back(
+        {static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
+    in.need.push_back(1 + static_cast<int>(rng.uniform_int(3)));
+  }
+  for (int k = 0; k < uavs; ++k) {
+    const int x = static_cast<int>(rng.uniform_int(25));
+    in.starts.push_back({x, starts_anywhere ? static_cast<int>(rng.uniform_int(25)) : 0});
+  }
+  return in;
+}
+
 TEST(TeamTourPlanner, RoutesAchieveTheExactMakespanOfBruteForce) {
   // Random instances of up to 7 nodes and 2 to 4 UAVs on the paper's grid: the planner's
   // routes visit every node once, walk to its makespan, and no assignment and order does
@@ -159,14 +179,7 @@ TEST(TeamTourPlanner, RoutesAchieveTheExactMakespanOfBruteForce) {
   for (int trial = 0; trial < 60; ++trial) {
     const int n = 1 + static_cast<int>(rng.uniform_int(7));
     const int uavs = 2 + static_cast<int>(rng.uniform_int(3));
-    std::vector<Cell> nodes, starts;
-    std::vector<int> need;
-    for (int j = 0; j < n; ++j) {
-      nodes.push_back(
-          {static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
-      need.push_back(1 + static_cast<int>(rng.uniform_int(3)));
-    }
-    for (int k = 0; k < uavs; ++k) starts.push_back({static_cast<int>(rng.uniform_int(25)), 0});
+    const auto [nodes, starts, need] = random_instance(rng, n, uavs, false);
     const TeamTour& t = planner.plan(nodes, need, starts, 1);
     ASSERT_EQ(t.routes.size(), starts.size());
     std::vector<int> seen(static_cast<std::size_t>(n), 0);
@@ -191,17 +204,7 @@ TEST(TeamTourPlanner, SkippingRuledOutSplitsPlansTheSameTours) {
   for (int trial = 0; trial < 40; ++trial) {
     const int n = 1 + static_cast<int>(rng.uniform_int(TeamTourPlanner::kMaxNodes));
     const int uavs = 3 + static_cast<int>(rng.uniform_int(2));
-    std::vector<Cell> nodes, starts;
-    std::vector<int> need;
-    for (int j = 0; j < n; ++j) {
-      nodes.push_back(
-          {static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
-      need.push_back(1 + static_cast<int>(rng.uniform_int(3)));
-    }
-    for (int k = 0; k < uavs; ++k) {
-      starts.push_back(
-          {static_cast<int>(rng.uniform_int(25)), static_cast<int>(rng.uniform_int(25))});
-    }
+    const auto [nodes, starts, need] = random_instance(rng, n, uavs, true);
     const TeamTour& a = fast.plan(nodes, need, starts, 1);
     const TeamTour& b = full.plan(nodes, need, starts, 1);
     EXPECT_EQ(a.makespan, b.makespan) << trial;
