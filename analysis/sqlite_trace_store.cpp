@@ -1,5 +1,6 @@
 #include "analysis/sqlite_trace_store.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include <sqlite3.h>
@@ -22,6 +23,7 @@ CREATE TABLE IF NOT EXISTS trace_steps(
   trace TEXT NOT NULL, rollout INTEGER NOT NULL, t INTEGER NOT NULL, env INTEGER NOT NULL,
   obs BLOB, state BLOB, mask BLOB, action BLOB, log_prob BLOB, value BLOB, reward BLOB,
   next_value BLOB, reward_mean REAL, terminated INTEGER NOT NULL, truncated INTEGER NOT NULL,
+  label BLOB,
   PRIMARY KEY (trace, rollout, t, env)) WITHOUT ROWID;
 )sql";
 
@@ -114,6 +116,14 @@ SqliteTraceStore::SqliteTraceStore(const std::string& path, std::string trace)
   conn_.exec("BEGIN IMMEDIATE");
   try {
     conn_.exec(kTraceSchema);
+    // A database from before the teacher's labels (Rollout::label): its steps read as
+    // unlabelled (NULL), and new ones store their labels.
+    if (!conn_
+             .query_int(
+                 "SELECT count(*) FROM pragma_table_info('trace_steps') WHERE name = 'label'")
+             .value_or(0)) {
+      conn_.exec("ALTER TABLE trace_steps ADD COLUMN label BLOB");
+    }
     conn_.exec("COMMIT");
   } catch (...) {
     rollback_quietly(conn_);
@@ -168,7 +178,10 @@ std::int64_t SqliteTraceStore::write_rollout(const learning::Rollout& r) {
     ro.run();
 
     Statement& st = conn_.cached(
-        "INSERT INTO trace_steps VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)");
+        "INSERT INTO trace_steps (trace, rollout, t, env, obs, state, mask, action, log_prob, "
+        "value, "
+        "reward, next_value, reward_mean, terminated, truncated, label) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)");
     std::vector<float> zero_obs(obs_w, 0.0f), zero_state(state_w, 0.0f);
     learning::Delta d;
     std::string obs_blob, state_blob;
@@ -208,6 +221,14 @@ std::int64_t SqliteTraceStore::write_rollout(const learning::Rollout& r) {
         st.bind_double(13, n ? mean / double(n) : 0.0);
         st.bind_int(14, r.terminated[ei]);
         st.bind_int(15, r.truncated[ei]);
+        const bool labelled = std::any_of(r.label.begin() + static_cast<std::ptrdiff_t>(ai),
+                                          r.label.begin() + static_cast<std::ptrdiff_t>(ai + n),
+                                          [](std::int32_t l) { return l >= 0; });
+        if (labelled) {
+          bind_array(st, 16, r.label.data() + ai, n);
+        } else {
+          sqlite3_bind_null(st.raw(), 16);  // the common case: no teacher after the imitation
+        }
         st.run();
       }
     }
@@ -257,7 +278,7 @@ void SqliteTraceStore::read_rollout(std::int64_t id, learning::Rollout& out) con
   const std::size_t mask_w = n * static_cast<std::size_t>(s.num_actions);
   Statement& st = conn_.cached(
       "SELECT t, env, obs, state, mask, action, log_prob, value, reward, next_value, terminated, "
-      "truncated FROM trace_steps WHERE trace = ?1 AND rollout = ?2 ORDER BY t, env");
+      "truncated, label FROM trace_steps WHERE trace = ?1 AND rollout = ?2 ORDER BY t, env");
   st.reset();
   st.bind_text(1, trace_);
   st.bind_int(2, id);
@@ -289,6 +310,9 @@ void SqliteTraceStore::read_rollout(std::int64_t id, learning::Rollout& out) con
     read_array(st, 9, out.next_value.data() + ai, n);
     out.terminated[ei] = static_cast<std::uint8_t>(st.column_int(10));
     out.truncated[ei] = static_cast<std::uint8_t>(st.column_int(11));
+    if (sqlite3_column_type(st.raw(), 12) != SQLITE_NULL) {
+      read_array(st, 12, out.label.data() + ai, n);
+    }  // else the -1 of resize(): no label
     ++rows;
   }
   st.reset();

@@ -12,6 +12,7 @@ void Rollout::resize(int num_steps, int num_envs, const TaskSpec& task) {
   state.assign(te * task.state_dim, 0.0f);
   mask.assign(tei * task.num_actions, 0);
   action.assign(tei, 0);
+  label.assign(tei, -1);
   log_prob.assign(tei, 0.0f);
   value.assign(tei, 0.0f);
   reward.assign(tei, 0.0f);

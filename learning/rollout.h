@@ -20,6 +20,9 @@ struct Rollout {
   std::vector<float> state;            ///< [t][e][state_dim]
   std::vector<std::uint8_t> mask;      ///< [t][e][i][num_actions]
   std::vector<std::int32_t> action;    ///< [t][e][i]
+  /// [t][e][i] the teacher's action where the trainer asked for one after the imitation
+  /// (TrainerConfig::imitation_anchor), -1 elsewhere (imitation's labels are in `action`).
+  std::vector<std::int32_t> label;
   std::vector<float> log_prob;         ///< [t][e][i] of the action under the acting policy
   std::vector<float> value;            ///< [t][e][i] critic output (normalised if ValueNorm)
   std::vector<float> reward;           ///< [t][e][i]

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <optional>
 
 #include <Eigen/Core>
@@ -62,7 +63,9 @@ class Envs {
   void reference(int e, std::span<std::int32_t> out) {
     reference_.resize(out.size());
     if (!tasks_[static_cast<std::size_t>(e)]->reference_actions(reference_)) {
-      throw Error("trainer: imitation_episodes is set but the task has no reference policy");
+      throw Error(
+          "trainer: imitation_episodes and imitation_anchor need a task with a teacher (a "
+          "reference policy), and this one has none");
     }
     std::copy(reference_.begin(), reference_.end(), out.begin());
   }
@@ -180,6 +183,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   if (steps <= 0) throw Error("trainer: rollout_steps is 0 and the task has no max_steps");
   Ppo ppo(spec, ppo_config(cfg), cfg.seed);
   ppo.set_imitation_memory(cfg.imitation_memory);
+  ppo.set_anchor(cfg.imitation_anchor);
   Rollout r, back;
   r.resize(steps, envs.count(), spec);
   const auto ei = static_cast<std::size_t>(envs.count()) * n;
@@ -204,6 +208,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   Rng mix_rng{core::stream_seed(cfg.seed, "trainer.imitation_mix")};
   while (res.episodes < cfg.episodes) {
     const bool imitating = res.episodes < cfg.imitation_episodes;
+    const bool anchored = !imitating && cfg.imitation_anchor > 0;
     for (int t = 0; t < steps; ++t) {
       const std::size_t base = r.agent_index(t, 0, 0);
       for (int e = 0; e < envs.count(); ++e) record_inputs(r, envs, t, e);
@@ -211,6 +216,14 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
       ppo.act(envs.batch(), acts, std::span<float>(r.log_prob.data() + base, ei), {});
       std::copy(cur_values.begin(), cur_values.end(), r.value.begin() + static_cast<std::ptrdiff_t>(base));
       const std::int32_t* act_from = r.action.data() + base;
+      if (anchored) {
+        // PPO executes its own actions; the teacher labels them for the anchor term.
+        for (int e = 0; e < envs.count(); ++e) {
+          envs.reference(
+              e, std::span<std::int32_t>(r.label.data() + base + static_cast<std::size_t>(e) * n,
+                                         static_cast<std::size_t>(n)));
+        }
+      }
       if (imitating) {
         // Label every step with the teacher's actions; execute them with probability beta.
         std::copy(acts.begin(), acts.end(), executed.begin());
@@ -391,6 +404,12 @@ TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
   if (config.imitation_episodes > 0 && !is_ppo(config.algorithm)) {
     throw Error("trainer: imitation_episodes needs MAPPO or IPPO");
   }
+  if (!(config.imitation_anchor >= 0) || !std::isfinite(config.imitation_anchor)) {
+    throw Error("trainer: imitation_anchor must be finite and >= 0");
+  }
+  if (config.imitation_anchor > 0 && !is_ppo(config.algorithm)) {
+    throw Error("trainer: imitation_anchor needs MAPPO or IPPO");
+  }
   set_num_threads(config.threads);
   if (is_ppo(config.algorithm)) return train_ppo(factory, config, on_episode, store);
   return train_qmix(factory, config, on_episode, store);
@@ -402,6 +421,7 @@ void replay_updates(const TaskSpec& task, const TrainerConfig& config, const Tra
   set_num_threads(config.threads);
   Ppo ppo(task, ppo_config(config), config.seed);
   ppo.set_imitation_memory(config.imitation_memory);
+  ppo.set_anchor(config.imitation_anchor);
   Rollout r;
   std::int64_t ended = 0;
   for (std::int64_t id = 0; id < store.rollout_count(); ++id) {

@@ -41,6 +41,12 @@ struct TrainerConfig {
   /// network, which every imitation update draws its minibatches from (Ppo::set_imitation_memory).
   /// 0: each imitation update learns from its own rollout.
   int imitation_memory = 0;
+  /// MAPPO/IPPO, after the imitation (or from the start with imitation_episodes 0): the
+  /// teacher goes on labelling every step the learner executes (Rollout::label), and the
+  /// actors' PPO loss gains imitation_anchor x the cross-entropy of those labels
+  /// (Ppo::set_anchor): the policy may improve on the teacher where the advantages say so,
+  /// but is pulled back to the teacher's choice where they do not. 0: plain PPO.
+  double imitation_anchor = 0;
   PpoConfig ppo{};
   QmixConfig qmix{};
   /// Asked after every update (PPO) or episode (QMIX/IQL): true ends training early, with

@@ -301,6 +301,24 @@ void Ppo::update_actor(int k, const Batch& b, ActorWork& w, PpoStats& st) {
       masked_entropy<float>(logp, mask_in, h);
       ent = static_cast<double>(h.sum());
       masked_categorical_backward<float>(logp, mask_in, ab, c_logp, c_ent, dlogits);
+      if (!imitating_ && anchor_ > 0) {
+        // + anchor x mean(-log pi(label)) over the samples with a label (set_anchor()).
+        Eigen::VectorXi& lb = w.lb;
+        Eigen::VectorXf& c_anchor = w.c_anchor;
+        lb.resize(bsz);
+        c_anchor.resize(bsz);
+        w.zero.setZero(bsz);
+        double ce = 0;
+        for (Eigen::Index j = 0; j < bsz; ++j) {
+          const int l = b.label(idx[static_cast<std::size_t>(j)]);
+          lb(j) = l >= 0 ? l : 0;
+          c_anchor(j) = l >= 0 ? static_cast<float>(-anchor_ * inv) : 0.0f;
+          if (l >= 0) ce -= logp(j, l);
+        }
+        masked_categorical_backward<float>(logp, mask_in, lb, c_anchor, w.zero, w.danchor);
+        dlogits += w.danchor;
+        st.anchor_loss += ce * inv;
+      }
       actor.backward(xin, ac, dlogits);
       const double anorm = grad_norm(ap);
       st.actor_grad_norm += anorm;
@@ -394,6 +412,11 @@ void Ppo::set_imitation_memory(int samples) {
   memory_.clear();
 }
 
+void Ppo::set_anchor(double coef) {
+  if (!(coef >= 0) || !std::isfinite(coef)) throw Error("ppo: the anchor must be finite and >= 0");
+  anchor_ = coef;
+}
+
 void Ppo::remember(int k) {
   const Batch& b = batches_[static_cast<std::size_t>(k)];
   Memory& mem = memory_[static_cast<std::size_t>(k)];
@@ -475,6 +498,7 @@ void Ppo::fill_batch(int k, const Rollout& r, const std::vector<float>& adv,
   mask_input(k, r.mask.data(), rows, b.m);
   const auto samples = static_cast<Eigen::Index>(b.x.rows());
   b.act.resize(samples);
+  b.label.resize(samples);
   b.old_logp.resize(samples);
   b.old_v.resize(samples);
   b.adv.resize(samples);
@@ -482,6 +506,7 @@ void Ppo::fill_batch(int k, const Rollout& r, const std::vector<float>& adv,
   for (Eigen::Index j = 0; j < samples; ++j) {
     const std::size_t s = sample_index(k, static_cast<std::size_t>(j));
     b.act(j) = r.action[s];
+    b.label(j) = r.label.empty() ? -1 : r.label[s];
     b.old_logp(j) = r.log_prob[s];
     b.old_v(j) = r.value[s];
     b.adv(j) = adv[s];
@@ -532,6 +557,7 @@ PpoStats Ppo::update_networks() {
     stats.clip_fraction += p.clip_fraction;
     stats.actor_grad_norm += p.actor_grad_norm;
     stats.critic_grad_norm += p.critic_grad_norm;
+    stats.anchor_loss += p.anchor_loss;
   }
   const double count = static_cast<double>(nets) * cfg_.epochs * cfg_.minibatches;
   stats.policy_loss /= count;
@@ -541,6 +567,7 @@ PpoStats Ppo::update_networks() {
   stats.clip_fraction /= count;
   stats.actor_grad_norm /= count;
   stats.critic_grad_norm /= count;
+  stats.anchor_loss /= count;
   return stats;
 }
 

@@ -59,6 +59,7 @@ struct PpoStats {
   double clip_fraction = 0;
   double actor_grad_norm = 0;
   double critic_grad_norm = 0;
+  double anchor_loss = 0;  ///< update() with set_anchor(): the labels' mean cross-entropy
 };
 
 /// The current inputs of `envs` parallel environments, [e][i][...] (see Rollout).
@@ -110,6 +111,12 @@ class Ppo {
   /// TrainerConfig::imitation_episodes, not part of the checkpoint; update() releases it.
   /// Memory: samples x (actor input + actions) x 4 bytes per network.
   void set_imitation_memory(int samples);
+  /// The teacher's anchor for update() (TrainerConfig::imitation_anchor): the actors' loss
+  /// gains `coef` x the cross-entropy -log pi(l|o) of the rollout's `label` l, on every sample
+  /// that has one (l >= 0), beside the clipped surrogate and the entropy bonus.
+  /// PpoStats::anchor_loss is its mean cross-entropy. 0, the default: plain PPO. A training
+  /// setting, like set_imitation_memory(), not part of the checkpoint; imitate() ignores it.
+  void set_anchor(double coef);
 
   /// Writes everything (spec, config, weights, Adam moments, value normalisers, counters,
   /// random streams).
@@ -165,16 +172,16 @@ class Ppo {
     bool whole = true;  // one minibatch of every sample in order (no index copy)
     MatrixF x, cx;
     MaskMatrix m;
-    Eigen::VectorXi act;
+    Eigen::VectorXi act, label;  // label: -1 where the sample has none (Rollout::label)
     Eigen::VectorXf old_logp, old_v, adv, ret;
     std::vector<std::vector<Eigen::Index>> perm;  // per epoch
   };
   struct ActorWork {
-    MatrixF xb, logp, dlogits;
+    MatrixF xb, logp, dlogits, danchor;
     MaskMatrix mb;
     Net<float>::Cache cache;
-    Eigen::VectorXf c_logp, c_ent, h;
-    Eigen::VectorXi ab;
+    Eigen::VectorXf c_logp, c_ent, c_anchor, zero, h;
+    Eigen::VectorXi ab, lb;
   };
   struct CriticWork {
     MatrixF cxb, dv;
@@ -200,6 +207,7 @@ class Ppo {
   void remember(int k);  // batches_[k] into memory_[k], and the epochs' draws from it
   std::vector<Memory> memory_;
   int memory_capacity_ = 0;
+  double anchor_ = 0;  // set_anchor()
   std::vector<ActorWork> actor_work_;
   std::vector<CriticWork> critic_work_;
 

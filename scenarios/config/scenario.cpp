@@ -422,6 +422,10 @@ void add_learning_keys(std::vector<KeyDef>& t) {
       "learning.imitation_memory", learning.imitation_memory,
       "imitation: DAgger's aggregate, the last N labelled samples per network that every "
       "imitation update draws from (0: its own rollout only)"));
+  t.push_back(COSEARCH_REAL(
+      "learning.imitation_anchor", learning.imitation_anchor, "",
+      "MAPPO/IPPO, search: after the imitation, PPO's actor loss gains this times the "
+      "cross-entropy of learning.imitation_teacher's labels on the states visited (0: plain PPO)"));
   t.push_back(KeyDef{
       "learning.imitation_teacher", "text",
       "search policy that learning.imitation_episodes imitates: greedy, tour, rollout or "
@@ -626,6 +630,8 @@ void validate_learning(const LearningConfig& l, ConfigProblems& problems) {
   integer("learning.ppo_minibatches", l.ppo_minibatches, 1, 65536);
   integer("learning.imitation_episodes", l.imitation_episodes, 0, 100'000'000);
   integer("learning.imitation_memory", l.imitation_memory, 0, 10'000'000);
+  real("learning.imitation_anchor", l.imitation_anchor, l.imitation_anchor >= 0,
+       "must be a finite number >= 0");
   real("learning.ppo_entropy_coef", l.ppo_entropy_coef, l.ppo_entropy_coef >= 0,
        "must be a finite number >= 0");
   real("learning.ppo_value_loss_coef", l.ppo_value_loss_coef, l.ppo_value_loss_coef > 0,

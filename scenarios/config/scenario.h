@@ -62,6 +62,10 @@ struct LearningConfig {
   /// which every imitation update draws from (learning::TrainerConfig::imitation_memory). 0:
   /// each update learns from its own rollout.
   int imitation_memory = 0;
+  /// After the imitation, PPO's actors also learn the cross-entropy of the teacher's labels
+  /// on the states they visit, this many times (learning::TrainerConfig::imitation_anchor).
+  /// 0: plain PPO.
+  double imitation_anchor = 0;
   /// The search policy imitated: "greedy", "tour" or "rollout" (mission::make_search_policy names).
   std::string imitation_teacher = "greedy";
   /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots

@@ -428,6 +428,7 @@ learning::TrainerConfig trainer_config(const LearningConfig& lc, std::string_vie
   cfg.ppo.share_parameters = lc.share_parameters;
   cfg.imitation_episodes = lc.imitation_episodes;
   cfg.imitation_memory = lc.imitation_memory;
+  cfg.imitation_anchor = lc.imitation_anchor;
   cfg.ppo.centralized_critic = cfg.algorithm == learning::Algorithm::kMappo;
   cfg.qmix.mixer = cfg.algorithm == learning::Algorithm::kQmix;
   cfg.qmix.agent = cfg.ppo.actor;

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include "learning/error.h"
 
@@ -29,6 +30,7 @@ learning::Rollout make_rollout(int steps, int envs, unsigned salt) {
         if (t > 0) std::copy_n(r.obs.data() + r.agent_index(t - 1, e, i) * 30, 30, o);
         o[next() % 30] = float(next() % 1000) / 1000.0f;
         r.action[r.agent_index(t, e, i)] = static_cast<std::int32_t>(next() % 9);
+        if (t % 2 == 1) r.label[r.agent_index(t, e, i)] = static_cast<std::int32_t>(next() % 9);
         r.log_prob[r.agent_index(t, e, i)] = -float(next() % 100) / 37.0f;
         r.value[r.agent_index(t, e, i)] = float(next() % 100) / 7.0f;
         r.reward[r.agent_index(t, e, i)] = float(next() % 100) / 11.0f;
@@ -49,7 +51,7 @@ learning::Rollout make_rollout(int steps, int envs, unsigned salt) {
 }
 
 std::string fresh(const char* name) {
-  const std::string p = ::testing::TempDir() + "/" + name;
+  std::string p = ::testing::TempDir() + "/" + name;
   std::filesystem::remove(p);
   return p;
 }
@@ -66,6 +68,32 @@ TEST(SqliteTraceStore, RolloutsReadBackBitForBit) {
   store.read_rollout(1, back);
   EXPECT_TRUE(back == b);
   EXPECT_THROW(store.read_rollout(2, back), learning::Error);
+}
+
+TEST(SqliteTraceStore, ADatabaseFromBeforeTheLabelsGainsThem) {
+  // A trace database whose trace_steps has no label column (as written before the teacher's
+  // labels were kept): opening it adds the column; its old steps read as unlabelled (-1),
+  // new rollouts keep their labels.
+  const std::string db = fresh("trace_old.db");
+  const learning::Rollout a = make_rollout(6, 2, 7);
+  {
+    SqliteTraceStore store(db, "old");
+    store.write_rollout(a);
+  }
+  sqlite3* c = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &c), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(c, "ALTER TABLE trace_steps DROP COLUMN label", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(c);
+  SqliteTraceStore store(db, "old");
+  learning::Rollout back;
+  store.read_rollout(0, back);
+  learning::Rollout unlabelled = a;
+  std::fill(unlabelled.label.begin(), unlabelled.label.end(), -1);
+  EXPECT_TRUE(back == unlabelled);
+  EXPECT_EQ(store.write_rollout(a), 1);
+  store.read_rollout(1, back);
+  EXPECT_TRUE(back == a);
 }
 
 TEST(SqliteTraceStore, TracesAreSeparateAndSurviveReopening) {
@@ -108,7 +136,10 @@ TEST(SqliteTraceStore, NoisyVectorsAreRawAndAStateOfObservationsIsAReference) {
   spec.num_actions = 16;
   learning::Rollout r;
   r.resize(20, 1, spec);
-  for (std::size_t k = 0; k < r.obs.size(); ++k) r.obs[k] = float(k % 97) * 0.37f + float(k / 48);
+  for (std::size_t k = 0; k < r.obs.size(); ++k) {
+    const std::size_t block = k / 48;  // a step in every 48 entries
+    r.obs[k] = float(k % 97) * 0.37f + float(block);
+  }
   for (int t = 0; t < 20; ++t) {
     std::copy_n(r.obs.data() + r.agent_index(t, 0, 0) * 16, 48, r.state.data() + r.env_index(t, 0) * 48);
   }

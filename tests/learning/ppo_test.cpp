@@ -139,6 +139,58 @@ TEST(Ppo, ImitationWithoutCriticsLearnsTheSameActors) {
   EXPECT_NE(weights(with.critic(0)), critic0);
 }
 
+// A rollout whose advantages all normalise to exactly 0: every step ends its episode with the
+// same reward and stored value, so A = 1 - V is one number, and (A - mean) / (std + 1e-5) = 0.
+Rollout without_advantages(Ppo& probe) {
+  Rollout r = collect(probe, 64, 1);
+  std::fill(r.reward.begin(), r.reward.end(), 1.0f);
+  std::fill(r.value.begin(), r.value.end(), 0.0f);
+  std::fill(r.next_value.begin(), r.next_value.end(), 0.0f);
+  return r;
+}
+
+TEST(Ppo, AnchorWithoutAdvantagesIsImitationOfTheLabels) {
+  // With no advantage and no entropy bonus PPO's surrogate has zero gradient, so update() with
+  // an anchor of 1 and labels l learns exactly what imitate() learns from l: the same
+  // cross-entropy gradient, the same Adam steps, bit for bit, actors and critics.
+  PpoConfig cfg;
+  cfg.entropy_coef = 0;
+  Ppo probe(BanditTask().spec(), cfg, 5);
+  Rollout anchored = without_advantages(probe);
+  Rollout taught = anchored;
+  for (std::size_t s = 0; s < anchored.label.size(); ++s) {
+    anchored.label[s] = static_cast<std::int32_t>(s % 3);
+    taught.action[s] = anchored.label[s];
+  }
+  Ppo a(BanditTask().spec(), cfg, 5), b(BanditTask().spec(), cfg, 5);
+  a.set_anchor(1.0);
+  const PpoStats sa = a.update(anchored);
+  const PpoStats sb = b.imitate(taught);
+  EXPECT_EQ(all_weights(a), all_weights(b));
+  EXPECT_NEAR(sa.anchor_loss, sb.policy_loss, 1e-9);
+  EXPECT_GT(sa.anchor_loss, 0.5);  // about ln 3 at the start
+}
+
+TEST(Ppo, AnchorLeavesSamplesWithoutALabelToPpo) {
+  // Labels of -1 (Rollout::resize's) are not pulled toward anything: the anchored update is
+  // the plain one, bit for bit; and one label moves the weights.
+  Ppo probe(BanditTask().spec(), PpoConfig{}, 5);
+  Rollout r = collect(probe, 64, 1);
+  Ppo plain(BanditTask().spec(), PpoConfig{}, 5), anchored(BanditTask().spec(), PpoConfig{}, 5);
+  anchored.set_anchor(2.0);
+  plain.update(r);
+  const PpoStats s = anchored.update(r);
+  EXPECT_EQ(all_weights(plain), all_weights(anchored));
+  EXPECT_EQ(s.anchor_loss, 0.0);
+  Ppo one(BanditTask().spec(), PpoConfig{}, 5);
+  one.set_anchor(2.0);
+  r.label[0] = 1;
+  one.update(r);
+  EXPECT_NE(all_weights(plain), all_weights(one));
+  EXPECT_THROW(one.set_anchor(-1), Error);
+  EXPECT_THROW(one.set_anchor(std::nan("")), Error);
+}
+
 TEST(Ppo, SaveLoadRoundTripResumesWithIdenticalResults) {
   const TaskSpec spec = BanditTask().spec();
   const PpoConfig cfg{.epochs = 4, .minibatches = 2};  // minibatches: the update rng matters

@@ -122,6 +122,28 @@ TEST(Trainer, PpoAfterImitationLearnsFromTheReward) {
   std::remove(ckpt.c_str());
 }
 
+TEST(Trainer, AnchorKeepsPpoAfterImitationOnTheTeacher) {
+  // PpoAfterImitationLearnsFromTheReward's run with the teacher still labelling during PPO:
+  // an anchor of 10 holds the policy on the teacher's unpaid (c + 2) % 3 against the reward,
+  // and one of 0.01 lets the reward win as with no anchor.
+  for (const auto& [anchor, choices] :
+       {std::pair{10.0, std::vector<int>{2, 0, 1}}, std::pair{0.01, std::vector<int>{1, 2, 0}}}) {
+    SCOPED_TRACE(anchor);
+    const std::string ckpt = temp_path("anchored.ckpt");
+    TrainerConfig cfg{.algorithm = Algorithm::kMappo,
+                      .episodes = 65 * 128,
+                      .num_envs = 16,
+                      .rollout_steps = 8,
+                      .seed = 3,
+                      .checkpoint_path = ckpt};
+    cfg.imitation_episodes = 5 * 128;
+    cfg.imitation_anchor = anchor;
+    train(factory_of<testing::TaughtBanditTask>(), cfg);
+    EXPECT_EQ(bandit_choices(ckpt), choices);
+    std::remove(ckpt.c_str());
+  }
+}
+
 TEST(Trainer, ImitationNeedsATeacherAndPpo) {
   TrainerConfig cfg{.algorithm = Algorithm::kMappo,
                     .episodes = 16,
@@ -136,12 +158,21 @@ TEST(Trainer, ImitationNeedsATeacherAndPpo) {
   cfg.algorithm = Algorithm::kMappo;
   cfg.imitation_episodes = -1;
   EXPECT_THROW(train(factory_of<testing::TaughtBanditTask>(), cfg), Error);
+  cfg.imitation_episodes = 0;
+  cfg.imitation_anchor = 1;  // the anchor needs the teacher too, and PPO
+  EXPECT_THROW(train(factory_of<BanditTask>(), cfg), Error);
+  cfg.algorithm = Algorithm::kQmix;
+  EXPECT_THROW(train(factory_of<testing::TaughtBanditTask>(), cfg), Error);
+  cfg.algorithm = Algorithm::kMappo;
+  cfg.imitation_anchor = -1;
+  EXPECT_THROW(train(factory_of<testing::TaughtBanditTask>(), cfg), Error);
 }
 
 TEST(Trainer, ReplayingAnImitationRunImitatesTheSameRollouts) {
-  // 3 rollouts of imitation, then 3 of PPO, through the trace store; the replay must tell them
-  // apart from the rollouts' own episode ends. A replay that ran PPO on the first three (or
-  // imitation on all) would end elsewhere: checked against the wrong replays below.
+  // 3 rollouts of imitation, then 3 of PPO anchored to the teacher, through the trace store;
+  // the replay must tell them apart from the rollouts' own episode ends, and anchor to the
+  // stored labels. A replay that ran PPO on the first three, or without the anchor, would end
+  // elsewhere: checked against the wrong replays below.
   const std::string stored = temp_path("imitation_stored.ckpt");
   const std::string replayed = temp_path("imitation_replayed.ckpt");
   const std::string wrong = temp_path("imitation_wrong.ckpt");
@@ -152,6 +183,7 @@ TEST(Trainer, ReplayingAnImitationRunImitatesTheSameRollouts) {
                     .seed = 4,
                     .checkpoint_path = stored};
   cfg.imitation_episodes = 3 * 128;
+  cfg.imitation_anchor = 0.5;  // the PPO rollouts carry the teacher's labels, and replay them
   MemoryTraceStore store;
   train(factory_of<testing::TaughtBanditTask>(), cfg, {}, &store);
   ASSERT_EQ(store.rollout_count(), 6);
@@ -181,6 +213,10 @@ TEST(Trainer, ReplayingAnImitationRunImitatesTheSameRollouts) {
   TrainerConfig pure = cfg;
   pure.imitation_episodes = 0;
   replay_updates(spec, pure, store, wrong);
+  EXPECT_NE(weights(stored), weights(wrong));
+  TrainerConfig unanchored = cfg;
+  unanchored.imitation_anchor = 0;
+  replay_updates(spec, unanchored, store, wrong);
   EXPECT_NE(weights(stored), weights(wrong));
   std::remove(stored.c_str());
   std::remove(replayed.c_str());
