@@ -24,12 +24,27 @@ test "$(sqlite3 t.db 'select count(*) from trace_steps')" = 400
 # The weights, optimiser moments and normaliser must be equal bit for bit. Only the learner's
 # RNG state (4 x 64 bits near the end of the file) may differ: training drew actions from it,
 # the replay does not.
-size=$(stat -c %s a.ckpt)
-test "$size" = "$(stat -c %s b.ckpt)"
-diffs=$( (cmp -l a.ckpt b.ckpt || true) | awk -v s="$size" '{ if ($1 < s - 128) bad++; n++ } END { print n + 0, bad + 0 }')
-set -- $diffs
-test "$1" -le 32 && test "$2" = 0
-echo "replayed updates give the same weights bit for bit ($1 RNG-state bytes differ)"
+same_weights() {
+  local size diffs
+  size=$(stat -c %s "$1")
+  test "$size" = "$(stat -c %s "$2")"
+  diffs=$( (cmp -l "$1" "$2" || true) | awk -v s="$size" '{ if ($1 < s - 128) bad++; n++ } END { print n + 0, bad + 0 }')
+  set -- $diffs
+  test "$1" -le 32 && test "$2" = 0
+  echo "replayed updates give the same weights bit for bit ($1 RNG-state bytes differ)"
+}
+same_weights a.ckpt b.ckpt
+# An anchored search run (one rollout of imitation, then PPO with the teacher's labels): the
+# labels are in the trace, and the replay anchors to them.
+anchored=(--algo mappo --episodes 6 --run.max_cycles=12 --learning.search_obs=ego
+  --learning.search_conv=4 --learning.search_hidden=32 --learning.imitation_teacher=tour
+  --learning.imitation_episodes=2 --learning.imitation_anchor=1)
+"$bin" train search "$src/scenarios/small_search.ini" "${anchored[@]}" --db anchor.db \
+  --out anchored.ckpt --quiet
+test "$(sqlite3 anchor.db 'select count(*) from trace_steps where label is not null')" -gt 0
+"$bin" train search "$src/scenarios/small_search.ini" "${anchored[@]}" --replay anchor.db \
+  --out anchored_replay.ckpt --quiet
+same_weights anchored.ckpt anchored_replay.ckpt
 "$bin" run "$src/scenarios/paper.ini" --spectrum a.ckpt --episodes 1 --db t.db --quiet > run.txt
 grep -Eq '^ *0 ' run.txt
 "$bin" train search "$src/scenarios/paper.ini" --algo ippo --episodes 2 --run.max_cycles=15 \
