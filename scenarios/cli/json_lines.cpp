@@ -35,6 +35,8 @@ std::string train_episode_json(const std::string& task, const learning::EpisodeR
       w.key("policy_loss").value(r.ppo.policy_loss).key("value_loss").value(r.ppo.value_loss);
       w.key("entropy").value(r.ppo.entropy).key("approx_kl").value(r.ppo.approx_kl);
       w.key("clip_fraction").value(r.ppo.clip_fraction);
+      // learning.imitation_anchor: the teacher's labels' cross-entropy beside the surrogate.
+      if (!r.imitation && r.ppo.anchor_loss > 0) w.key("anchor_loss").value(r.ppo.anchor_loss);
     } else {
       w.key("td_loss").value(r.td_loss).key("epsilon").value(r.epsilon);
     }

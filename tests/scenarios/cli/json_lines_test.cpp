@@ -59,6 +59,19 @@ TEST(JsonLines, TrainEpisodeWithUndefinedLossesIsValidJson) {
   EXPECT_EQ(python_parses(line), 0) << line;
 }
 
+TEST(JsonLines, AnAnchoredPpoUpdateReportsTheLabelsCrossEntropy) {
+  learning::EpisodeReport r;
+  r.steps = 2;
+  r.metrics = {{"cycles", 2}, {"coverage", 1.0}};
+  r.updates = 1;
+  r.ppo.anchor_loss = 0.25;
+  const std::string line = train_episode_json("search", r, /*ppo=*/true);
+  EXPECT_NE(line.find(R"("clip_fraction":0,"anchor_loss":0.25}})"), std::string::npos) << line;
+  r.ppo.anchor_loss = 0;  // no anchor: no key
+  EXPECT_EQ(train_episode_json("search", r, true).find("anchor_loss"), std::string::npos);
+  EXPECT_EQ(python_parses(line), 0) << line;
+}
+
 TEST(JsonLines, TrainEpisodeOfQmixAndBeforeTheFirstUpdate) {
   learning::EpisodeReport r;
   r.episode = 0;
