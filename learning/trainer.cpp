@@ -219,9 +219,8 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
       if (anchored) {
         // PPO executes its own actions; the teacher labels them for the anchor term.
         for (int e = 0; e < envs.count(); ++e) {
-          envs.reference(
-              e, std::span<std::int32_t>(r.label.data() + base + static_cast<std::size_t>(e) * n,
-                                         static_cast<std::size_t>(n)));
+          envs.reference(e, std::span<std::int32_t>(r.label).subspan(r.agent_index(t, e, 0),
+                                                                     static_cast<std::size_t>(n)));
         }
       }
       if (imitating) {

@@ -103,9 +103,8 @@ TEST(Trainer, ImitationCopiesTheTeacherEvenWhereItEarnsNothing) {
   std::remove(ckpt.c_str());
 }
 
-TEST(Trainer, PpoAfterImitationLearnsFromTheReward) {
-  // 5 updates of imitation, then 60 of PPO: the reward wins over the teacher.
-  const std::string ckpt = temp_path("taught_then_ppo.ckpt");
+// 5 updates of imitation of TaughtBanditTask's teacher, then 60 of PPO, into ckpt.
+TrainerConfig imitation_then_ppo(const std::string& ckpt) {
   TrainerConfig cfg{.algorithm = Algorithm::kMappo,
                     .episodes = 65 * 128,
                     .num_envs = 16,
@@ -113,6 +112,13 @@ TEST(Trainer, PpoAfterImitationLearnsFromTheReward) {
                     .seed = 3,
                     .checkpoint_path = ckpt};
   cfg.imitation_episodes = 5 * 128;
+  return cfg;
+}
+
+TEST(Trainer, PpoAfterImitationLearnsFromTheReward) {
+  // 5 updates of imitation, then 60 of PPO: the reward wins over the teacher.
+  const std::string ckpt = temp_path("taught_then_ppo.ckpt");
+  const TrainerConfig cfg = imitation_then_ppo(ckpt);
   int imitated = 0;
   const TrainResult res = train(factory_of<testing::TaughtBanditTask>(), cfg,
                                 [&](const EpisodeReport& r) { imitated += r.imitation ? 1 : 0; });
@@ -130,13 +136,7 @@ TEST(Trainer, AnchorKeepsPpoAfterImitationOnTheTeacher) {
        {std::pair{10.0, std::vector<int>{2, 0, 1}}, std::pair{0.01, std::vector<int>{1, 2, 0}}}) {
     SCOPED_TRACE(anchor);
     const std::string ckpt = temp_path("anchored.ckpt");
-    TrainerConfig cfg{.algorithm = Algorithm::kMappo,
-                      .episodes = 65 * 128,
-                      .num_envs = 16,
-                      .rollout_steps = 8,
-                      .seed = 3,
-                      .checkpoint_path = ckpt};
-    cfg.imitation_episodes = 5 * 128;
+    TrainerConfig cfg = imitation_then_ppo(ckpt);
     cfg.imitation_anchor = anchor;
     train(factory_of<testing::TaughtBanditTask>(), cfg);
     EXPECT_EQ(bandit_choices(ckpt), choices);
