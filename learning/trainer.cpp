@@ -198,6 +198,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   };
   evaluate(cur_values);
   TrainResult res;
+  res.setup_s = wall();
   std::int64_t next_save = cfg.save_every;
   std::vector<int> ended;
   ended.reserve(static_cast<std::size_t>(envs.count()));
@@ -309,6 +310,7 @@ TrainResult train_qmix(const TaskFactory& factory, const TrainerConfig& cfg,
   std::vector<float> rewards(static_cast<std::size_t>(n));
   Rollout back;
   TrainResult res;
+  res.setup_s = wall();
   std::int64_t next_save = cfg.save_every;
   double td_loss = 0;
   auto grow = [&](Rollout& x) {

@@ -80,6 +80,7 @@ struct TrainResult {
   std::int64_t env_steps = 0;  ///< steps summed over environments
   std::int64_t updates = 0;
   double wall_s = 0;
+  double setup_s = 0;    ///< of wall_s: building the environments and networks, before step one
   bool stopped = false;  ///< ended early by config.stop_requested
 };
 

@@ -494,7 +494,8 @@ void Ppo::fill_batch(int k, const Rollout& r, const std::vector<float>& adv,
   const int rows = r.steps * r.envs;
   Batch& b = batches_[static_cast<std::size_t>(k)];
   actor_input(k, r.obs.data(), rows, b.x);
-  critic_input(k, r.obs.data(), r.state.data(), rows, b.cx);
+  // A frozen critic (imitate() without critics) reads no inputs.
+  if (!critics_frozen_) critic_input(k, r.obs.data(), r.state.data(), rows, b.cx);
   mask_input(k, r.mask.data(), rows, b.m);
   const auto samples = static_cast<Eigen::Index>(b.x.rows());
   b.act.resize(samples);

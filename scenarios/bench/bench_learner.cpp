@@ -165,9 +165,10 @@ void bench_products(BenchReport& report, int trials, bool quick) {
   }
 }
 
-// Env steps per second of `rollouts` whole rollouts (500 steps: the cycle limit) of
-// `cosearch train search` on the paper scenario with `overrides`, on `threads` threads.
-double train_steps_per_s(const std::vector<Override>& overrides, int rollouts, int threads) {
+// One `cosearch train search` on the paper scenario with `overrides`, on `threads` threads,
+// for `rollouts` whole rollouts (500 steps: the cycle limit) and their updates.
+learning::TrainResult train_search(const std::vector<Override>& overrides, int rollouts,
+                                   int threads) {
   const Scenario sc = Scenario::defaults(overrides);
   // Long enough that the run ends by stop_requested, after `rollouts` updates.
   const int episodes = 1'000'000;
@@ -177,29 +178,44 @@ double train_steps_per_s(const std::vector<Override>& overrides, int rollouts, i
   cfg.seed = 11;
   int updates = 0;
   cfg.stop_requested = [&] { return ++updates >= rollouts; };
-  const learning::TrainResult res = learning::train(
+  return learning::train(
       [&](int) -> std::unique_ptr<learning::Task> { return std::make_unique<SearchTask>(sc); },
       cfg);
-  return static_cast<double>(res.env_steps) / res.wall_s;
 }
 
 // The paper's MAPPO (every key at its default: conv 8, 8, 15 epochs, critics on the global
 // state) against the recipe of docs/STUDIES.md ("Learned search") that trained the shipped
 // paper-search-mappo-imitation.ckpt: every episode imitates tour, with the teammates' cells
-// and headings and 8 epochs, so no critic is evaluated or trained.
+// and headings and 8 epochs, so no critic is evaluated or trained. A training's rate is its
+// env steps over the time of its rollouts and updates: building the networks (their
+// orthogonal initialisation, a fixed cost of the order of a second) is left out, as it is
+// from the rate of a real training, where it is one second of ten minutes. The whole call,
+// setup included, is reported beside it.
 void bench_train(BenchReport& report, bool quick, int threads) {
-  const int rollouts = quick ? 1 : 2;
+  const int rollouts = quick ? 1 : 3;
   const std::string suffix = fmt::format("/{}t", threads);
-  const double paper = train_steps_per_s({}, rollouts, threads);
-  const double recipe = train_steps_per_s({{"learning.imitation_episodes", "1000000"},
-                                           {"learning.imitation_teacher", "tour"},
-                                           {"learning.search_teammates", "true"},
-                                           {"learning.search_teammate_headings", "true"},
-                                           {"learning.ppo_epochs", "8"}},
-                                          rollouts, threads);
-  report.add("search/train/paper_mappo" + suffix, "env_steps_per_s", paper, "steps/s");
-  report.add("search/train/recipe" + suffix, "env_steps_per_s", recipe, "steps/s");
-  report.add("search/train/recipe" + suffix, "speedup", recipe / paper, "x");
+  const learning::TrainResult paper = train_search({}, rollouts, threads);
+  const learning::TrainResult recipe = train_search({{"learning.imitation_episodes", "1000000"},
+                                                     {"learning.imitation_teacher", "tour"},
+                                                     {"learning.search_teammates", "true"},
+                                                     {"learning.search_teammate_headings", "true"},
+                                                     {"learning.ppo_epochs", "8"}},
+                                                    rollouts, threads);
+  auto rate = [](const learning::TrainResult& r) {
+    return static_cast<double>(r.env_steps) / (r.wall_s - r.setup_s);
+  };
+  auto whole = [](const learning::TrainResult& r) {
+    return static_cast<double>(r.env_steps) / r.wall_s;
+  };
+  for (const auto& [name, r] : {std::pair{"paper_mappo", &paper}, std::pair{"recipe", &recipe}}) {
+    const std::string key = fmt::format("search/train/{}{}", name, suffix);
+    report.add(key, "env_steps_per_s", rate(*r), "steps/s");
+    report.add(key, "setup_s", r->setup_s, "s");
+    report.add(key, "env_steps_per_s_with_setup", whole(*r), "steps/s");
+  }
+  report.add("search/train/recipe" + suffix, "speedup", rate(recipe) / rate(paper), "x");
+  report.add("search/train/recipe" + suffix, "speedup_with_setup", whole(recipe) / whole(paper),
+             "x");
 }
 
 }  // namespace
@@ -332,8 +348,10 @@ int bench_learner(const BenchOptions& options) {
       std::to_string(shapes(options.quick)[1].update_steps) +
       " steps x 3 agents; best of several trials, wall clock (cpu_*: per CPU second, "
       "1 thread); search/train = learning::train on the paper scenario for " +
-      std::to_string(options.quick ? 1 : 2) +
-      " rollouts of 500 steps (seed 11), one pass, wall clock");
+      std::to_string(options.quick ? 1 : 3) +
+      " rollouts of 500 steps (seed 11), one pass, wall clock, env_steps_per_s over the "
+      "rollouts and updates (setup_s, building the networks, left out; "
+      "env_steps_per_s_with_setup: the whole call)");
   return 0;
 }
 

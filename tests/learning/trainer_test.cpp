@@ -54,6 +54,9 @@ TEST(Trainer, MappoSolvesTheContextualBandit) {
   });
   EXPECT_EQ(reports, cfg.episodes);
   EXPECT_EQ(res.updates, 40);
+  // The setup (networks, environments) is a part of the wall time, before the first step.
+  EXPECT_GT(res.setup_s, 0.0);
+  EXPECT_LT(res.setup_s, res.wall_s);
   EXPECT_GT(last_rewards / 128, 0.9);  // the sampled policy is nearly greedy by then
   auto policy = Policy::load(ckpt);
   EXPECT_EQ(policy->algorithm(), Algorithm::kMappo);
