@@ -45,6 +45,11 @@ test "$(sqlite3 anchor.db 'select count(*) from trace_steps where label is not n
 "$bin" train search "$src/scenarios/small_search.ini" "${anchored[@]}" --replay anchor.db \
   --out anchored_replay.ckpt --quiet
 same_weights anchored.ckpt anchored_replay.ckpt
+# Threads split an update by network, never inside a sum: two threads train the same
+# checkpoint, every byte of it (the random streams too).
+"$bin" train search "$src/scenarios/small_search.ini" "${anchored[@]}" --threads 2 \
+  --db anchor2.db --out anchored2.ckpt --quiet
+cmp anchored.ckpt anchored2.ckpt
 "$bin" run "$src/scenarios/paper.ini" --spectrum a.ckpt --episodes 1 --db t.db --quiet > run.txt
 grep -Eq '^ *0 ' run.txt
 "$bin" train search "$src/scenarios/paper.ini" --algo ippo --episodes 2 --run.max_cycles=15 \
