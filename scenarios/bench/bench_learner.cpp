@@ -191,8 +191,10 @@ learning::TrainResult train_search(const std::vector<Override>& overrides, int r
 // orthogonal initialisation, a fixed cost of the order of a second) is left out, as it is
 // from the rate of a real training, where it is one second of ten minutes. The whole call,
 // setup included, is reported beside it.
+int train_rollouts(bool quick) { return quick ? 1 : 3; }
+
 void bench_train(BenchReport& report, bool quick, int threads) {
-  const int rollouts = quick ? 1 : 3;
+  const int rollouts = train_rollouts(quick);
   const std::string suffix = fmt::format("/{}t", threads);
   const learning::TrainResult paper = train_search({}, rollouts, threads);
   const learning::TrainResult recipe = train_search({{"learning.imitation_episodes", "1000000"},
@@ -348,7 +350,7 @@ int bench_learner(const BenchOptions& options) {
       std::to_string(shapes(options.quick)[1].update_steps) +
       " steps x 3 agents; best of several trials, wall clock (cpu_*: per CPU second, "
       "1 thread); search/train = learning::train on the paper scenario for " +
-      std::to_string(options.quick ? 1 : 3) +
+      std::to_string(train_rollouts(options.quick)) +
       " rollouts of 500 steps (seed 11), one pass, wall clock, env_steps_per_s over the "
       "rollouts and updates (setup_s, building the networks, left out; "
       "env_steps_per_s_with_setup: the whole call)");
