@@ -67,6 +67,9 @@ class Task {
     (void)out;
     return false;
   }
+  /// The labels of the anchor beside PPO (TrainerConfig::imitation_anchor), in the same form;
+  /// by default the imitation's reference policy. A task may keep a second teacher for it.
+  virtual bool anchor_actions(std::span<int> out) { return reference_actions(out); }
 };
 
 /// Makes the task instance of parallel environment `env_index` (0, 1, ...).

@@ -59,10 +59,12 @@ class Envs {
     return span_of(mask_, e, agents() * spec_.num_actions);
   }
   std::span<const float> state(int e) const { return span_of(state_, e, spec_.state_dim); }
-  /// Env e's reference actions now (Task::reference_actions); throws when it has none.
-  void reference(int e, std::span<std::int32_t> out) {
+  /// Env e's reference actions now (Task::reference_actions, or Task::anchor_actions for the
+  /// anchor's labels); throws when it has none.
+  void reference(int e, std::span<std::int32_t> out, bool anchor = false) {
     reference_.resize(out.size());
-    if (!tasks_[static_cast<std::size_t>(e)]->reference_actions(reference_)) {
+    Task& task = *tasks_[static_cast<std::size_t>(e)];
+    if (!(anchor ? task.anchor_actions(reference_) : task.reference_actions(reference_))) {
       throw Error(
           "trainer: imitation_episodes and imitation_anchor need a task with a teacher (a "
           "reference policy), and this one has none");
@@ -220,8 +222,10 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
       if (anchored) {
         // PPO executes its own actions; the teacher labels them for the anchor term.
         for (int e = 0; e < envs.count(); ++e) {
-          envs.reference(e, std::span<std::int32_t>(r.label).subspan(r.agent_index(t, e, 0),
-                                                                     static_cast<std::size_t>(n)));
+          envs.reference(e,
+                         std::span<std::int32_t>(r.label).subspan(r.agent_index(t, e, 0),
+                                                                  static_cast<std::size_t>(n)),
+                         true);
         }
       }
       if (imitating) {

@@ -68,6 +68,18 @@ bool to_bool(std::string_view s) {
   throw BadValue{"expected true or false"};
 }
 
+// A teacher for imitation or its anchor (mission::make_search_policy's names); `or_empty`
+// also takes the empty text, which leaves the choice to learning.imitation_teacher.
+std::string teacher_name(std::string_view v, bool or_empty) {
+  std::string name(trim(v));
+  if (name == "greedy" || name == "tour" || name == "rollout" || name == "oracle-tour" ||
+      (or_empty && name.empty())) {
+    return name;
+  }
+  throw BadValue{or_empty ? "expected greedy, tour, rollout, oracle-tour or nothing"
+                          : "expected greedy, tour, rollout or oracle-tour"};
+}
+
 std::vector<std::string_view> split(std::string_view s, char sep) {
   std::vector<std::string_view> out;
   std::size_t start = 0;
@@ -425,19 +437,22 @@ void add_learning_keys(std::vector<KeyDef>& t) {
   t.push_back(COSEARCH_REAL(
       "learning.imitation_anchor", learning.imitation_anchor, "",
       "MAPPO/IPPO, search: after the imitation, PPO's actor loss gains this times the "
-      "cross-entropy of learning.imitation_teacher's labels on the states visited (0: plain PPO)"));
+      "cross-entropy of the teacher's labels (learning.anchor_teacher) on the states visited (0: "
+      "plain PPO)"));
+  t.push_back(
+      KeyDef{"learning.imitation_teacher", "text",
+             "search policy that learning.imitation_episodes imitates: greedy, tour, rollout or "
+             "oracle-tour (it knows the layout: a privileged teacher)",
+             [](Scenario& s, std::string_view v) {
+               s.learning.imitation_teacher = teacher_name(v, false);
+             },
+             [](const Scenario& s) { return s.learning.imitation_teacher; }});
   t.push_back(KeyDef{
-      "learning.imitation_teacher", "text",
-      "search policy that learning.imitation_episodes imitates: greedy, tour, rollout or "
-      "oracle-tour (it knows the layout: a privileged teacher)",
-      [](Scenario& s, std::string_view v) {
-        const std::string name(trim(v));
-        if (name != "greedy" && name != "tour" && name != "rollout" && name != "oracle-tour") {
-          throw BadValue{"expected greedy, tour, rollout or oracle-tour"};
-        }
-        s.learning.imitation_teacher = name;
-      },
-      [](const Scenario& s) { return s.learning.imitation_teacher; }});
+      "learning.anchor_teacher", "text",
+      "search policy whose labels learning.imitation_anchor keeps beside PPO: greedy, tour, "
+      "rollout or oracle-tour; empty (the default): learning.imitation_teacher",
+      [](Scenario& s, std::string_view v) { s.learning.anchor_teacher = teacher_name(v, true); },
+      [](const Scenario& s) { return s.learning.anchor_teacher; }});
   t.push_back(COSEARCH_REAL("learning.spectrum_actor_lr", learning.spectrum_actor_lr, "",
                             "Adam learning rate"));
   t.push_back(COSEARCH_REAL("learning.spectrum_critic_lr", learning.spectrum_critic_lr, "",

@@ -68,6 +68,9 @@ struct LearningConfig {
   double imitation_anchor = 0;
   /// The search policy imitated: "greedy", "tour" or "rollout" (mission::make_search_policy names).
   std::string imitation_teacher = "greedy";
+  /// The search policy whose labels the anchor uses (imitation_anchor), by the same names;
+  /// empty: imitation_teacher, so one teacher serves both.
+  std::string anchor_teacher;
   /// The spectrum task plays its slots in the co-simulation's upload windows: N_c upload slots
   /// (each window opened by the sensing slot when radio.sensing_slot), one window per search
   /// cycle, the jammers running on through the rest of the cycle. false: one contiguous run of

@@ -168,6 +168,10 @@ SearchTask::SearchTask(const Scenario& scenario)
       kernel_{1024},
       teacher_{mission::make_search_policy(scenario.learning.imitation_teacher,
                                            scenario.mission.rollout)} {
+  if (!scenario.learning.anchor_teacher.empty()) {
+    anchor_teacher_ =
+        mission::make_search_policy(scenario.learning.anchor_teacher, scenario.mission.rollout);
+  }
   mission_ = std::make_unique<mission::SearchMission>(kernel_, scenario_.mission, link_, policy_);
   // A UAV's footprint holds |footprint| cells, each worth at most 1 of uncertainty: scale the
   // team's drop so one full footprint of fresh information is worth about 1.
@@ -221,6 +225,7 @@ learning::TaskSpec SearchTask::spec() const {
 void SearchTask::reset(std::uint64_t seed) {
   mission_->start_episode(des::SeedTree(seed));
   teacher_->begin_episode(mission_->view());  // as the mission does for its own policy
+  if (anchor_teacher_) anchor_teacher_->begin_episode(mission_->view());
   mission_->run_cycle();  // cycle 0 sensed: the first decision's view
   potential_ = potential();
 }
@@ -269,9 +274,15 @@ learning::StepOutcome SearchTask::step(std::span<const int> actions, std::span<f
   return learning::StepOutcome{r.terminated, r.truncated && !r.terminated};
 }
 
-bool SearchTask::reference_actions(std::span<int> out) {
+bool SearchTask::reference_actions(std::span<int> out) { return teach(*teacher_, out); }
+
+bool SearchTask::anchor_actions(std::span<int> out) {
+  return teach(anchor_teacher_ ? *anchor_teacher_ : *teacher_, out);
+}
+
+bool SearchTask::teach(mission::SearchPolicy& teacher, std::span<int> out) {
   teacher_actions_.resize(actions_.size());
-  teacher_->choose(mission_->view(), teacher_actions_);
+  teacher.choose(mission_->view(), teacher_actions_);
   for (std::size_t i = 0; i < teacher_actions_.size(); ++i) {
     out[i] = static_cast<int>(teacher_actions_[i]);
   }

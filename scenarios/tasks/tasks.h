@@ -121,6 +121,9 @@ class SearchTask final : public learning::Task {
   /// The headings of `learning.imitation_teacher` (greedy, tour, rollout or oracle-tour) in the
   /// current decision view: the imitation teacher of `learning.imitation_episodes` (MODEL §5.2).
   bool reference_actions(std::span<int> out) override;
+  /// The headings of `learning.anchor_teacher`, the anchor's labels; reference_actions() when
+  /// that key is empty.
+  bool anchor_actions(std::span<int> out) override;
 
   mission::SearchMission& mission() { return *mission_; }
   /// The observation of UAV `agent` of `uavs`, whose map is `ltpm` (as observation()); out
@@ -146,6 +149,8 @@ class SearchTask final : public learning::Task {
   /// The discount the shaping assumes: PpoConfig's gamma.
   static constexpr double kShapingGamma = 0.99;
   double potential() const;  ///< shaping_potential() of the mission now (0 when off)
+  /// `teacher`'s headings in the current decision view, into out.
+  bool teach(mission::SearchPolicy& teacher, std::span<int> out);
 
   Scenario scenario_;
   double time_cost_, shaping_, reward_scale_;
@@ -156,6 +161,7 @@ class SearchTask final : public learning::Task {
   std::unique_ptr<mission::SearchMission> mission_;
   std::vector<mission::Action> actions_;
   std::unique_ptr<mission::SearchPolicy> teacher_;  // learning.imitation_teacher
+  std::unique_ptr<mission::SearchPolicy> anchor_teacher_;  // learning.anchor_teacher, if set
   std::vector<mission::Action> teacher_actions_;
 };
 

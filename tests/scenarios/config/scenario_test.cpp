@@ -194,6 +194,16 @@ TEST(Scenario, LearningNetworksAreKeys) {
   EXPECT_EQ(error_of("[learning]\nsearch_obs = map\nsearch_teammates = true\n"),
             "t.ini:3: learning.search_teammates = \"true\": needs learning.search_obs = ego");
   EXPECT_FALSE(Scenario::defaults().learning.search_teammate_headings);
+  EXPECT_EQ(Scenario::defaults().learning.anchor_teacher, "");  // the imitation teacher's
+  EXPECT_EQ(
+      Scenario::parse("[learning]\nanchor_teacher = rollout\n", "t.ini").learning.anchor_teacher,
+      "rollout");
+  EXPECT_EQ(error_of("[learning]\nanchor_teacher = lawnmower\n"),
+            "t.ini:2: learning.anchor_teacher = \"lawnmower\": expected greedy, tour, rollout, "
+            "oracle-tour or nothing");
+  EXPECT_EQ(
+      error_of("[learning]\nimitation_teacher = \n"),
+      "t.ini:2: learning.imitation_teacher = \"\": expected greedy, tour, rollout or oracle-tour");
   EXPECT_EQ(error_of("[learning]\nsearch_teammate_headings = true\n"),
             "t.ini:2: learning.search_teammate_headings = \"true\": needs "
             "learning.search_teammates = true");

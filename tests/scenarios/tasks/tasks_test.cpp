@@ -457,6 +457,44 @@ TEST(SearchTask, ReferenceActionsPlayTheGreedyHeuristicsEpisode) {
   }
 }
 
+TEST(SearchTask, AnchorActionsPlayTheAnchorTeachersEpisode) {
+  // learning.anchor_teacher = tour: stepping with the anchor's labels plays tour's episode in
+  // the mission, while reference_actions() stays the imitation teacher's (greedy). Unset, the
+  // anchor's labels are the imitation teacher's.
+  const Scenario sc =
+      Scenario::defaults({{"run.max_cycles", "200"}, {"learning.anchor_teacher", "tour"}});
+  const Scenario plain = Scenario::defaults({{"run.max_cycles", "200"}});
+  const auto mission_cycles = [&](const char* policy, std::uint64_t seed) {
+    des::Kernel kernel(1024);
+    mission::PerfectUploadLink link;
+    auto p = mission::make_search_policy(policy);
+    mission::SearchMission m(kernel, sc.mission, link, *p);
+    m.start_episode(des::SeedTree(seed));
+    return m.run_episode().cycles_to_completion;
+  };
+  for (std::uint64_t seed : {5u, 6u}) {
+    SearchTask t(sc), g(plain);
+    t.reset(seed);
+    g.reset(seed);
+    std::vector<int> a(3), b(3), ref(3), plain_anchor(3);
+    std::vector<float> r(3);
+    ASSERT_TRUE(t.reference_actions(ref));
+    ASSERT_TRUE(g.reference_actions(b));
+    EXPECT_EQ(ref, b) << seed;  // the imitation teacher is still greedy
+    ASSERT_TRUE(g.anchor_actions(plain_anchor));
+    EXPECT_EQ(plain_anchor, b) << seed;  // unset: the imitation teacher's labels
+    learning::StepOutcome o;
+    do {
+      ASSERT_TRUE(t.anchor_actions(a));
+      o = t.step(a, r);
+    } while (!o.done());
+    const auto tour = mission_cycles("tour", seed);
+    ASSERT_TRUE(tour.has_value()) << seed;
+    EXPECT_EQ(t.mission().summary().cycles_to_completion, tour) << seed;
+    EXPECT_NE(tour, mission_cycles("greedy", seed)) << seed;  // so the test tells them apart
+  }
+}
+
 TEST(SearchTask, TimeCostIsSubtractedFromEveryCycle) {
   // The same episode (seed, actions) with and without the cost: each reward drops by it.
   auto rewards = [](const char* cost) {
