@@ -85,27 +85,76 @@ void write_checkpoint(const std::string& path, Algorithm a, const Ppo* ppo, cons
   w.save(path);
 }
 
-void export_policy(const std::string& checkpoint, const std::string& out,
-                   std::string_view provenance, bool half) {
-  CheckpointReader r = CheckpointReader::open(checkpoint);
+namespace {
+
+// The reader of the MAPPO/IPPO checkpoint (or, with `policy_files`, policy file) at `path`,
+// positioned at the learner's header; `algorithm` receives the file's algorithm name and
+// `policy` whether it is a policy file.
+CheckpointReader open_ppo(const std::string& path, bool policy_files, std::string& algorithm,
+                          bool& policy) {
+  CheckpointReader r = CheckpointReader::open(path);
   const std::string tag = r.str();
-  if (tag != kHeaderTag)
-    r.fail("expected section '" + std::string(kHeaderTag) + "', found '" + tag + "'");
-  const std::string name = r.str();
-  const Algorithm a = parse_algorithm(name);
-  if (!is_ppo(a)) r.fail("only MAPPO and IPPO checkpoints export (this one is " + name + ")");
+  if (tag != kHeaderTag && !(policy_files && tag == kPolicyTag)) {
+    r.fail("expected section '" + std::string(kHeaderTag) + "'" +
+           (policy_files ? " or '" + std::string(kPolicyTag) + "'" : std::string()) + ", found '" +
+           tag + "'");
+  }
+  algorithm = r.str();
+  if (!is_ppo(parse_algorithm(algorithm))) {
+    r.fail("expected a MAPPO or IPPO learner (this one is " + algorithm + ")");
+  }
+  policy = tag == kPolicyTag;
+  if (policy) (void)r.str();  // the provenance
+  return r;
+}
+
+// The learner of open_ppo()'s file: a checkpoint restores everything, a policy file the
+// actors (the rest as constructed).
+std::unique_ptr<Ppo> load_ppo(const std::string& path, bool policy_files, std::string& algorithm) {
+  bool policy = false;
+  CheckpointReader r = open_ppo(path, policy_files, algorithm, policy);
   CheckpointReader h = r;
   TaskSpec t;
   PpoConfig c;
   Ppo::read_header(h, t, c);
-  Ppo ppo(t, c, 0);
-  ppo.load(r);
+  auto ppo = std::make_unique<Ppo>(t, c, 0);
+  if (policy) {
+    ppo->load_actors(r);
+  } else {
+    ppo->load(r);
+  }
+  return ppo;
+}
+
+}  // namespace
+
+void export_policy(const std::string& checkpoint, const std::string& out,
+                   std::string_view provenance, bool half) {
+  std::string name;
+  const std::unique_ptr<Ppo> ppo = load_ppo(checkpoint, false, name);
   CheckpointWriter w;
   w.tag(kPolicyTag);
   w.str(name);
   w.str(provenance);
-  ppo.save_actors(w, half);
+  ppo->save_actors(w, half);
   w.save(out);
+}
+
+void read_ppo_header(const std::string& path, TaskSpec& task, PpoConfig& cfg) {
+  std::string name;
+  bool policy = false;
+  CheckpointReader r = open_ppo(path, true, name, policy);
+  Ppo::read_header(r, task, cfg);
+}
+
+void init_actors(const std::string& path, Ppo& into) {
+  std::string name;
+  const std::unique_ptr<Ppo> from = load_ppo(path, true, name);
+  try {
+    into.copy_actors(*from);
+  } catch (const Error& e) {
+    throw Error("policy " + path + ": " + e.what());
+  }
 }
 
 std::unique_ptr<Policy> Policy::load(const std::string& path) {

@@ -37,6 +37,15 @@ void write_checkpoint(const std::string& path, Algorithm a, const Ppo* ppo, cons
 void export_policy(const std::string& checkpoint, const std::string& out,
                    std::string_view provenance, bool half = false);
 
+/// Sets the actors of `into` to those of the MAPPO/IPPO checkpoint or policy file at `path`
+/// (Ppo::copy_actors: the critics, optimiser moments and streams stay `into`'s), the warm
+/// start of TrainerConfig::init_policy. Throws learning::Error naming the file when it is not
+/// such a file or its actors do not fit `into`'s.
+void init_actors(const std::string& path, Ppo& into);
+/// The task and config in the header of the MAPPO/IPPO checkpoint or policy file at `path`
+/// (read without building its networks). Throws learning::Error naming the file otherwise.
+void read_ppo_header(const std::string& path, TaskSpec& task, PpoConfig& cfg);
+
 /// A trained policy for greedy playback (the argmax of the actor's masked distribution, or
 /// of the Q values), loaded from a checkpoint that train() wrote or a policy file that
 /// export_policy() wrote.

@@ -23,6 +23,14 @@ PpoConfig ppo_config(const TrainerConfig& c) {
   return p;
 }
 
+// What a run sets on its freshly built learner, in train() as in replay_updates(): the
+// imitation's memory, the anchor, and the warm start's actors.
+void set_up(Ppo& ppo, const TrainerConfig& c) {
+  ppo.set_imitation_memory(c.imitation_memory);
+  ppo.set_anchor(c.imitation_anchor);
+  if (!c.init_policy.empty()) init_actors(c.init_policy, ppo);
+}
+
 QmixConfig qmix_config(const TrainerConfig& c) {
   QmixConfig q = c.qmix;
   q.mixer = c.algorithm == Algorithm::kQmix;
@@ -184,8 +192,7 @@ TrainResult train_ppo(const TaskFactory& factory, const TrainerConfig& cfg,
   const int steps = cfg.rollout_steps > 0 ? cfg.rollout_steps : spec.max_steps;
   if (steps <= 0) throw Error("trainer: rollout_steps is 0 and the task has no max_steps");
   Ppo ppo(spec, ppo_config(cfg), cfg.seed);
-  ppo.set_imitation_memory(cfg.imitation_memory);
-  ppo.set_anchor(cfg.imitation_anchor);
+  set_up(ppo, cfg);
   Rollout r, back;
   r.resize(steps, envs.count(), spec);
   const auto ei = static_cast<std::size_t>(envs.count()) * n;
@@ -415,9 +422,22 @@ TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
   if (config.imitation_anchor > 0 && !is_ppo(config.algorithm)) {
     throw Error("trainer: imitation_anchor needs MAPPO or IPPO");
   }
+  if (!config.init_policy.empty() && !is_ppo(config.algorithm)) {
+    throw Error("trainer: init_policy needs MAPPO or IPPO");
+  }
   set_num_threads(config.threads);
   if (is_ppo(config.algorithm)) return train_ppo(factory, config, on_episode, store);
   return train_qmix(factory, config, on_episode, store);
+}
+
+void check_init_policy(const TrainerConfig& config, const TaskSpec& task) {
+  if (config.init_policy.empty()) return;
+  if (!is_ppo(config.algorithm)) throw Error("trainer: init_policy needs MAPPO or IPPO");
+  TaskSpec theirs;
+  PpoConfig theirs_cfg;
+  read_ppo_header(config.init_policy, theirs, theirs_cfg);
+  const std::string why = Ppo::actors_mismatch(task, ppo_config(config), theirs, theirs_cfg);
+  if (!why.empty()) throw Error(why);
 }
 
 void replay_updates(const TaskSpec& task, const TrainerConfig& config, const TraceStore& store,
@@ -425,8 +445,7 @@ void replay_updates(const TaskSpec& task, const TrainerConfig& config, const Tra
   if (!is_ppo(config.algorithm)) throw Error("replay: only MAPPO and IPPO updates replay");
   set_num_threads(config.threads);
   Ppo ppo(task, ppo_config(config), config.seed);
-  ppo.set_imitation_memory(config.imitation_memory);
-  ppo.set_anchor(config.imitation_anchor);
+  set_up(ppo, config);
   Rollout r;
   std::int64_t ended = 0;
   for (std::int64_t id = 0; id < store.rollout_count(); ++id) {

@@ -47,6 +47,10 @@ struct TrainerConfig {
   /// (Ppo::set_anchor): the policy may improve on the teacher where the advantages say so,
   /// but is pulled back to the teacher's choice where they do not. 0: plain PPO.
   double imitation_anchor = 0;
+  /// MAPPO/IPPO: a checkpoint or policy file whose actors the run starts from (init_actors:
+  /// the critics, the actors' Adam moments and every stream are the run's own, from `seed`),
+  /// to go on from a shipped or earlier policy instead of from scratch. "" = none.
+  std::string init_policy{};
   PpoConfig ppo{};
   QmixConfig qmix{};
   /// Asked after every update (PPO) or episode (QMIX/IQL): true ends training early, with
@@ -90,6 +94,12 @@ struct TrainResult {
 TrainResult train(const TaskFactory& factory, const TrainerConfig& config,
                   const EpisodeCallback& on_episode = {}, TraceStore* store = nullptr);
 
+/// Checks that config.init_policy (when set) is a MAPPO/IPPO checkpoint or policy file whose
+/// actors fit a run of `config` on `task`, from the file's header alone; throws
+/// learning::Error otherwise (a file that is not one names itself; actors that do not fit
+/// are described, theirs and the run's). train() makes the same check when it loads the
+/// actors: this one lets a caller fail before it writes anything.
+void check_init_policy(const TrainerConfig& config, const TaskSpec& task);
 /// Repeats the PPO updates of a stored training run (rollouts 0..n-1 of `store`) from the
 /// same seed, and writes the checkpoint: the weights equal the original run's bit for bit
 /// (on the same thread count). A rollout that starts before config.imitation_episodes

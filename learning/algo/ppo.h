@@ -132,6 +132,15 @@ class Ppo {
   /// `half`: the weights rounded to binary16 (the file records it; load_actors() reads either).
   void save_actors(CheckpointWriter& w, bool half = false) const;
   void load_actors(CheckpointReader& r);
+  /// Sets this learner's actors to `from`'s weights (a warm start: TrainerConfig::init_policy).
+  /// Everything else stays as constructed: the critics, the actors' Adam moments, the value
+  /// normalisers, the random streams and this learner's config. Throws learning::Error when
+  /// the actors differ in number or shape (NetSpec: input, map, layers, actions).
+  void copy_actors(const Ppo& from);
+  /// Why the actors of a learner of (`task`, `cfg`) cannot take those of one of (`other`,
+  /// `other_cfg`) in copy_actors(): their number or shape differs; "" when they fit.
+  static std::string actors_mismatch(const TaskSpec& task, const PpoConfig& cfg,
+                                     const TaskSpec& other, const PpoConfig& other_cfg);
 
   Net<float>& actor(int k) { return actors_[static_cast<std::size_t>(k)]; }
   Net<float>& critic(int k) { return critics_[static_cast<std::size_t>(k)]; }

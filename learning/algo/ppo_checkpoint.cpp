@@ -51,6 +51,25 @@ std::string describe(const TaskSpec& t) {
          std::to_string(t.num_actions);
 }
 
+// An actor's shape for an error message: "3 x (input 5012 with a 40 x 40 x 6 map, conv 8,8,
+// hidden 256,128, 9 actions)".
+std::string describe(const NetSpec& n, int count) {
+  const auto list = [](const std::vector<int>& v) {
+    std::string out;
+    for (int x : v) {
+      if (!out.empty()) out.push_back(',');
+      out.append(std::to_string(x));
+    }
+    return out.empty() ? std::string("none") : out;
+  };
+  std::string s = std::to_string(count) + " x (input " + std::to_string(n.input_dim);
+  if (n.map.size() > 0) {
+    s += " with a " + std::to_string(n.map.height) + " x " + std::to_string(n.map.width) + " x " +
+         std::to_string(n.map.channels) + " map, conv " + list(n.conv_channels);
+  }
+  return s + ", hidden " + list(n.hidden) + ", " + std::to_string(n.output_dim) + " actions)";
+}
+
 void write_net(CheckpointWriter& w, Net<float>& net, Adam<float>& opt) {
   const ParamList<float> ps = net.params();
   w.i64(static_cast<std::int64_t>(ps.size()));
@@ -187,6 +206,27 @@ void Ppo::load_actors(CheckpointReader& r) {
     }
   }
   r.tag("end");
+}
+
+std::string Ppo::actors_mismatch(const TaskSpec& task, const PpoConfig& cfg, const TaskSpec& other,
+                                 const PpoConfig& other_cfg) {
+  const auto nets = [](const TaskSpec& t, const PpoConfig& c) {
+    return c.share_parameters ? 1 : t.num_agents;
+  };
+  const NetSpec mine = actor_spec(task, cfg), theirs = actor_spec(other, other_cfg);
+  if (nets(task, cfg) == nets(other, other_cfg) && mine == theirs) return {};
+  return "its actors are " + describe(theirs, nets(other, other_cfg)) + ", this run's are " +
+         describe(mine, nets(task, cfg));
+}
+
+void Ppo::copy_actors(const Ppo& from) {
+  const std::string why = actors_mismatch(task_, cfg_, from.task_, from.cfg_);
+  if (!why.empty()) throw Error(why);
+  for (std::size_t k = 0; k < actors_.size(); ++k) {
+    const ParamList<float> to = actors_[k].params();
+    const ParamList<float> src = const_cast<Ppo&>(from).actors_[k].params();
+    for (std::size_t i = 0; i < to.size(); ++i) to[i]->value = src[i]->value;
+  }
 }
 
 void Ppo::load(CheckpointReader& r) {

@@ -44,7 +44,7 @@ double metric(const std::vector<learning::Metric>& ms, const std::string& name, 
 // The command line of `cosearch train`.
 struct TrainOptions {
   std::string task;  ///< spectrum or search
-  std::string algo = "mappo", db = "results.db", out, replay, trace_store = "sqlite";
+  std::string algo = "mappo", db = "results.db", out, replay, trace_store = "sqlite", init;
   int episodes = 1000, threads = 1, envs = 1, save_every = 0, slots = 1000, rollout_steps = 0;
   std::uint64_t seed = 1;
   bool json = false, quiet = false;
@@ -71,6 +71,9 @@ po::options_description train_options(TrainOptions& o) {
       "where rollouts go between collection and update: sqlite|memory|none (sqlite and memory "
       "keep every rollout of the run, for --replay: memory holds about 2.7 MB a paper search "
       "episode)")("out", po::value(&o.out), "checkpoint file (default: TASK-ALGO.ckpt)")(
+      "init", po::value(&o.init),
+      "MAPPO/IPPO: start the actors from this checkpoint or policy file (the critics, "
+      "optimiser and streams from --seed)")(
       "save-every", po::value(&o.save_every)->default_value(o.save_every),
       "checkpoint every K episodes")("replay", po::value(&o.replay),
                                      "repeat the PPO updates of the latest trace in this database")(
@@ -121,7 +124,11 @@ learning::TrainerConfig trainer_config(const TrainOptions& o, const LearningConf
       throw InputError("", "learning.imitation_episodes", v, "needs --algo mappo or ippo");
     }
   }
+  if (!o.init.empty() && !learning::is_ppo(algorithm)) {
+    throw InputError("", "--init", o.init, "needs --algo mappo or ippo");
+  }
   learning::TrainerConfig cfg = scenarios::trainer_config(lc, o.task, algorithm, o.episodes);
+  cfg.init_policy = o.init;
   cfg.num_envs = o.envs;
   cfg.rollout_steps = o.rollout_steps;
   cfg.seed = o.seed;
@@ -162,6 +169,7 @@ analysis::RunWriter train_run_writer(const Scenario& sc, const TrainOptions& o,
   writer.add_param("envs", std::to_string(o.envs));
   writer.add_param("rollout_steps", std::to_string(o.rollout_steps));
   if (o.task == "spectrum") writer.add_param("slots", std::to_string(o.slots));
+  if (!o.init.empty()) writer.add_param("init", o.init);
   return writer;
 }
 
@@ -263,6 +271,13 @@ int cmd_train(const std::vector<std::string>& args) {
     if (sc.learning.q_buffer_steps < limit + 1) {
       throw InputError(path, "learning.q_buffer_steps", std::to_string(sc.learning.q_buffer_steps),
                        fmt::format("must be at least the episode limit + 1 = {}", limit + 1));
+    }
+  }
+  if (!o.init.empty()) {
+    try {  // before anything is written
+      learning::check_init_policy(cfg, factory(0)->spec());
+    } catch (const learning::Error& e) {
+      throw InputError("", "--init", o.init, e.what());
     }
   }
   if (!o.replay.empty()) return replay_latest_trace(o, factory, cfg);

@@ -213,6 +213,45 @@ TEST(Ppo, SaveLoadRoundTripResumesWithIdenticalResults) {
   EXPECT_EQ(all_weights(a), all_weights(b));  // bit for bit
 }
 
+// Agent 0's actor weights alone, then its critic's.
+std::vector<float> weights_of(Net<float>& net) {
+  std::vector<float> w;
+  for (const Param<float>* q : net.params()) {
+    w.insert(w.end(), q->value.data(), q->value.data() + q->value.size());
+  }
+  return w;
+}
+
+TEST(Ppo, CopyActorsTakesTheActorsAndKeepsEverythingElse) {
+  // A warm start: b gets a's trained actors, and keeps its own critics, config and streams.
+  const TaskSpec spec = BanditTask().spec();
+  Ppo a(spec, PpoConfig{.epochs = 4}, 7);
+  for (int u = 0; u < 3; ++u) a.update(collect(a, 64, 100 * static_cast<std::uint64_t>(u)));
+  Ppo b(spec, PpoConfig{.epochs = 2}, 8), fresh(spec, PpoConfig{.epochs = 2}, 8);
+  b.copy_actors(a);
+  EXPECT_EQ(weights_of(b.actor(0)), weights_of(a.actor(0)));
+  EXPECT_EQ(weights_of(b.critic(0)), weights_of(fresh.critic(0)));
+  EXPECT_NE(weights_of(b.critic(0)), weights_of(a.critic(0)));
+  EXPECT_EQ(b.config().epochs, 2);
+  EXPECT_EQ(b.updates(), 0);
+  // The same sampled actions as a's policy would give with b's stream: b acts as a's actor.
+  Ppo a_like(spec, PpoConfig{.epochs = 2}, 8);
+  a_like.copy_actors(a);
+  EXPECT_TRUE(collect(b, 32, 999) == collect(a_like, 32, 999));
+  // Another shape is refused, naming both.
+  PpoConfig wider;
+  wider.actor.hidden = {64, 32};
+  Ppo c(spec, wider, 1);
+  try {
+    c.copy_actors(a);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "its actors are 1 x (input 3, hidden 64,64, 4 actions), this run's are "
+                 "1 x (input 3, hidden 64,32, 4 actions)");
+  }
+}
+
 TEST(Ppo, LoadingAnotherShapeOrVersionIsAClearError) {
   const TaskSpec spec = BanditTask().spec();
   Ppo a(spec, PpoConfig{}, 1);

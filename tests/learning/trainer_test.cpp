@@ -82,10 +82,8 @@ std::vector<int> bandit_choices(const std::string& ckpt) {
   return out;
 }
 
-TEST(Trainer, ImitationCopiesTheTeacherEvenWhereItEarnsNothing) {
-  // Every episode imitates: the policy plays the teacher's (c + 2) % 3, which pays 0, and not
-  // the rewarded (c + 1) % 3 that PPO finds (MappoSolvesTheContextualBandit).
-  const std::string ckpt = temp_path("taught.ckpt");
+// 20 updates of imitation of TaughtBanditTask's teacher and no PPO, into ckpt.
+TrainerConfig pure_imitation(const std::string& ckpt) {
   TrainerConfig cfg{.algorithm = Algorithm::kMappo,
                     .episodes = 20 * 128,
                     .num_envs = 16,
@@ -93,6 +91,14 @@ TEST(Trainer, ImitationCopiesTheTeacherEvenWhereItEarnsNothing) {
                     .seed = 3,
                     .checkpoint_path = ckpt};
   cfg.imitation_episodes = cfg.episodes;
+  return cfg;
+}
+
+TEST(Trainer, ImitationCopiesTheTeacherEvenWhereItEarnsNothing) {
+  // Every episode imitates: the policy plays the teacher's (c + 2) % 3, which pays 0, and not
+  // the rewarded (c + 1) % 3 that PPO finds (MappoSolvesTheContextualBandit).
+  const std::string ckpt = temp_path("taught.ckpt");
+  const TrainerConfig cfg = pure_imitation(ckpt);
   int imitated = 0;
   double late_reward = 0;
   train(factory_of<testing::TaughtBanditTask>(), cfg, [&](const EpisodeReport& r) {
@@ -104,6 +110,61 @@ TEST(Trainer, ImitationCopiesTheTeacherEvenWhereItEarnsNothing) {
   // By the end beta is near 0: the learner acts, and it plays the teacher's unpaid choice.
   EXPECT_LT(late_reward / 128, 0.1);
   std::remove(ckpt.c_str());
+}
+
+TEST(Trainer, InitPolicyStartsFromTheFilesActors) {
+  // A policy that imitated the teacher's unpaid (c + 2) % 3 as the start of a PPO run: the
+  // first rollout, before any update, samples that policy and earns almost nothing, where a
+  // run from scratch samples the three actions uniformly and earns about 1/3. A checkpoint
+  // and its policy file start the run alike.
+  const std::string taught = temp_path("init_taught.ckpt");
+  const std::string file = temp_path("init_taught.policy");
+  train(factory_of<testing::TaughtBanditTask>(), pure_imitation(taught));
+  export_policy(taught, file, "test");
+  const std::string out = temp_path("init_out.ckpt");
+  const auto first_rollout = [&out](const std::string& init) {
+    TrainerConfig cfg{.algorithm = Algorithm::kMappo,
+                      .episodes = 128,
+                      .num_envs = 16,
+                      .rollout_steps = 8,
+                      .seed = 5,
+                      .checkpoint_path = out};
+    cfg.init_policy = init;
+    double sum = 0;
+    const TrainResult res =
+        train(factory_of<BanditTask>(), cfg, [&](const EpisodeReport& r) { sum += r.reward; });
+    EXPECT_EQ(res.updates, 1);
+    return sum / 128;
+  };
+  const double from_file = first_rollout(file);
+  const std::string after_file = read_bytes(out);
+  EXPECT_LT(from_file, 0.1);
+  // The checkpoint starts the same run as its policy file: the same rewards, and after the
+  // update the same checkpoint, byte for byte.
+  EXPECT_EQ(first_rollout(taught), from_file);
+  EXPECT_EQ(read_bytes(out), after_file);
+  const double scratch = first_rollout("");
+  EXPECT_GT(scratch, 0.2);
+  EXPECT_LT(scratch, 0.5);
+  // A file whose actors do not fit is refused before anything runs, naming both shapes.
+  TrainerConfig wide;
+  wide.episodes = 128;
+  wide.ppo.actor.hidden = {32};
+  wide.init_policy = file;
+  try {
+    check_init_policy(wide, BanditTask().spec());
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "its actors are 1 x (input 3, hidden 64,64, 4 actions), this run's are "
+                 "1 x (input 3, hidden 32, 4 actions)");
+  }
+  EXPECT_THROW(train(factory_of<BanditTask>(), wide), Error);
+  wide.init_policy = temp_path("no_such.policy");
+  EXPECT_THROW(check_init_policy(wide, BanditTask().spec()), Error);
+  std::remove(taught.c_str());
+  std::remove(file.c_str());
+  std::remove(out.c_str());
 }
 
 // 5 updates of imitation of TaughtBanditTask's teacher, then 60 of PPO, into ckpt.

@@ -45,6 +45,26 @@ test "$(sqlite3 anchor.db 'select count(*) from trace_steps where label is not n
 "$bin" train search "$src/scenarios/small_search.ini" "${anchored[@]}" --replay anchor.db \
   --out anchored_replay.ckpt --quiet
 same_weights anchored.ckpt anchored_replay.ckpt
+# --init: anchored PPO from that run's policy file (the actors; the critics from --seed),
+# recorded with the run; a replay with the same --init repeats its updates bit for bit.
+"$bin" export anchored.ckpt --out anchored.policy > /dev/null
+init=(--algo mappo --episodes 4 --run.max_cycles=12 --learning.search_obs=ego
+  --learning.search_conv=4 --learning.search_hidden=32 --learning.imitation_teacher=tour
+  --learning.imitation_anchor=1 --seed 9 --init anchored.policy)
+"$bin" train search "$src/scenarios/small_search.ini" "${init[@]}" --db init.db --out init.ckpt --quiet
+test "$(sqlite3 init.db "select value from run_params where key = 'init'")" = anchored.policy
+"$bin" train search "$src/scenarios/small_search.ini" "${init[@]}" --replay init.db \
+  --out init_replay.ckpt --quiet
+same_weights init.ckpt init_replay.ckpt
+# Actors of another shape: a clear error naming --init and both shapes, and nothing written.
+set +e
+"$bin" train search "$src/scenarios/small_search.ini" "${init[@]}" --learning.search_hidden=16 \
+  --db bad.db --out bad.ckpt --quiet 2> err_init.txt; rc=$?
+set -e
+cat err_init.txt
+test $rc = 2 && grep -q -- '--init = "anchored.policy": its actors are 2 x (input' err_init.txt
+grep -q "hidden 32, 9 actions), this run's are 2 x (input" err_init.txt
+test ! -e bad.db && test ! -e bad.ckpt
 # Threads split an update by network, never inside a sum: two threads train the same
 # checkpoint, every byte of it (the random streams too).
 "$bin" train search "$src/scenarios/small_search.ini" "${anchored[@]}" --threads 2 \
