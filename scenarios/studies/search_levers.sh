@@ -42,6 +42,17 @@ one() {  # NAME SEED [OVERRIDE ...]
   local name=$1 seed=$2; shift 2
   local ck="$CKPT_DIR/$name@$seed.ckpt"
   if done_already "$ck"; then echo "skip $ck (in $DB)" >&2; return 0; fi
+  # A row that goes on from another row's checkpoint names it as {ckpt}/ROW@{seed}.ckpt.
+  set -- "${@//\{seed\}/$seed}"
+  set -- "${@//\{ckpt\}/$CKPT_DIR}"
+  local a prev=""
+  for a in "$@"; do
+    if [[ "$prev" == --init && ! -f "$a" ]]; then
+      echo "search_levers: row $name, seed $seed starts from $a: train that row first" >&2
+      return 1
+    fi
+    prev=$a
+  done
   local episodes=(--episodes "$EPISODES")
   [[ " $* " == *" --episodes "* ]] && episodes=()  # the row sets its own schedule
   # No trace store: the memory store keeps every rollout (about 2.7 MB a paper search episode,
