@@ -34,7 +34,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import study_report  # noqa: E402  (analysis/study_report.py: the `cosearch study` figures)
 QUERIES_DIR = os.path.join(HERE, "queries")
-KNOWN_SCHEMA_VERSION = 1
+# Version 2 only added columns (train_episodes.imitation, anchor_loss) that the report does not
+# read, so it reads files of either version alike.
+KNOWN_SCHEMA_VERSION = 2
 # The documented views (analysis/SCHEMA.md). The report needs all of them to exist.
 VIEWS = [
     "throughput", "coverage_curve", "search_steps", "run_list", "run_summary",

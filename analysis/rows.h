@@ -196,6 +196,12 @@ struct TrainEpisodeRow {
   std::optional<double> policy_loss{};
   std::optional<double> value_loss{};
   std::optional<double> entropy{};
+  /// MAPPO/IPPO: the episode ended in an imitation rollout (policy_loss is then the
+  /// cross-entropy of the teacher's headings); NULL for QMIX/IQL.
+  std::optional<bool> imitation{};
+  /// MAPPO/IPPO with learning.imitation_anchor, after the imitation: the latest update's mean
+  /// cross-entropy of the anchor's labels; NULL otherwise.
+  std::optional<double> anchor_loss{};
 };
 
 /// Sees every row a RunWriter keeps, as it is added (rows above the trace level are not

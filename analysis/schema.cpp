@@ -157,7 +157,8 @@ FROM run_params p JOIN runs r USING (run_id);
 
 CREATE VIEW training_curve AS
 SELECT t.run_id, r.seed, r.label, t.task, t.algo, t.episode, t.reward, t.steps,
-       t.genie_fraction, t.cycles, t.coverage, t.policy_loss, t.value_loss, t.entropy, t.wall_s
+       t.genie_fraction, t.cycles, t.coverage, t.policy_loss, t.value_loss, t.entropy, t.wall_s,
+       t.imitation, t.anchor_loss
 FROM train_episodes t JOIN runs r USING (run_id);
 
 CREATE VIEW trajectories AS

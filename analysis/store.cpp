@@ -24,6 +24,26 @@ Connection open_connection(const std::string& path, bool read_only) {
 std::string views_digest() { return fmt::format("{:016x}", des::fnv1a64(schema_views_sql())); }
 std::string tables_digest() { return fmt::format("{:016x}", des::fnv1a64(schema_tables_sql())); }
 
+// Brings a file of an older schema version to kSchemaVersion, inside the caller's write
+// transaction: the tables it lacks are created, and a version-1 train_episodes gains the
+// columns of version 2 (NULL on the rows it holds).
+void upgrade_schema(Connection& c) {
+  c.exec(schema_tables_sql());
+  const std::pair<std::string_view, std::string_view> added[] = {{"imitation", "INTEGER"},
+                                                                 {"anchor_loss", "REAL"}};
+  for (const auto& [column, type] : added) {
+    const auto have = c.query_int(fmt::format(
+        "SELECT count(*) FROM pragma_table_info('train_episodes') WHERE name = '{}'", column));
+    if (have.value_or(0) == 0) {
+      c.exec(fmt::format("ALTER TABLE train_episodes ADD COLUMN {} {}", column, type));
+    }
+  }
+  c.exec(
+      fmt::format("PRAGMA user_version = {}; UPDATE meta SET value = '{}' WHERE key = "
+                  "'schema_version'",
+                  kSchemaVersion, kSchemaVersion));
+}
+
 Value read_value(const Statement& st, int col) {
   switch (st.column_type(col)) {
     case SQLITE_NULL:
@@ -157,18 +177,27 @@ void Store::create_schema() {
 void Store::refresh_derived() {
   const std::string views = views_digest();
   const std::string tables = tables_digest();
+  const std::string version = std::to_string(kSchemaVersion);
   auto stored = [&](const char* key) {
     return conn_.query_text(fmt::format("SELECT value FROM meta WHERE key = '{}'", key));
   };
   {
     std::lock_guard lock(mutex_);
-    if (stored("views_digest") == views && stored("tables_digest") == tables) return;
+    if (stored("views_digest") == views && stored("tables_digest") == tables &&
+        stored("schema_version") == version) {
+      return;
+    }
   }
   write_transaction([&](Connection& c) {
     Statement up(c.raw(), "INSERT OR REPLACE INTO meta(key, value) VALUES (?, ?)");
+    // An older schema version (another writer may have upgraded it since our first look).
+    bool views_stale = stored("views_digest") != views;
+    if (stored("schema_version") != version) {
+      upgrade_schema(c);
+      views_stale = true;
+    }
     // Tables added to this schema version since the file was made (all IF NOT EXISTS); the
     // views are then recreated too, as they may read the new tables.
-    bool views_stale = stored("views_digest") != views;
     if (stored("tables_digest") != tables) {
       views_stale = true;
       c.exec(schema_tables_sql());

@@ -102,6 +102,9 @@ inline void bind_value(Statement& st, int i, const std::optional<std::int64_t>& 
 inline void bind_value(Statement& st, int i, const std::optional<double>& v) {
   st.bind_optional(i, v);
 }
+inline void bind_value(Statement& st, int i, const std::optional<bool>& v) {
+  st.bind_optional(i, v ? std::optional<std::int64_t>(*v ? 1 : 0) : std::nullopt);
+}
 
 /// Binds the field `M` of the row as it is.
 template <auto M, class Row>
@@ -307,6 +310,9 @@ inline constexpr Column<TrainEpisodeRow> kTrainEpisodesColumns[] = {
     {"policy_loss", "REAL", field<&TrainEpisodeRow::policy_loss>},
     {"value_loss", "REAL", field<&TrainEpisodeRow::value_loss>},
     {"entropy", "REAL", field<&TrainEpisodeRow::entropy>},
+    // Schema version 2 (last, where ALTER TABLE ADD COLUMN puts them in a version-1 file).
+    {"imitation", "INTEGER", field<&TrainEpisodeRow::imitation>},
+    {"anchor_loss", "REAL", field<&TrainEpisodeRow::anchor_loss>},
 };
 inline constexpr Table<TrainEpisodeRow> kTrainEpisodes{"train_episodes", kTrainEpisodesColumns,
                                                        "PRIMARY KEY (run_id, task, algo, episode)"};

@@ -190,6 +190,9 @@ analysis::TrainEpisodeRow report_episode(const TrainOptions& o, bool ppo,
     row.policy_loss = r.ppo.policy_loss;
     row.value_loss = r.ppo.value_loss;
     row.entropy = r.ppo.entropy;
+    row.imitation = r.imitation;
+    // As in the JSON line: the anchor's cross-entropy, when the run has one, after imitation.
+    if (!r.imitation && r.ppo.anchor_loss > 0) row.anchor_loss = r.ppo.anchor_loss;
   } else if (r.updates > 0) {
     row.value_loss = r.td_loss;
   }

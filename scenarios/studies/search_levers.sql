@@ -1,6 +1,7 @@
 -- The table of the learned-search lever study (search_levers.sh; docs/STUDIES.md, issue 15).
 -- A training run is named by its checkpoint, CKPT_DIR/NAME@SEED.ckpt; its playback is the
 -- `cosearch run` whose search policy is that file. Cycles count 500 for a truncated episode.
+-- anchor_ce is the anchor's cross-entropy (train_episodes.anchor_loss) late in training.
 WITH
 base(run_id, kind, path, wall_s) AS (
   SELECT r.run_id, r.kind,
@@ -24,6 +25,12 @@ curve AS (
   GROUP BY p.name, p.seed, block),
 train AS (
   SELECT name, seed, wall_s FROM parts WHERE kind = 'train'),
+anchor AS (  -- the anchor's cross-entropy over each run's last 100 episodes, seeds pooled
+  SELECT p.name, avg(t.anchor_loss) AS loss
+  FROM parts p JOIN train_episodes t USING (run_id)
+  WHERE p.kind = 'train' AND t.episode >= (SELECT max(u.episode) - 99 FROM train_episodes u
+                                           WHERE u.run_id = t.run_id)
+  GROUP BY p.name),
 ranked AS (  -- every playback episode of a row, all seeds pooled, in order of cycles
   SELECT p.name, e.cycles, row_number() OVER (PARTITION BY p.name ORDER BY e.cycles) AS k,
          count(*) OVER (PARTITION BY p.name) AS n
@@ -50,7 +57,9 @@ SELECT pl.name AS row,
        printf('%.2f', avg(pl.finished)) AS finished,
        printf('%.1f', avg(pl.found)) AS found,
        printf('%.2f', avg(pl.wrong)) AS wrong,
-       (SELECT CAST(round(avg(wall_s)) AS INTEGER) FROM train t WHERE t.name = pl.name) AS train_s
+       (SELECT CAST(round(avg(wall_s)) AS INTEGER) FROM train t WHERE t.name = pl.name) AS train_s,
+       -- NULL without an anchor (and in databases of schema version 1)
+       (SELECT printf('%.2f', loss) FROM anchor a WHERE a.name = pl.name AND loss IS NOT NULL) AS anchor_ce
 FROM play pl
 GROUP BY pl.name
 ORDER BY max(pl.seed IS NOT NULL), avg(pl.mean);

@@ -50,7 +50,7 @@ std::string open_error(const std::string& path, StoreOptions options = {}) {
 TEST(Store, FirstOpenCreatesVersionedSchema) {
   TempDir dir;
   Store s(dir.file("a.db"));
-  EXPECT_EQ(text_at(s, "SELECT value FROM meta WHERE key = 'schema_version'"), "1");
+  EXPECT_EQ(text_at(s, "SELECT value FROM meta WHERE key = 'schema_version'"), "2");
   EXPECT_EQ(int_at(s, "PRAGMA user_version"), kSchemaVersion);
   EXPECT_EQ(int_at(s, "PRAGMA application_id"), 0x436F5352);
   EXPECT_EQ(text_at(s, "PRAGMA journal_mode"), "wal");
@@ -124,6 +124,41 @@ TEST(Store, TablesAddedWithinTheVersionAreCreatedOnOpen) {
   EXPECT_NO_THROW(s.query("SELECT * FROM training_curve"));
 }
 
+TEST(Store, AVersionOneFileIsUpgradedByAWriterAndLeftAloneByAReader) {
+  TempDir dir;
+  const std::string path = dir.file("v1.db");
+  { Store s(path); }
+  // The file as version 1 made it: train_episodes without imitation and anchor_loss, one row.
+  raw_exec(path,
+           "DROP VIEW training_curve; ALTER TABLE train_episodes DROP COLUMN anchor_loss; "
+           "ALTER TABLE train_episodes DROP COLUMN imitation; "
+           "UPDATE meta SET value = '1' WHERE key = 'schema_version'; PRAGMA user_version = 1; "
+           "UPDATE meta SET value = 'old' WHERE key IN ('tables_digest', 'views_digest'); "
+           "INSERT INTO runs(run_id, status, trace_level) VALUES (1, 'done', 'summary'); "
+           "INSERT INTO train_episodes(run_id, task, algo, episode, reward) "
+           "VALUES (1, 'search', 'mappo', 0, -2.5);");
+  const auto columns = [](Store& s) {
+    return int_at(s, "SELECT count(*) FROM pragma_table_info('train_episodes')");
+  };
+  {
+    Store reader(path, {.read_only = true});
+    EXPECT_EQ(columns(reader), 13);  // run_id and the 12 of version 1
+    EXPECT_EQ(int_at(reader, "PRAGMA user_version"), 1);
+  }
+  Store s(path);
+  EXPECT_EQ(columns(s), 15);
+  EXPECT_EQ(text_at(s, "SELECT value FROM meta WHERE key = 'schema_version'"), "2");
+  EXPECT_EQ(int_at(s, "PRAGMA user_version"), 2);
+  // The old row keeps its figures, with NULL in the new columns, and the view reads them.
+  EXPECT_EQ(int_at(s,
+                   "SELECT count(*) FROM training_curve WHERE reward = -2.5 AND "
+                   "imitation IS NULL AND anchor_loss IS NULL"),
+            1);
+  // Opening it again changes nothing more.
+  Store again(path);
+  EXPECT_EQ(columns(again), 15);
+}
+
 TEST(Store, TextFileIsRefusedNamingTheFile) {
   TempDir dir;
   const std::string path = dir.file("notes.txt");
@@ -160,10 +195,10 @@ TEST(Store, NewerSchemaVersionIsRefused) {
   const std::string path = dir.file("future.db");
   { Store s(path); }
   raw_exec(path,
-           "UPDATE meta SET value = '2' WHERE key = 'schema_version'; "
-           "PRAGMA user_version = 2;");
+           "UPDATE meta SET value = '3' WHERE key = 'schema_version'; "
+           "PRAGMA user_version = 3;");
   const std::string msg = open_error(path);
-  EXPECT_NE(msg.find("schema_version = \"2\""), std::string::npos) << msg;
+  EXPECT_NE(msg.find("schema_version = \"3\""), std::string::npos) << msg;
   EXPECT_NE(msg.find("newer than this build"), std::string::npos) << msg;
   EXPECT_NE(open_error(path, {.read_only = true}), "");
 }

@@ -42,6 +42,12 @@ anchored=(--algo mappo --episodes 6 --run.max_cycles=12 --learning.search_obs=eg
 "$bin" train search "$src/scenarios/small_search.ini" "${anchored[@]}" --db anchor.db \
   --out anchored.ckpt --quiet
 test "$(sqlite3 anchor.db 'select count(*) from trace_steps where label is not null')" -gt 0
+# The curve says which episodes imitated and, after them, the anchor's cross-entropy.
+test "$(sqlite3 anchor.db 'select count(*) from train_episodes where imitation = 1')" -ge 1
+test "$(sqlite3 anchor.db 'select count(*) from train_episodes where imitation = 1 and
+  anchor_loss is not null')" = 0
+test "$(sqlite3 anchor.db 'select count(*) from training_curve where imitation = 0 and
+  anchor_loss > 0')" -ge 2
 "$bin" train search "$src/scenarios/small_search.ini" "${anchored[@]}" --replay anchor.db \
   --out anchored_replay.ckpt --quiet
 same_weights anchored.ckpt anchored_replay.ckpt
