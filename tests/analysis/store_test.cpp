@@ -213,7 +213,7 @@ TEST(Store, ReadOnlyOpenOfMissingFileFailsAndCreatesNothing) {
 TEST(Store, ReadOnlyOpenOfEmptyFileIsRefused) {
   TempDir dir;
   const std::string path = dir.file("empty.db");
-  std::ofstream{path};
+  { const std::ofstream empty(path); }  // created, zero bytes
   EXPECT_NE(open_error(path, {.read_only = true}).find("empty database"), std::string::npos);
 }
 
