@@ -185,12 +185,12 @@ analysis::TrainEpisodeRow report_episode(const TrainOptions& o, bool ppo,
   row.reward = r.reward;
   row.steps = r.steps;
   row.wall_s = r.wall_s;
+  if (ppo) row.imitation = r.imitation;  // the episode's own, from the first one on
   // The learner's figures after the latest update (none before the first).
   if (r.updates > 0 && ppo) {
     row.policy_loss = r.ppo.policy_loss;
     row.value_loss = r.ppo.value_loss;
     row.entropy = r.ppo.entropy;
-    row.imitation = r.imitation;
     // As in the JSON line: the anchor's cross-entropy, when the run has one, after imitation.
     if (!r.imitation && r.ppo.anchor_loss > 0) row.anchor_loss = r.ppo.anchor_loss;
   } else if (r.updates > 0) {

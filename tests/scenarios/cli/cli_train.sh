@@ -43,7 +43,8 @@ anchored=(--algo mappo --episodes 6 --run.max_cycles=12 --learning.search_obs=eg
   --out anchored.ckpt --quiet
 test "$(sqlite3 anchor.db 'select count(*) from trace_steps where label is not null')" -gt 0
 # The curve says which episodes imitated and, after them, the anchor's cross-entropy.
-test "$(sqlite3 anchor.db 'select count(*) from train_episodes where imitation = 1')" -ge 1
+test "$(sqlite3 anchor.db 'select count(*) from train_episodes where imitation = 1')" = 2
+test "$(sqlite3 anchor.db 'select count(*) from train_episodes where imitation is null')" = 0
 test "$(sqlite3 anchor.db 'select count(*) from train_episodes where imitation = 1 and
   anchor_loss is not null')" = 0
 test "$(sqlite3 anchor.db 'select count(*) from training_curve where imitation = 0 and
