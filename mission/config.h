@@ -38,6 +38,9 @@ struct SensorConfig {
   double radius_m = 300.0;  ///< r_c, horizontal; every cell whose centre lies within it is seen
   double p_d = 0.9;         ///< detection probability, in (p_f, 1)
   double p_f = 0.1;         ///< false-alarm probability, in (0, p_d)
+  /// What-if, off by default: every reading is the truth (1 exactly over a target), while the
+  /// maps still update with the increments of p_d and p_f (MODEL §3, Sensor).
+  bool noiseless = false;
 };
 
 /// [tpm]: the target probability maps, their prior and the fusion options (MODEL §3, TPM).

@@ -571,7 +571,9 @@ class RolloutPolicy final : public SearchPolicy {
           const auto idx = static_cast<std::size_t>(v.grid.index(c));
           if (is_resolved(sim_.q[idx], v.model)) continue;
           const double draw = unit(mix(cycle_seed, idx * 16 + j));
-          const std::uint8_t reading = draw < (target_[idx] != 0 ? v.model.p_d : v.model.p_f);
+          const bool target = target_[idx] != 0;
+          const std::uint8_t reading =
+              v.model.noiseless ? target : draw < (target ? v.model.p_d : v.model.p_f);
           if (inc_[idx] == 0.0) touched_.push_back(static_cast<int>(idx));
           inc_[idx] += log_odds_increment(reading, v.model);
         }

@@ -25,9 +25,11 @@ Footprint make_footprint(double radius_m, double cell_m);
 /// hold footprint.offsets.size() entries), in footprint order. Returns how many were written.
 int observed_cells(Cell at, const Footprint& footprint, const Grid& grid, std::span<int> out);
 
-/// One reading of a cell: 1 with probability p_d over a target, p_f over an empty cell.
+/// One reading of a cell: 1 with probability p_d over a target, p_f over an empty cell; with
+/// `sensor.noiseless`, the truth. The draw is made either way, so the stream advances alike.
 inline std::uint8_t draw_reading(bool target, const SensorConfig& sensor, des::Rng& rng) {
-  return rng.bernoulli(target ? sensor.p_d : sensor.p_f) ? 1 : 0;
+  const bool drawn = rng.bernoulli(target ? sensor.p_d : sensor.p_f);
+  return (sensor.noiseless ? target : drawn) ? 1 : 0;
 }
 
 }  // namespace cosearch::mission

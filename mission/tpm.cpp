@@ -10,6 +10,7 @@ TpmModel make_tpm_model(const SensorConfig& sensor, const TpmConfig& tpm) {
   // MODEL §3, log-odds form: Q' = Q + ln(P_f/P_d) on a = 1, Q + ln((1-P_f)/(1-P_d)) on a = 0.
   m.p_d = sensor.p_d;
   m.p_f = sensor.p_f;
+  m.noiseless = sensor.noiseless;
   m.hit_step = std::log(sensor.p_f / sensor.p_d);
   m.miss_step = std::log((1.0 - sensor.p_f) / (1.0 - sensor.p_d));
   m.q_present = log_odds_from_probability(tpm.eta_1);

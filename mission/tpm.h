@@ -16,6 +16,7 @@ namespace cosearch::mission {
 struct TpmModel {
   double p_d = 0.9;        ///< P_d, detection probability (for policies that simulate readings)
   double p_f = 0.1;        ///< P_f, false-alarm probability
+  bool noiseless = false;  ///< every reading is the truth (`sensor.noiseless`)
   double hit_step = 0.0;   ///< ln(P_f / P_d): added on a = 1 (-2.197 at the defaults)
   double miss_step = 0.0;  ///< ln((1 - P_f) / (1 - P_d)): added on a = 0 (+2.197)
   double q_present = 0.0;  ///< ln(1/eta_1 - 1): resolved present when Q <= it (-2.944)

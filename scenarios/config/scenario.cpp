@@ -212,6 +212,9 @@ void add_sensor_keys(std::vector<KeyDef>& t) {
                             "detection radius r_c (horizontal)"));
   t.push_back(COSEARCH_REAL("sensor.p_d", mission.sensor.p_d, "", "detection probability P_d"));
   t.push_back(COSEARCH_REAL("sensor.p_f", mission.sensor.p_f, "", "false-alarm probability P_f"));
+  t.push_back(COSEARCH_BOOL("sensor.noiseless", mission.sensor.noiseless,
+                            "what-if: every reading is the truth; the maps still update with "
+                            "the increments of p_d and p_f"));
 }
 
 void add_tpm_keys(std::vector<KeyDef>& t) {

@@ -220,6 +220,31 @@ TEST(SearchMission, LayoutSeedFixesTheTargetsButNotTheReadings) {
   EXPECT_NE(run(4, 7).second, run(5, 7).second);
 }
 
+TEST(SearchMission, NoiselessReadingsFindEveryTargetAndClearNoneWrongly) {
+  auto run = [](bool noiseless, std::uint64_t seed) {
+    des::Kernel kernel;
+    PerfectUploadLink link;
+    auto greedy = make_search_policy("greedy");
+    MissionConfig cfg;
+    cfg.sensor.noiseless = noiseless;
+    SearchMission m(kernel, cfg, link, *greedy);
+    m.start_episode(des::SeedTree{seed}.child("episode", seed));
+    return m.run_episode();
+  };
+  int wrongly_with_noise = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const EpisodeSummary s = run(true, seed);
+    ASSERT_TRUE(s.cycles_to_completion.has_value()) << "seed " << seed;
+    EXPECT_EQ(s.targets_found, 15) << "seed " << seed;
+    EXPECT_EQ(s.targets_wrongly_cleared, 0) << "seed " << seed;
+    // Every target cell now takes its three hits: the confirmation floor of MODEL §6 holds.
+    EXPECT_GE(*s.cycles_to_completion, 15u);
+    wrongly_with_noise += run(false, seed).targets_wrongly_cleared;
+  }
+  // With the noise a miss clears about 11% of the targets (MODEL §3.8), about 8 of these 75.
+  EXPECT_GT(wrongly_with_noise, 0);
+}
+
 // Greedy, lawnmower, spiral and tour finish the paper scenario with perfect collaboration.
 class PolicyCompletes : public ::testing::TestWithParam<const char*> {};
 

@@ -57,5 +57,20 @@ TEST(Sensor, ReadingsFollowDetectionAndFalseAlarmRates) {
   EXPECT_NEAR(hits_empty / double(n), 0.1, 0.005);
 }
 
+TEST(Sensor, NoiselessReadingsAreTheTruthAndDrawAsManyNumbers) {
+  SensorConfig noiseless{};
+  noiseless.noiseless = true;
+  const SensorConfig noisy{};
+  des::Rng a(42), b(42);
+  for (int i = 0; i < 1000; ++i) {
+    EXPECT_EQ(draw_reading(true, noiseless, a), 1);
+    EXPECT_EQ(draw_reading(false, noiseless, a), 0);
+    draw_reading(true, noisy, b);
+    draw_reading(false, noisy, b);
+  }
+  // The draw is made either way, so the streams stand at the same place.
+  EXPECT_EQ(a.next_u64(), b.next_u64());
+}
+
 }  // namespace
 }  // namespace cosearch::mission
